@@ -1,0 +1,116 @@
+/* util: status codes with messages, rank-0 logging, named phase timers, collective failure checks,
+ * checked allocation. Every lamina function returns an int status (UTIL_OK = 0) and, on failure,
+ * records a message with the function, file and line of the cause; callers add their own frame with
+ * UTIL_CHECK, so the final message reads like a stack trace (PETSc style). */
+#ifndef LAMINA_UTIL_H
+#define LAMINA_UTIL_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+/* Status codes (0 = ok). The code names the kind of failure; the message names the cause. */
+enum {
+  UTIL_OK = 0,
+  UTIL_ERR_INPUT = 1,    /* bad data file, key, value, command line */
+  UTIL_ERR_IO = 2,       /* file cannot be opened, read or written */
+  UTIL_ERR_MESH = 3,     /* broken or inverted mesh */
+  UTIL_ERR_SOLVER = 4,   /* Newton or Krylov divergence, singular factorisation */
+  UTIL_ERR_MEMORY = 5,   /* allocation failed */
+  UTIL_ERR_MPI = 6,      /* another rank failed, communication error */
+  UTIL_ERR_INTERNAL = 7, /* a bug: violated invariant */
+  UTIL_ERR_LIBRARY = 8   /* an error reported by a third-party library (Trilinos, HDF5, METIS, UMFPACK) */
+};
+
+/* Record a new error (clears the previous message) and return code. printf-style cause. */
+int util_error(int code, const char *func, const char *file, int line, const char *fmt, ...)
+    __attribute__((format(printf, 5, 6)));
+/* Append a "from func (file:line)" frame to the current message and return code unchanged. */
+int util_error_trace(int code, const char *func, const char *file, int line);
+/* The current message ("" if none) and a name for a code. */
+const char *util_error_message(void);
+const char *util_error_name(int code);
+void util_error_clear(void);
+
+#define UTIL_ERROR(code, ...) util_error((code), __func__, __FILE__, __LINE__, __VA_ARGS__)
+/* Evaluate a call returning a status; on failure add this frame and return the status. */
+#define UTIL_CHECK(call)                                                  \
+  do {                                                                    \
+    int util_status_ = (call);                                            \
+    if (util_status_) return util_error_trace(util_status_, __func__, __FILE__, __LINE__); \
+  } while (0)
+/* Same, but jump to a cleanup label with the status stored in variable st. */
+#define UTIL_CHECK_GOTO(st, call, label)                                  \
+  do {                                                                    \
+    (st) = (call);                                                        \
+    if (st) { util_error_trace((st), __func__, __FILE__, __LINE__); goto label; } \
+  } while (0)
+
+/* Checked allocation: on failure they record UTIL_ERR_MEMORY and return NULL.
+ * util_calloc zero-fills. Sizes are element counts times element size, overflow-checked. */
+void *util_malloc(size_t n, size_t size);
+void *util_calloc(size_t n, size_t size);
+void *util_realloc(void *p, size_t n, size_t size);
+#define UTIL_ALLOC(ptr, n)                                                                       \
+  do {                                                                                           \
+    (ptr) = util_malloc((size_t)(n), sizeof(*(ptr)));                                            \
+    if (!(ptr) && (n) > 0) return util_error_trace(UTIL_ERR_MEMORY, __func__, __FILE__, __LINE__); \
+  } while (0)
+#define UTIL_CALLOC(ptr, n)                                                                      \
+  do {                                                                                           \
+    (ptr) = util_calloc((size_t)(n), sizeof(*(ptr)));                                            \
+    if (!(ptr) && (n) > 0) return util_error_trace(UTIL_ERR_MEMORY, __func__, __FILE__, __LINE__); \
+  } while (0)
+
+/* ---- parallel context -------------------------------------------------------------------
+ * util_init starts MPI (if not started) and records rank/size; util_finalize stops it if util
+ * started it. Physics code asks util_rank()/util_size() and never calls MPI itself. */
+int util_init(int *argc, char ***argv);
+void util_finalize(void);
+int util_rank(void);
+int util_size(void);
+void *util_comm(void); /* pointer to the MPI_Comm (MPI_COMM_WORLD) for core modules */
+
+/* Collective: every rank passes its local status; returns the first non-zero code of the lowest
+ * failing rank on every rank (0 if all succeeded). On ranks that did not fail, the message becomes
+ * "rank R failed: <that rank's message>" so every rank can report the same cause. */
+int util_agree(int local_status);
+/* Collective abort-free exit helper for programs: prints the message on rank 0 (and on failing ranks
+ * when rank 0 did not fail), returns the exit code to use (1 for any failure). */
+int util_report_failure(int status);
+
+/* Collective reductions used by core modules (sum/max over ranks). */
+int util_allreduce_sum_double(double *vals, int n);
+int util_allreduce_max_double(double *vals, int n);
+int util_allreduce_sum_int64(int64_t *vals, int n);
+int util_allreduce_max_int64(int64_t *vals, int n);
+int util_barrier(void);
+
+/* ---- logging (rank 0 unless util_log_all) ---------------------------------------------- */
+enum { UTIL_LOG_ERROR = 0, UTIL_LOG_WARN = 1, UTIL_LOG_INFO = 2, UTIL_LOG_DEBUG = 3 };
+void util_log_set_level(int level);
+int util_log_level(void);
+/* Parse "error|warn|info|debug"; returns -1 if unknown. */
+int util_log_level_from_name(const char *name);
+void util_log(int level, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
+void util_log_all(int level, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
+
+/* ---- timers ---------------------------------------------------------------------------------
+ * Named phases accumulate wall-clock seconds across start/stop pairs. util_timer_report prints
+ * the table (max over ranks) on rank 0. */
+double util_wtime(void);
+void util_timer_start(const char *name);
+void util_timer_stop(const char *name);
+double util_timer_seconds(const char *name); /* accumulated seconds on this rank; 0 if unknown */
+long util_timer_count(const char *name);
+void util_timer_reset_all(void);
+void util_timer_report(void); /* collective */
+
+/* ---- small helpers ------------------------------------------------------------------------- */
+/* Sort int64 keys ascending (in place). */
+void util_sort_int64(int64_t *a, size_t n);
+/* Binary search in a sorted array; index or -1. */
+ptrdiff_t util_search_int64(const int64_t *a, size_t n, int64_t key);
+/* Make a directory and its parents (like mkdir -p); ok if it exists. */
+int util_mkdir_p(const char *path);
+
+#endif

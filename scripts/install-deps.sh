@@ -1,0 +1,30 @@
+#!/usr/bin/env bash
+# Install every Debian package lamina's build, tests and plots need.
+# Idempotent and non-interactive; run as root (or through sudo).
+# Trilinos is linked through its trilinos_* libraries directly (see CMakeLists.txt),
+# so the extra -dev packages its CMake config would demand are not needed.
+set -euo pipefail
+SUDO=""
+if [ "$(id -u)" != 0 ]; then SUDO=sudo; fi
+PKGS=(
+  build-essential cmake pkg-config
+  openmpi-bin libopenmpi-dev
+  libtrilinos-teuchos-dev libtrilinos-epetra-dev libtrilinos-epetraext-dev
+  libtrilinos-aztecoo-dev libtrilinos-ml-dev libtrilinos-amesos-dev libtrilinos-ifpack-dev
+  libtrilinos-triutils-dev libtrilinos-galeri-dev libtrilinos-zoltan-dev libtrilinos-isorropia-dev
+  libmetis-dev libhdf5-openmpi-dev libsuitesparse-dev libinih-dev
+  libblas-dev liblapack-dev
+  gmsh python3 python3-numpy python3-h5py python3-meshio python3-matplotlib
+)
+missing=()
+for p in "${PKGS[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "install-deps: all ${#PKGS[@]} packages present"
+  exit 0
+fi
+echo "install-deps: installing ${missing[*]}"
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update -qq
+$SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
