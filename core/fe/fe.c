@@ -264,8 +264,8 @@ int fe_quad_tri(int degree, fe_quad *q) {
     const orbit o[] = {{3, 1.0 / 6.0, 0, 1.0 / 6.0}};
     build_tri(q, 2, o, 1);
   } else if (degree <= 4) {
-    const orbit o[] = {{3, 0.445948490915965, 0, 0.5 * 0.223381589678011},
-                       {3, 0.091576213509771, 0, 0.5 * 0.109951743655322}};
+    const orbit o[] = {{3, 0.44594849091596488632, 0, 0.5 * 0.22338158967801146570},
+                       {3, 0.091576213509770743460, 0, 0.5 * 0.10995174365532186764}};
     build_tri(q, 4, o, 2);
   } else if (degree == 5) {
     const double r = sqrt(15.0);
@@ -274,9 +274,10 @@ int fe_quad_tri(int degree, fe_quad *q) {
                        {3, (6.0 + r) / 21.0, 0, 0.5 * (155.0 + r) / 1200.0}};
     build_tri(q, 5, o, 3);
   } else if (degree == 6) {
-    const orbit o[] = {{3, 0.249286745170910, 0, 0.5 * 0.116786275726379},
-                       {3, 0.063089014491502, 0, 0.5 * 0.050844906370207},
-                       {6, 0.053145049844817, 0.310352451033784, 0.5 * 0.082851075618374}};
+    const orbit o[] = {{3, 0.24928674517091042129, 0, 0.5 * 0.116786275726379366030},
+                       {3, 0.06308901449150222834, 0, 0.5 * 0.050844906370206816921},
+                       {6, 0.05314504984481694735, 0.31035245103378440542,
+                        0.5 * 0.082851075618373575194}};
     build_tri(q, 6, o, 3);
   } else {
     UTIL_CHECK(fe_quad_tri_collapsed(degree, q));
@@ -404,22 +405,26 @@ double fe_vec3_dot(const double a[3], const double b[3]) {
 /* ================================ geometry ======================================================= */
 
 int fe_tet_geometry(const double xv[4][3], fe_tet_geom *g) {
-  double hmax = 0.0;
-  for (int d = 0; d < 3; d++) g->x0[d] = xv[0][d];
+  /* locals, copied at the end (also avoids a GCC -fsanitize stringop-overflow false positive) */
+  double J[3][3], Jinv[3][3], hmax = 0.0;
   for (int j = 0; j < 3; j++)
-    for (int i = 0; i < 3; i++) g->J[i][j] = xv[j + 1][i] - xv[0][i];
+    for (int i = 0; i < 3; i++) J[i][j] = xv[j + 1][i] - xv[0][i];
   for (int e = 0; e < 6; e++) {
     const double *p = xv[fe_tet_edge[e][0]], *r = xv[fe_tet_edge[e][1]];
     const double h = sqrt((p[0] - r[0]) * (p[0] - r[0]) + (p[1] - r[1]) * (p[1] - r[1]) +
                           (p[2] - r[2]) * (p[2] - r[2]));
     if (h > hmax) hmax = h;
   }
-  g->detJ = fe_mat3_det(g->J);
-  if (!(g->detJ > 1e-14 * hmax * hmax * hmax))
+  const double det = fe_mat3_det((const double(*)[3])J);
+  if (!(det > 1e-13 * hmax * hmax * hmax))
     return UTIL_ERROR(UTIL_ERR_MESH,
                       "inverted or degenerate tet: det J = %g (max edge %g), vertex 0 = (%g, %g, %g)",
-                      g->detJ, hmax, xv[0][0], xv[0][1], xv[0][2]);
-  UTIL_CHECK(fe_mat3_inv(g->J, g->Jinv, NULL));
+                      det, hmax, xv[0][0], xv[0][1], xv[0][2]);
+  UTIL_CHECK(fe_mat3_inv((const double(*)[3])J, Jinv, NULL));
+  memcpy(g->x0, xv[0], sizeof g->x0);
+  memcpy(g->J, J, sizeof J);
+  memcpy(g->Jinv, Jinv, sizeof Jinv);
+  g->detJ = det;
   return UTIL_OK;
 }
 

@@ -101,7 +101,7 @@ typedef struct {
 } fe_tet_geom;
 
 /* Geometry of the tet with vertex coordinates xv. UTIL_ERR_MESH if the tet is inverted or degenerate
- * (det J <= 1e-14 * max edge length^3). */
+ * (det J <= 1e-13 * max edge length^3). */
 int fe_tet_geometry(const double xv[4][3], fe_tet_geom *g);
 void fe_tet_map(const fe_tet_geom *g, const double xi[3], double x[3]);      /* x = x0 + J xi */
 void fe_tet_grad(const fe_tet_geom *g, const double ghat[3], double grad[3]); /* J^{-T} ghat */
