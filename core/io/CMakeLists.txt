@@ -1,0 +1,7 @@
+# io: XDMF/HDF5 output (xdmf.c), CSV logs (csv.c); the data-file parser (config.*) is added by
+# core/io/config.cmake, owned by the config engineer.
+if(EXISTS ${CMAKE_CURRENT_LIST_DIR}/config.cmake)
+  include(${CMAKE_CURRENT_LIST_DIR}/config.cmake)
+endif()
+add_library(lamina_io STATIC xdmf.c csv.c ${LAMINA_IO_CONFIG_SOURCES})
+target_link_libraries(lamina_io PUBLIC lamina_util PkgConfig::HDF5MPI MPI::MPI_C ${MATH_LIBRARY})

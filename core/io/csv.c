@@ -1,0 +1,149 @@
+/* io/csv: rank-0 CSV logs (see csv.h and docs/output.md). */
+#define _POSIX_C_SOURCE 200809L
+#include "io/csv.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/types.h>
+#include <unistd.h>
+
+#include "util/util.h"
+
+#define IO_CSV_PATH_MAX 4096
+
+struct io_csv {
+  FILE *fp; /* rank 0 only */
+  int ncol;
+  char path[IO_CSV_PATH_MAX];
+};
+
+int io_csv_ncols(const io_csv *f) { return f ? f->ncol : 0; }
+
+static int io_csv_count_cols(const char *header) {
+  int n = 1;
+  for (const char *p = header; *p; p++) n += *p == ',';
+  return n;
+}
+
+/* mkdir -p of the directory part of path (nothing for a bare file name). */
+static int io_csv_make_parent(const char *path) {
+  char dir[IO_CSV_PATH_MAX];
+  snprintf(dir, sizeof dir, "%s", path);
+  char *slash = strrchr(dir, '/');
+  if (!slash || slash == dir) return UTIL_OK;
+  *slash = 0;
+  UTIL_CHECK(util_mkdir_p(dir));
+  return UTIL_OK;
+}
+
+/* Cut an incomplete last line (a run killed in the middle of a row) so appended rows stay
+ * aligned. fp is open for reading and writing. */
+static int io_csv_trim_partial(FILE *fp, const char *path) {
+  if (fseek(fp, 0, SEEK_END)) return UTIL_ERROR(UTIL_ERR_IO, "cannot seek '%s'", path);
+  long end = ftell(fp), pos = end;
+  while (pos > 0) {
+    if (fseek(fp, pos - 1, SEEK_SET)) return UTIL_ERROR(UTIL_ERR_IO, "cannot seek '%s'", path);
+    if (fgetc(fp) == '\n') break;
+    pos--;
+  }
+  if (pos < end && ftruncate(fileno(fp), pos))
+    return UTIL_ERROR(UTIL_ERR_IO, "cannot truncate '%s': %s", path, strerror(errno));
+  if (fseek(fp, 0, SEEK_END)) return UTIL_ERROR(UTIL_ERR_IO, "cannot seek '%s'", path);
+  return UTIL_OK;
+}
+
+/* Append mode on an existing file: compare the header line, trim a partial row. Returns 1 in
+ * *has_header if the file already had one. */
+static int io_csv_check_existing(FILE *fp, const char *path, const char *header, int *has_header) {
+  char line[8192];
+  *has_header = 0;
+  if (!fgets(line, sizeof line, fp)) return UTIL_OK; /* empty file */
+  line[strcspn(line, "\r\n")] = 0;
+  if (strcmp(line, header) != 0)
+    return UTIL_ERROR(UTIL_ERR_INPUT,
+                      "cannot append to '%s': its header '%s' differs from the expected '%s'",
+                      path, line, header);
+  *has_header = 1;
+  UTIL_CHECK(io_csv_trim_partial(fp, path));
+  return UTIL_OK;
+}
+
+static int io_csv_open_local(io_csv *f, const char *header, int append) {
+  UTIL_CHECK(io_csv_make_parent(f->path));
+  int has_header = 0;
+  if (append) f->fp = fopen(f->path, "r+");
+  if (f->fp) {
+    UTIL_CHECK(io_csv_check_existing(f->fp, f->path, header, &has_header));
+  } else {
+    f->fp = fopen(f->path, "w");
+    if (!f->fp)
+      return UTIL_ERROR(UTIL_ERR_IO, "cannot open CSV file '%s' for writing: %s", f->path,
+                        strerror(errno));
+  }
+  if (!has_header && fprintf(f->fp, "%s\n", header) < 0)
+    return UTIL_ERROR(UTIL_ERR_IO, "cannot write the header of '%s'", f->path);
+  if (fflush(f->fp)) return UTIL_ERROR(UTIL_ERR_IO, "cannot write '%s': %s", f->path, strerror(errno));
+  return UTIL_OK;
+}
+
+int io_csv_open(const char *path, const char *header, int append, io_csv **out) {
+  io_csv *f = NULL;
+  int st = UTIL_OK;
+  *out = NULL;
+  if (!path || !*path || strlen(path) >= IO_CSV_PATH_MAX)
+    st = UTIL_ERROR(UTIL_ERR_INPUT, "CSV: empty or too long path '%s'", path ? path : "(null)");
+  else if (!header || !*header || strpbrk(header, "\r\n"))
+    st = UTIL_ERROR(UTIL_ERR_INPUT, "CSV '%s': header must be one non-empty line", path);
+  else if (!(f = util_calloc(1, sizeof *f)))
+    st = util_error_trace(UTIL_ERR_MEMORY, __func__, __FILE__, __LINE__);
+  if (!st) {
+    snprintf(f->path, sizeof f->path, "%s", path);
+    f->ncol = io_csv_count_cols(header);
+    if (util_rank() == 0) st = io_csv_open_local(f, header, append);
+  }
+  st = util_agree(st);
+  if (st) {
+    if (f && f->fp) fclose(f->fp);
+    free(f);
+    return util_error_trace(st, __func__, __FILE__, __LINE__);
+  }
+  *out = f;
+  return UTIL_OK;
+}
+
+/* One value: integers as integers, everything else with 17 significant digits (round trip). */
+static int io_csv_value(FILE *fp, double v) {
+  if (isfinite(v) && v == floor(v) && fabs(v) < 1e15)
+    return fprintf(fp, "%lld", (long long)v);
+  return fprintf(fp, "%.17g", v);
+}
+
+int io_csv_row(io_csv *f, int n, const double *vals) {
+  if (!f) return UTIL_ERROR(UTIL_ERR_INPUT, "CSV: NULL file");
+  if (n != f->ncol || (n > 0 && !vals))
+    return UTIL_ERROR(UTIL_ERR_INPUT, "CSV '%s': row has %d values, the header has %d columns",
+                      f->path, n, f->ncol);
+  if (!f->fp) return UTIL_OK; /* not rank 0 */
+  int bad = 0;
+  for (int i = 0; i < n; i++) {
+    if (i && fputc(',', f->fp) == EOF) bad = 1;
+    if (io_csv_value(f->fp, vals[i]) < 0) bad = 1;
+  }
+  if (fputc('\n', f->fp) == EOF || fflush(f->fp) || bad)
+    return UTIL_ERROR(UTIL_ERR_IO, "cannot write a row to '%s': %s", f->path, strerror(errno));
+  return UTIL_OK;
+}
+
+int io_csv_close(io_csv **pf) {
+  if (!pf || !*pf) return UTIL_OK;
+  io_csv *f = *pf;
+  int st = UTIL_OK;
+  if (f->fp && fclose(f->fp))
+    st = UTIL_ERROR(UTIL_ERR_IO, "cannot close '%s': %s", f->path, strerror(errno));
+  free(f);
+  *pf = NULL;
+  return st;
+}

@@ -1,0 +1,32 @@
+/* io/csv: rank-0 CSV logs (per-step iteration counts, residuals, timings, probes); docs/output.md.
+ *
+ * Format: a header line with the column names as given ("col1,col2,..."), then one line per
+ * io_csv_row with exactly as many comma-separated values. Values are printed with full double
+ * precision (%.17g, so they read back bit-identically); values that are integers (|v| < 1e15)
+ * are printed as integers ("3", not "3.0000000000000000"). The stream is flushed after every row,
+ * so an interrupted run leaves only complete rows (an incomplete last line found when appending
+ * is cut off).
+ *
+ * Only rank 0 touches the file. io_csv_open is collective (every rank gets the same status);
+ * io_csv_row and io_csv_close are local: on ranks other than 0 they only check their arguments. */
+#ifndef LAMINA_IO_CSV_H
+#define LAMINA_IO_CSV_H
+
+typedef struct io_csv io_csv;
+
+/* Collective. Open `path` (its parent directories are created). append = 0: truncate and write
+ * the header. append = 1: keep existing rows if the file exists and its header equals `header`
+ * (else UTIL_ERR_INPUT naming both headers); write the header if the file is new or empty.
+ * Errors: UTIL_ERR_IO naming the path, UTIL_ERR_INPUT for an empty header or one with a newline. */
+int io_csv_open(const char *path, const char *header, int append, io_csv **out);
+
+/* Write one row of n values (n must equal the number of header columns, else UTIL_ERR_INPUT). */
+int io_csv_row(io_csv *f, int n, const double *vals);
+
+/* Number of columns of the header. */
+int io_csv_ncols(const io_csv *f);
+
+/* Close and free (sets *f = NULL; no-op for NULL). */
+int io_csv_close(io_csv **f);
+
+#endif
