@@ -1,5 +1,7 @@
 # Tests are registered per module in tests/<module>.cmake (one file per module so modules stay independent).
 # lamina_test(NAME name SOURCES files... LIBS libs... [RANKS n] [ARGS ...] [LABELS ...])
+# LABELS serial marks a test that needs no MPI: such tests are also built and run under
+# AddressSanitizer + UBSan by scripts/test.sh (target lamina_serial_tests).
 # registers an executable and a ctest run; RANKS > 0 runs it under mpiexec with that many ranks.
 set(LAMINA_MPIEXEC ${MPIEXEC_EXECUTABLE} --oversubscribe)
 function(lamina_add_exe name)
@@ -28,6 +30,9 @@ function(lamina_test)
     WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
   if(T_LABELS)
     set_tests_properties(${T_NAME} PROPERTIES LABELS "${T_LABELS}")
+    if("serial" IN_LIST T_LABELS)
+      set_property(GLOBAL APPEND PROPERTY LAMINA_SERIAL_TEST_EXES ${T_EXE})
+    endif()
   endif()
 endfunction()
 
@@ -36,3 +41,10 @@ list(SORT LAMINA_TEST_FRAGMENTS)
 foreach(frag ${LAMINA_TEST_FRAGMENTS})
   include(${frag})
 endforeach()
+
+get_property(LAMINA_SERIAL_EXES GLOBAL PROPERTY LAMINA_SERIAL_TEST_EXES)
+add_custom_target(lamina_serial_tests)
+if(LAMINA_SERIAL_EXES)
+  list(REMOVE_DUPLICATES LAMINA_SERIAL_EXES)
+  add_dependencies(lamina_serial_tests ${LAMINA_SERIAL_EXES})
+endif()

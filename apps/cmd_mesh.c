@@ -1,0 +1,209 @@
+/* lamina mesh: build (tube generator) or read (Gmsh MSH 4.1) the mesh of a case on rank 0,
+ * partition it with METIS (two balance constraints), distribute it, and write to
+ * <output.directory>/ the blocks
+ *   mesh.xdmf      all tets as Tetrahedron_10 with cell fields region, kind, partition and the node
+ *                  field flags (DOF_NODE_* bits: boundary tags, Gamma, rings)
+ *   boundary.xdmf  the tagged boundary faces and the interface Gamma as Triangle_6 with the cell
+ *                  field tag (MESH_FACE_*) and partition. */
+#include <stdlib.h>
+#include <string.h>
+
+#include "apps/lamina_cmd.h"
+#include "dof/dof.h"
+#include "io/xdmf.h"
+#include "mesh/mesh.h"
+#include "partition/partition.h"
+#include "util/util.h"
+
+int lamina_usage_error = 0;
+
+void lamina_cmd_mesh_usage(FILE *f) {
+  fprintf(f,
+          "usage: lamina mesh CASE.ini [-s section.key=value ...]\n"
+          "\n"
+          "Build the mesh of the case ([mesh] type = tube: the structured straight-tube generator;\n"
+          "type = gmsh: read mesh.file, a Gmsh MSH 4.1 ASCII file), partition it over the MPI ranks\n"
+          "with METIS ([partition]), and write it with its region and face tags and the partition to\n"
+          "<output.directory>/mesh.xdmf and boundary.xdmf (open them in ParaView).\n"
+          "With mesh.stats = true, print counts, volumes per region, areas per face tag and quality.\n"
+          "\n"
+          "options:\n"
+          "  -s section.key=value   override a data-file key (repeatable), e.g. -s mesh.refinement=2\n"
+          "  -h, --help             this text\n");
+}
+
+int lamina_cmd_load_config(int argc, char **argv, config *c) {
+  const char *path = NULL;
+  const char **sets = util_malloc((size_t)(argc > 0 ? argc : 1), sizeof *sets);
+  if (!sets) return UTIL_ERROR(UTIL_ERR_MEMORY, "cannot allocate the argument list");
+  int nset = 0, st = UTIL_OK;
+  for (int i = 0; i < argc && !st; i++) {
+    if (!strcmp(argv[i], "-s")) {
+      if (i + 1 >= argc) st = UTIL_ERROR(UTIL_ERR_INPUT, "option -s needs an argument section.key=value");
+      else sets[nset++] = argv[++i];
+    } else if (!strncmp(argv[i], "-s", 2) && argv[i][2]) {
+      sets[nset++] = argv[i] + 2;
+    } else if (argv[i][0] == '-') {
+      st = UTIL_ERROR(UTIL_ERR_INPUT, "unknown option '%s'", argv[i]);
+    } else if (path) {
+      st = UTIL_ERROR(UTIL_ERR_INPUT, "more than one data file: '%s' and '%s'", path, argv[i]);
+    } else {
+      path = argv[i];
+    }
+  }
+  if (!st && !path) st = UTIL_ERROR(UTIL_ERR_INPUT, "no data file given (usage: lamina <command> CASE.ini)");
+  if (st) lamina_usage_error = 1;
+  if (!st) st = config_init(path, nset, sets, c);
+  free(sets);
+  if (!st) util_log_set_level(c->output.log_level);
+  return st ? util_error_trace(st, __func__, __FILE__, __LINE__) : UTIL_OK;
+}
+
+/* Rank 0: the case's global mesh from [mesh]. */
+static int lamina_build_mesh(const config *c, mesh *m) {
+  memset(m, 0, sizeof *m);
+  if (c->mesh.type == CONFIG_MESH_GMSH) {
+    UTIL_CHECK(mesh_read_msh(c->mesh.file, m));
+    return UTIL_OK;
+  }
+  mesh_tube_params p;
+  mesh_tube_params_default(&p);
+  p.radius = c->mesh.radius;
+  p.length = c->mesh.length;
+  p.nlayers = c->mesh.n_wall_layers;
+  for (int k = 0; k < p.nlayers; k++) p.thickness[k] = c->mesh.wall_thickness[k];
+  p.n_circ = c->mesh.n_circ;
+  p.n_axial = c->mesh.n_axial;
+  p.n_radial_lumen = c->mesh.n_radial_lumen;
+  p.n_radial_layer = c->mesh.n_radial_layer;
+  p.refinement = c->mesh.refinement;
+  UTIL_CHECK(mesh_tube_create(&p, m));
+  return UTIL_OK;
+}
+
+/* The volume block: every local tet as Tetrahedron_10 over a P2 scalar numbering of all nodes. */
+static int lamina_write_volume(const config *c, const dof_mesh *dm) {
+  dof_field all;
+  UTIL_CHECK(dof_field_create(dm, "all", 2, 1, DOF_KIND_BOTH, &all));
+  int st = UTIL_OK;
+  int64_t *conn = util_malloc((size_t)dm->ntet * 10 + 1, sizeof *conn);
+  int *region = util_malloc((size_t)dm->ntet + 1, sizeof *region);
+  int *kind = util_malloc((size_t)dm->ntet + 1, sizeof *kind);
+  int *part = util_malloc((size_t)dm->ntet + 1, sizeof *part);
+  int *flags = util_malloc((size_t)all.nowned_nodes + 1, sizeof *flags);
+  io_xdmf *w = NULL;
+  if (!conn || !region || !kind || !part || !flags) st = UTIL_ERR_MEMORY;
+  for (int t = 0; !st && t < dm->ntet; t++) {
+    for (int a = 0; a < 10; a++) conn[10 * t + a] = all.node_fid[dm->tet_lnode[10 * t + a]];
+    region[t] = dm->tet_region[t];
+    kind[t] = dm->tet_kind[t];
+    part[t] = dm->rank;
+  }
+  for (int i = 0; !st && i < all.nowned_nodes; i++) flags[i] = dm->node_flags[all.owned_lnode[i]];
+  st = util_agree(st);
+  if (!st) st = io_xdmf_create(c->output.directory, "mesh", IO_CELL_TET10, all.nowned_nodes,
+                               dof_field_owned_xyz(&all), dm->ntet, conn, &w);
+  if (!st) st = io_xdmf_begin_step(w, 0.0);
+  if (!st) st = io_xdmf_cell_field_int(w, "region", region);
+  if (!st) st = io_xdmf_cell_field_int(w, "kind", kind);
+  if (!st) st = io_xdmf_cell_field_int(w, "partition", part);
+  if (!st) st = io_xdmf_node_field_int(w, "flags", flags);
+  if (!st) st = io_xdmf_end_step(w);
+  if (w) io_xdmf_close(&w);
+  free(conn), free(region), free(kind), free(part), free(flags);
+  dof_field_free(&all);
+  return st ? util_error_trace(st, __func__, __FILE__, __LINE__) : UTIL_OK;
+}
+
+/* The surface block: tagged boundary faces and the interface triangles as Triangle_6. */
+static int lamina_write_surface(const config *c, const dof_mesh *dm) {
+  char *in_set = util_calloc((size_t)dm->nnode + 1, 1);
+  if (!in_set) return util_error_trace(UTIL_ERR_MEMORY, __func__, __FILE__, __LINE__);
+  for (int l = 0; l < dm->nnode; l++) {
+    int surface_bits = dm->node_flags[l] & ((1 << MESH_FACE_NTAGS) - 1);
+    in_set[l] = surface_bits ? 1 : 0;
+  }
+  dof_field surf;
+  int st = dof_field_create_nodeset(dm, "surface", 1, in_set, &surf);
+  free(in_set);
+  if (st) return util_error_trace(st, __func__, __FILE__, __LINE__);
+  int nc = dm->nface + dm->niface;
+  int64_t *conn = util_malloc((size_t)nc * 6 + 1, sizeof *conn);
+  int *tag = util_malloc((size_t)nc + 1, sizeof *tag);
+  int *part = util_malloc((size_t)nc + 1, sizeof *part);
+  io_xdmf *w = NULL;
+  if (!conn || !tag || !part) st = UTIL_ERR_MEMORY;
+  for (int f = 0; !st && f < dm->nface; f++) {
+    for (int a = 0; a < 6; a++) conn[6 * f + a] = surf.node_fid[dm->face_lnode[6 * f + a]];
+    tag[f] = dm->face_tag[f];
+    part[f] = dm->rank;
+  }
+  for (int f = 0; !st && f < dm->niface; f++) {
+    int k = dm->nface + f;
+    for (int a = 0; a < 6; a++) conn[6 * k + a] = surf.node_fid[dm->iface_lnode[6 * f + a]];
+    tag[k] = MESH_FACE_INTERFACE;
+    part[k] = dm->rank;
+  }
+  st = util_agree(st);
+  if (!st) st = io_xdmf_create(c->output.directory, "boundary", IO_CELL_TRI6, surf.nowned_nodes,
+                               dof_field_owned_xyz(&surf), nc, conn, &w);
+  if (!st) st = io_xdmf_begin_step(w, 0.0);
+  if (!st) st = io_xdmf_cell_field_int(w, "tag", tag);
+  if (!st) st = io_xdmf_cell_field_int(w, "partition", part);
+  if (!st) st = io_xdmf_end_step(w);
+  if (w) io_xdmf_close(&w);
+  free(conn), free(tag), free(part);
+  dof_field_free(&surf);
+  return st ? util_error_trace(st, __func__, __FILE__, __LINE__) : UTIL_OK;
+}
+
+static void lamina_log_partition(const dof_mesh *dm) {
+  int64_t counts[4] = {dm->ntet, dm->nowned_node, 0, 0};
+  for (int t = 0; t < dm->ntet; t++) counts[2 + dm->tet_kind[t]]++;
+  int64_t maxc[4] = {counts[0], counts[1], counts[2], counts[3]};
+  util_allreduce_max_int64(maxc, 4);
+  double avg_f = (double)dm->ntet_kind_global[MESH_KIND_FLUID] / dm->nparts;
+  double avg_s = (double)dm->ntet_kind_global[MESH_KIND_SOLID] / dm->nparts;
+  util_log(UTIL_LOG_INFO, "partition: %d part(s); max tets per rank %lld (fluid %lld, solid %lld); "
+           "imbalance fluid %.3f, solid %.3f; max owned P2 nodes %lld",
+           dm->nparts, (long long)maxc[0], (long long)maxc[2], (long long)maxc[3],
+           avg_f > 0 ? (double)maxc[2] / avg_f : 1.0, avg_s > 0 ? (double)maxc[3] / avg_s : 1.0,
+           (long long)maxc[1]);
+}
+
+int lamina_cmd_mesh(int argc, char **argv) {
+  config c;
+  UTIL_CHECK(lamina_cmd_load_config(argc, argv, &c));
+  double t0 = util_wtime();
+  mesh m;
+  memset(&m, 0, sizeof m);
+  int st = util_rank() == 0 ? lamina_build_mesh(&c, &m) : UTIL_OK;
+  if (!st && util_rank() == 0) st = mesh_check(&m);
+  st = util_agree(st);
+  if (!st && util_rank() == 0) {
+    util_log(UTIL_LOG_INFO, "mesh: %lld vertices, %lld tets, %lld boundary faces, %lld interface faces (%.2f s)",
+             (long long)m.nv, (long long)m.ntet, (long long)m.nface, (long long)m.niface, util_wtime() - t0);
+    if (c.mesh.stats) {
+      mesh_stats s;
+      st = mesh_compute_stats(&m, &s);
+      if (!st) mesh_print_stats(&m, &s);
+    }
+  }
+  st = util_agree(st);
+  dof_mesh dm;
+  memset(&dm, 0, sizeof dm);
+  const char *method = c.partition.method == CONFIG_PARTITION_BLOCK ? "block" : "metis";
+  if (!st) st = dof_mesh_build(util_rank() == 0 ? &m : NULL, method, c.partition.imbalance, &dm);
+  mesh_free(&m);
+  if (!st) {
+    lamina_log_partition(&dm);
+    util_log(UTIL_LOG_INFO, "P2 nodes: %lld (vertices %lld, edges %lld)", (long long)dm.nnode_global,
+             (long long)dm.nv, (long long)dm.ne);
+  }
+  if (!st) st = lamina_write_volume(&c, &dm);
+  if (!st) st = lamina_write_surface(&c, &dm);
+  if (!st) util_log(UTIL_LOG_INFO, "wrote %s/mesh.xdmf and %s/boundary.xdmf (%.2f s)", c.output.directory,
+                    c.output.directory, util_wtime() - t0);
+  dof_mesh_free(&dm);
+  return st ? util_error_trace(st, __func__, __FILE__, __LINE__) : UTIL_OK;
+}
