@@ -1,0 +1,916 @@
+/* config: table-driven INI data file (see config.h and docs/data-file.md).
+ *
+ * Everything below follows KEYS[]: parsing (handler called by inih), range checks, -s overrides,
+ * config_print, config_get and the Markdown reference. A value is parsed into a scratch `value`,
+ * checked against the entry's bounds, then stored at the entry's offset in the struct. */
+#define _XOPEN_SOURCE 700
+#include "io/config.h"
+
+#include "util/util.h"
+
+#include <ctype.h>
+#include <errno.h>
+#include <ini.h>
+#include <limits.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stdint.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+/* ---- the key table ---------------------------------------------------------------------------- */
+
+typedef enum { K_INT, K_DOUBLE, K_BOOL, K_STRING, K_ENUM, K_DLIST } key_type;
+
+enum {
+  F_MIN = 1u << 0,      /* has a lower bound */
+  F_MIN_EXCL = 1u << 1, /* lower bound exclusive (value > min) */
+  F_MAX = 1u << 2,      /* has an upper bound */
+  F_MAX_EXCL = 1u << 3, /* upper bound exclusive (value < max) */
+  F_NONEMPTY = 1u << 4, /* text must not be empty */
+  F_PATH = 1u << 5      /* text is a path, resolved against the data file's directory */
+};
+#define GT (F_MIN | F_MIN_EXCL)
+#define GE F_MIN
+#define LT (F_MAX | F_MAX_EXCL)
+#define LE F_MAX
+
+typedef struct key_entry {
+  const char *section, *key;
+  key_type type;
+  const char *unit;                /* "" if dimensionless */
+  const char *def;                 /* default, as written in a data file */
+  unsigned flags;
+  double min, max;                 /* bounds (ints and doubles, and each item of a list) */
+  int multiple;                    /* ints: must be a multiple of this (0 = no constraint) */
+  const char *const *choices;      /* enums: NULL-terminated names, stored as the index */
+  size_t offset;                   /* of the value in struct config */
+  size_t size;                     /* strings: capacity; lists: capacity in items */
+  size_t count_offset;             /* lists: offset of the int item count */
+  const char *note;                /* appended to the cause of a range violation */
+  const char *doc;
+} key_entry;
+
+typedef struct section_entry {
+  const char *name, *doc;
+} section_entry;
+
+#define OFF(field) offsetof(config, field)
+#define CAP(field) sizeof(((config *)0)->field)
+#define NITEMS(field) (sizeof(((config *)0)->field) / sizeof(((config *)0)->field[0]))
+
+static const char *const MESH_TYPES[] = {"tube", "gmsh", NULL};
+static const char *const PARTITION_METHODS[] = {"metis", "block", NULL};
+static const char *const TIME_SCHEMES[] = {"bdf2", "bdf1", NULL};
+static const char *const LOG_LEVELS[] = {"error", "warn", "info", "debug", NULL}; /* = UTIL_LOG_* */
+
+static const section_entry SECTIONS[] = {
+    {"mesh", "Geometry and discretisation: the built-in straight tube (lumen plus wall layers) or a Gmsh "
+             "MSH 4.1 file."},
+    {"partition", "Distribution of the mesh over MPI ranks."},
+    {"fluid", "Blood: incompressible Newtonian fluid."},
+    {"wall", "Thick arterial wall: compressible elastic solid, optionally supported on its outer "
+             "surface by a Robin (spring and dashpot) condition."},
+    {"membrane", "Thin membrane on the fluid-wall interface (e.g. the intima); thickness 0 disables it."},
+    {"time", "Time integration."},
+    {"output", "Results and logging."},
+};
+
+static const char NU_NOTE[] = "for a compressible solid (0.5 is the incompressible limit)";
+
+static const key_entry KEYS[] = {
+    /* [mesh] */
+    {.section = "mesh", .key = "type", .type = K_ENUM, .unit = "", .def = "tube", .choices = MESH_TYPES,
+     .offset = OFF(mesh.type),
+     .doc = "Mesh source: `tube` builds the straight tube from the keys below, `gmsh` reads `file`."},
+    {.section = "mesh", .key = "file", .type = K_STRING, .unit = "", .def = "", .flags = F_PATH,
+     .offset = OFF(mesh.file), .size = CAP(mesh.file),
+     .doc = "Gmsh MSH 4.1 file (physical groups give the region tags); required when type = gmsh."},
+    {.section = "mesh", .key = "radius", .type = K_DOUBLE, .unit = "cm", .def = "0.5", .flags = GT,
+     .offset = OFF(mesh.radius), .doc = "Lumen radius of the tube."},
+    {.section = "mesh", .key = "length", .type = K_DOUBLE, .unit = "cm", .def = "5", .flags = GT,
+     .offset = OFF(mesh.length), .doc = "Length of the tube."},
+    {.section = "mesh", .key = "wall_thickness", .type = K_DLIST, .unit = "cm", .def = "0.1", .flags = GT,
+     .offset = OFF(mesh.wall_thickness), .size = NITEMS(mesh.wall_thickness),
+     .count_offset = OFF(mesh.n_wall_layers),
+     .doc = "Thickness of each wall layer, inner to outer, comma-separated (one entry per layer)."},
+    {.section = "mesh", .key = "n_circ", .type = K_INT, .unit = "", .def = "16", .flags = GE, .min = 8,
+     .multiple = 4, .offset = OFF(mesh.n_circ), .doc = "Cells around the circumference."},
+    {.section = "mesh", .key = "n_axial", .type = K_INT, .unit = "", .def = "20", .flags = GE, .min = 1,
+     .offset = OFF(mesh.n_axial), .doc = "Cells along the axis."},
+    {.section = "mesh", .key = "n_radial_lumen", .type = K_INT, .unit = "", .def = "3", .flags = GE,
+     .min = 1, .offset = OFF(mesh.n_radial_lumen), .doc = "Cells across the lumen radius."},
+    {.section = "mesh", .key = "n_radial_layer", .type = K_INT, .unit = "", .def = "2", .flags = GE,
+     .min = 1, .offset = OFF(mesh.n_radial_layer), .doc = "Cells across each wall layer."},
+    {.section = "mesh", .key = "refinement", .type = K_INT, .unit = "", .def = "1", .flags = GE | LE,
+     .min = 1, .max = 64, .offset = OFF(mesh.refinement),
+     .doc = "Refinement level: every cell count above is multiplied by this factor."},
+    {.section = "mesh", .key = "stats", .type = K_BOOL, .unit = "", .def = "false",
+     .offset = OFF(mesh.stats), .doc = "Print mesh statistics (cells, nodes, quality) after building."},
+    /* [partition] */
+    {.section = "partition", .key = "method", .type = K_ENUM, .unit = "", .def = "metis",
+     .choices = PARTITION_METHODS, .offset = OFF(partition.method),
+     .doc = "`metis` (graph partitioning of the cells) or `block` (contiguous blocks of cell numbers)."},
+    {.section = "partition", .key = "imbalance", .type = K_DOUBLE, .unit = "", .def = "1.05",
+     .flags = GE | LE, .min = 1.0, .max = 2.0, .offset = OFF(partition.imbalance),
+     .doc = "Allowed load imbalance: largest part / average part."},
+    /* [fluid] */
+    {.section = "fluid", .key = "density", .type = K_DOUBLE, .unit = "g/cm^3", .def = "1", .flags = GT,
+     .offset = OFF(fluid.density), .doc = "Fluid density."},
+    {.section = "fluid", .key = "viscosity", .type = K_DOUBLE, .unit = "g/(cm s)", .def = "0.03",
+     .flags = GT, .offset = OFF(fluid.viscosity), .doc = "Dynamic viscosity (poise)."},
+    /* [wall] */
+    {.section = "wall", .key = "density", .type = K_DOUBLE, .unit = "g/cm^3", .def = "1.2", .flags = GT,
+     .offset = OFF(wall.density), .doc = "Wall density."},
+    {.section = "wall", .key = "young", .type = K_DOUBLE, .unit = "dyne/cm^2", .def = "3e6", .flags = GT,
+     .offset = OFF(wall.young), .doc = "Young's modulus of the wall."},
+    {.section = "wall", .key = "poisson", .type = K_DOUBLE, .unit = "", .def = "0.3", .flags = GE | LT,
+     .min = 0, .max = 0.5, .offset = OFF(wall.poisson), .note = NU_NOTE,
+     .doc = "Poisson ratio of the wall (compressible: strictly below 0.5)."},
+    {.section = "wall", .key = "robin_stiffness", .type = K_DOUBLE, .unit = "dyne/cm^3", .def = "0",
+     .flags = GE, .offset = OFF(wall.robin_stiffness),
+     .doc = "Elastic support of the outer wall surface (traction = -stiffness * displacement)."},
+    {.section = "wall", .key = "robin_damping", .type = K_DOUBLE, .unit = "dyne s/cm^3", .def = "0",
+     .flags = GE, .offset = OFF(wall.robin_damping),
+     .doc = "Viscous support of the outer wall surface (traction = -damping * velocity)."},
+    /* [membrane] */
+    {.section = "membrane", .key = "thickness", .type = K_DOUBLE, .unit = "cm", .def = "0", .flags = GE,
+     .offset = OFF(membrane.thickness), .doc = "Membrane thickness; 0 disables the membrane."},
+    {.section = "membrane", .key = "density", .type = K_DOUBLE, .unit = "g/cm^3", .def = "1.2", .flags = GT,
+     .offset = OFF(membrane.density), .doc = "Membrane density."},
+    {.section = "membrane", .key = "young", .type = K_DOUBLE, .unit = "dyne/cm^2", .def = "3e6",
+     .flags = GT, .offset = OFF(membrane.young), .doc = "Young's modulus of the membrane."},
+    {.section = "membrane", .key = "poisson", .type = K_DOUBLE, .unit = "", .def = "0.3", .flags = GE | LT,
+     .min = 0, .max = 0.5, .offset = OFF(membrane.poisson), .note = NU_NOTE,
+     .doc = "Poisson ratio of the membrane."},
+    /* [time] */
+    {.section = "time", .key = "dt", .type = K_DOUBLE, .unit = "s", .def = "0.001", .flags = GT,
+     .offset = OFF(time.dt), .doc = "Time step."},
+    {.section = "time", .key = "end", .type = K_DOUBLE, .unit = "s", .def = "0.01", .flags = GT,
+     .offset = OFF(time.end), .doc = "Final time (at least one step: end >= dt)."},
+    {.section = "time", .key = "scheme", .type = K_ENUM, .unit = "", .def = "bdf2", .choices = TIME_SCHEMES,
+     .offset = OFF(time.scheme),
+     .doc = "Backward differentiation formula: `bdf2` (second order; BDF1 on the first step) or `bdf1`."},
+    /* [output] */
+    {.section = "output", .key = "directory", .type = K_STRING, .unit = "", .def = "out",
+     .flags = F_NONEMPTY, .offset = OFF(output.directory), .size = CAP(output.directory),
+     .doc = "Directory for results (created if missing; relative to the working directory)."},
+    {.section = "output", .key = "every", .type = K_INT, .unit = "", .def = "1", .flags = GE, .min = 1,
+     .offset = OFF(output.every), .doc = "Write results every n-th time step."},
+    {.section = "output", .key = "log_level", .type = K_ENUM, .unit = "", .def = "info",
+     .choices = LOG_LEVELS, .offset = OFF(output.log_level), .doc = "Verbosity of the log on rank 0."},
+};
+
+#define NKEYS ((int)(sizeof KEYS / sizeof KEYS[0]))
+#define NSECTIONS ((int)(sizeof SECTIONS / sizeof SECTIONS[0]))
+
+/* ---- small text helpers --------------------------------------------------------------------- */
+
+#define MSG_MAX 1536
+#define CAUSE_MAX 512
+#define ALLOWED_MAX 512
+
+/* snprintf for messages: silently truncates (util's message buffer is bounded anyway). */
+static void say(char *buf, size_t n, const char *fmt, ...) __attribute__((format(printf, 3, 4)));
+static void say(char *buf, size_t n, const char *fmt, ...) {
+  va_list ap;
+  va_start(ap, fmt);
+  vsnprintf(buf, n, fmt, ap);
+  va_end(ap);
+}
+
+static int ieq(const char *a, const char *b) { /* ASCII case-insensitive equality */
+  for (; *a && *b; a++, b++)
+    if (tolower((unsigned char)*a) != tolower((unsigned char)*b)) return 0;
+  return *a == *b;
+}
+
+/* Copy [s, s+n) into buf with surrounding blanks removed. */
+static void trim_copy(char *buf, size_t cap, const char *s, size_t n) {
+  while (n > 0 && isspace((unsigned char)*s)) s++, n--;
+  while (n > 0 && isspace((unsigned char)s[n - 1])) n--;
+  if (n >= cap) n = cap - 1;
+  memcpy(buf, s, n);
+  buf[n] = '\0';
+}
+
+/* Shortest %g representation that reads back to exactly v. */
+static void format_double(double v, char *buf, size_t n) {
+  for (int p = 1; p <= 17; p++) {
+    snprintf(buf, n, "%.*g", p, v);
+    if (strtod(buf, NULL) == v) return;
+  }
+}
+
+static const key_entry *find_key(const char *section, const char *key) {
+  for (int i = 0; i < NKEYS; i++)
+    if (!strcmp(KEYS[i].section, section) && !strcmp(KEYS[i].key, key)) return &KEYS[i];
+  return NULL;
+}
+
+static int known_section(const char *section) {
+  for (int i = 0; i < NSECTIONS; i++)
+    if (!strcmp(SECTIONS[i].name, section)) return 1;
+  return 0;
+}
+
+static void list_sections(char *buf, size_t n) {
+  size_t len = 0;
+  buf[0] = '\0';
+  for (int i = 0; i < NSECTIONS && len < n; i++)
+    len += (size_t)snprintf(buf + len, n - len, "%s[%s]", i ? ", " : "", SECTIONS[i].name);
+}
+
+static void list_keys(const char *section, char *buf, size_t n) {
+  size_t len = 0;
+  buf[0] = '\0';
+  for (int i = 0; i < NKEYS && len < n; i++)
+    if (!strcmp(KEYS[i].section, section))
+      len += (size_t)snprintf(buf + len, n - len, "%s%s", len ? ", " : "", KEYS[i].key);
+}
+
+/* "> 0", ">= 8", "[0, 0.5)" for an entry's bounds. */
+static void describe_bounds(const key_entry *e, char *buf, size_t n) {
+  char lo[32], hi[32];
+  format_double(e->min, lo, sizeof lo);
+  format_double(e->max, hi, sizeof hi);
+  if ((e->flags & F_MIN) && (e->flags & F_MAX))
+    snprintf(buf, n, "%c%s, %s%c", (e->flags & F_MIN_EXCL) ? '(' : '[', lo, hi, (e->flags & F_MAX_EXCL) ? ')' : ']');
+  else if (e->flags & F_MIN)
+    snprintf(buf, n, "%s %s", (e->flags & F_MIN_EXCL) ? ">" : ">=", lo);
+  else if (e->flags & F_MAX)
+    snprintf(buf, n, "%s %s", (e->flags & F_MAX_EXCL) ? "<" : "<=", hi);
+  else
+    snprintf(buf, n, "any");
+}
+
+/* The "allowed" text of an entry (messages, config_print comments and the docs). */
+static void describe_allowed(const key_entry *e, char *buf, size_t n) {
+  char b[128];
+  describe_bounds(e, b, sizeof b);
+  switch (e->type) {
+  case K_INT:
+    if (e->multiple)
+      snprintf(buf, n, "integer %s, multiple of %d", b, e->multiple);
+    else
+      snprintf(buf, n, "integer %s", b);
+    break;
+  case K_DOUBLE: snprintf(buf, n, "%s", b); break;
+  case K_BOOL: snprintf(buf, n, "true, false, yes, no, on, off, 1, 0"); break;
+  case K_STRING:
+    if (e->flags & F_PATH)
+      snprintf(buf, n, "file path, absolute or relative to the data file's directory%s",
+               (e->flags & F_NONEMPTY) ? "" : "; empty = none");
+    else
+      snprintf(buf, n, "%s", (e->flags & F_NONEMPTY) ? "non-empty text" : "any text");
+    break;
+  case K_ENUM: {
+    size_t len = 0;
+    buf[0] = '\0';
+    for (int i = 0; e->choices[i] && len < n; i++)
+      len += (size_t)snprintf(buf + len, n - len, "%s%s", i ? ", " : "", e->choices[i]);
+    break;
+  }
+  case K_DLIST:
+    snprintf(buf, n, "comma-separated list of 1 to %zu values, each %s", e->size, b);
+    break;
+  }
+}
+
+static const char *type_name(const key_entry *e) {
+  switch (e->type) {
+  case K_INT: return "integer";
+  case K_DOUBLE: return "real";
+  case K_BOOL: return "boolean";
+  case K_STRING: return (e->flags & F_PATH) ? "path" : "text";
+  case K_ENUM: return "choice";
+  case K_DLIST: return "real list";
+  }
+  return "?";
+}
+
+/* ---- parsing and checking one value ------------------------------------------------------------ */
+
+#define LIST_MAX 64 /* largest list capacity of any entry */
+_Static_assert(CONFIG_MAX_WALL_LAYERS <= LIST_MAX, "value.list too small for mesh.wall_thickness");
+
+typedef struct value {
+  long i;
+  double d;
+  bool b;
+  int count;
+  double list[LIST_MAX];
+  char text[CONFIG_PATH_MAX];
+} value;
+
+/* Bounds check of a number; 0 if inside, else a cause "must be > 0 <note>" in cause. */
+static int check_bounds(const key_entry *e, double v, char *cause, size_t n) {
+  char lo[32], hi[32];
+  format_double(e->min, lo, sizeof lo);
+  format_double(e->max, hi, sizeof hi);
+  const char *note = e->note ? e->note : "";
+  const char *sp = e->note ? " " : "";
+  if (e->flags & F_MIN) {
+    int bad = (e->flags & F_MIN_EXCL) ? !(v > e->min) : !(v >= e->min);
+    if (bad) {
+      snprintf(cause, n, "must be %s %s%s%s", (e->flags & F_MIN_EXCL) ? ">" : ">=", lo, sp, note);
+      return 1;
+    }
+  }
+  if (e->flags & F_MAX) {
+    int bad = (e->flags & F_MAX_EXCL) ? !(v < e->max) : !(v <= e->max);
+    if (bad) {
+      snprintf(cause, n, "must be %s %s%s%s", (e->flags & F_MAX_EXCL) ? "<" : "<=", hi, sp, note);
+      return 1;
+    }
+  }
+  return 0;
+}
+
+static int parse_int(const key_entry *e, const char *s, value *v, char *cause, size_t n) {
+  char *end;
+  errno = 0;
+  long x = strtol(s, &end, 10);
+  if (end == s || *end != '\0' || isspace((unsigned char)*s)) {
+    snprintf(cause, n, "not an integer");
+    return 1;
+  }
+  if (errno == ERANGE || x < INT_MIN || x > INT_MAX) {
+    snprintf(cause, n, "integer too large");
+    return 1;
+  }
+  if (check_bounds(e, (double)x, cause, n)) return 1;
+  if (e->multiple && x % e->multiple != 0) {
+    snprintf(cause, n, "must be a multiple of %d", e->multiple);
+    return 1;
+  }
+  v->i = x;
+  return 0;
+}
+
+/* strtod with a full-string check; nan and inf are rejected. */
+static int parse_real(const char *s, double *x, char *cause, size_t n) {
+  char *end;
+  errno = 0;
+  *x = strtod(s, &end);
+  if (end == s || *end != '\0' || isspace((unsigned char)*s)) {
+    snprintf(cause, n, "not a number");
+    return 1;
+  }
+  if (!isfinite(*x)) {
+    snprintf(cause, n, "not a finite number");
+    return 1;
+  }
+  return 0;
+}
+
+static int parse_double(const key_entry *e, const char *s, value *v, char *cause, size_t n) {
+  if (parse_real(s, &v->d, cause, n)) return 1;
+  return check_bounds(e, v->d, cause, n);
+}
+
+static int parse_bool(const char *s, value *v, char *cause, size_t n) {
+  static const char *const yes[] = {"true", "yes", "on", "1"}, *const no[] = {"false", "no", "off", "0"};
+  for (int i = 0; i < 4; i++) {
+    if (ieq(s, yes[i])) return v->b = true, 0;
+    if (ieq(s, no[i])) return v->b = false, 0;
+  }
+  snprintf(cause, n, "not a boolean");
+  return 1;
+}
+
+static int parse_enum(const key_entry *e, const char *s, value *v, char *cause, size_t n) {
+  for (int i = 0; e->choices[i]; i++)
+    if (ieq(s, e->choices[i])) return v->i = i, 0;
+  snprintf(cause, n, "not one of the choices");
+  return 1;
+}
+
+
+/* Comma-separated reals; each item within the entry's bounds; 1..e->size items. */
+static int parse_dlist(const key_entry *e, const char *s, value *v, char *cause, size_t n) {
+  size_t cap = e->size < LIST_MAX ? e->size : LIST_MAX;
+  v->count = 0;
+  for (const char *item = s;; item++) {
+    const char *comma = strchr(item, ',');
+    size_t len = comma ? (size_t)(comma - item) : strlen(item);
+    char buf[64], sub[CAUSE_MAX / 2];
+    trim_copy(buf, sizeof buf, item, len);
+    if ((size_t)v->count == cap) {
+      snprintf(cause, n, "more than %zu values", cap);
+      return 1;
+    }
+    if (!*buf) {
+      snprintf(cause, n, "item %d is empty", v->count + 1);
+      return 1;
+    }
+    double x;
+    if (parse_real(buf, &x, sub, sizeof sub) || check_bounds(e, x, sub, sizeof sub)) {
+      snprintf(cause, n, "item %d (%s): %s", v->count + 1, buf, sub);
+      return 1;
+    }
+    v->list[v->count++] = x;
+    if (!comma) return 0;
+    item = comma;
+  }
+}
+
+/* Text: emptiness, characters that would not survive config_print -> reload, path resolution
+ * against base (if given and the path is relative), capacity. */
+static int parse_text(const key_entry *e, const char *s, const char *base, value *v, char *cause,
+                      size_t n) {
+  if ((e->flags & F_NONEMPTY) && !*s) {
+    snprintf(cause, n, "must not be empty");
+    return 1;
+  }
+  for (const char *p = s; *p; p++) {
+    if (iscntrl((unsigned char)*p)) {
+      snprintf(cause, n, "contains a control character");
+      return 1;
+    }
+    if (*p == ';' && p > s && isspace((unsigned char)p[-1])) {
+      snprintf(cause, n, "contains ' ;', which starts a comment in a data file");
+      return 1;
+    }
+  }
+  int len;
+  if ((e->flags & F_PATH) && base && *base && *s && s[0] != '/')
+    len = snprintf(v->text, sizeof v->text, "%s/%s", base, s);
+  else
+    len = snprintf(v->text, sizeof v->text, "%s", s);
+  size_t cap = e->size < sizeof v->text ? e->size : sizeof v->text;
+  if (len < 0 || (size_t)len >= cap) {
+    snprintf(cause, n, "longer than %zu characters", cap - 1);
+    return 1;
+  }
+  return 0;
+}
+
+/* Parse text s (already trimmed) for entry e into v, with all per-key checks. */
+static int parse_value(const key_entry *e, const char *s, const char *base, value *v, char *cause,
+                       size_t n) {
+  if (!*s && e->type != K_STRING) {
+    snprintf(cause, n, "empty value");
+    return 1;
+  }
+  switch (e->type) {
+  case K_INT: return parse_int(e, s, v, cause, n);
+  case K_DOUBLE: return parse_double(e, s, v, cause, n);
+  case K_BOOL: return parse_bool(s, v, cause, n);
+  case K_ENUM: return parse_enum(e, s, v, cause, n);
+  case K_DLIST: return parse_dlist(e, s, v, cause, n);
+  case K_STRING: return parse_text(e, s, base, v, cause, n);
+  }
+  snprintf(cause, n, "internal error: unknown key type");
+  return 1;
+}
+
+static void store_value(const key_entry *e, const value *v, config *c) {
+  char *p = (char *)c + e->offset;
+  switch (e->type) {
+  case K_INT:
+  case K_ENUM: *(int *)p = (int)v->i; break;
+  case K_DOUBLE: *(double *)p = v->d; break;
+  case K_BOOL: *(bool *)p = v->b; break;
+  case K_STRING: snprintf(p, e->size, "%s", v->text); break;
+  case K_DLIST:
+    memcpy(p, v->list, (size_t)v->count * sizeof(double));
+    *(int *)((char *)c + e->count_offset) = v->count;
+    break;
+  }
+}
+
+/* The stored value as a data file would write it. Invalid enum indices or list counts produce text
+ * that does not parse (so config_validate reports them). */
+static void format_value(const key_entry *e, const config *c, char *buf, size_t n) {
+  const char *p = (const char *)c + e->offset;
+  buf[0] = '\0';
+  switch (e->type) {
+  case K_INT: snprintf(buf, n, "%d", *(const int *)p); break;
+  case K_DOUBLE: format_double(*(const double *)p, buf, n); break;
+  case K_BOOL: snprintf(buf, n, "%s", *(const bool *)p ? "true" : "false"); break;
+  case K_STRING: snprintf(buf, n, "%.*s", (int)strnlen(p, e->size), p); break;
+  case K_ENUM: {
+    int k = *(const int *)p, m = 0;
+    while (e->choices[m]) m++;
+    if (k >= 0 && k < m)
+      snprintf(buf, n, "%s", e->choices[k]);
+    else
+      snprintf(buf, n, "<invalid choice index %d>", k);
+    break;
+  }
+  case K_DLIST: {
+    int count = *(const int *)((const char *)c + e->count_offset);
+    if (count < 1 || (size_t)count > e->size) {
+      snprintf(buf, n, "<invalid item count %d>", count);
+      break;
+    }
+    size_t len = 0;
+    for (int i = 0; i < count && len < n; i++) {
+      char x[32];
+      format_double(((const double *)p)[i], x, sizeof x);
+      len += (size_t)snprintf(buf + len, n - len, "%s%s", i ? ", " : "", x);
+    }
+    break;
+  }
+  }
+}
+
+/* "<loc>: [section] key = value: <cause>; allowed: <allowed>" */
+static void value_message(char *msg, size_t n, const char *loc, const key_entry *e, const char *text,
+                          const char *cause) {
+  char allowed[ALLOWED_MAX];
+  describe_allowed(e, allowed, sizeof allowed);
+  say(msg, n, "%s: [%s] %s = %s: %s; allowed: %s", loc, e->section, e->key, text, cause, allowed);
+}
+
+/* Messages for a section or key that is not in the table. */
+static void unknown_message(char *msg, size_t n, const char *loc, const char *section, const char *key,
+                            const char *text) {
+  char allowed[ALLOWED_MAX];
+  if (!*section) {
+    list_sections(allowed, sizeof allowed);
+    say(msg, n, "%s: %s = %s: key outside of any section; allowed: put it under one of %s", loc, key,
+             text, allowed);
+  } else if (!known_section(section)) {
+    list_sections(allowed, sizeof allowed);
+    say(msg, n, "%s: [%s] %s = %s: unknown section [%s]; allowed: %s", loc, section, key, text,
+             section, allowed);
+  } else {
+    list_keys(section, allowed, sizeof allowed);
+    say(msg, n, "%s: [%s] %s = %s: unknown key '%s' in [%s]; allowed: %s", loc, section, key, text,
+             key, section, allowed);
+  }
+}
+
+/* ---- defaults, introspection -------------------------------------------------------------------- */
+
+void config_defaults(config *c) {
+  memset(c, 0, sizeof *c);
+  for (int i = 0; i < NKEYS; i++) {
+    value v;
+    char cause[CAUSE_MAX];
+    if (parse_value(&KEYS[i], KEYS[i].def, NULL, &v, cause, sizeof cause)) {
+      /* a bug in the table, not a user error: fail loudly */
+      fprintf(stderr, "lamina: internal error: default of [%s] %s = %s: %s\n", KEYS[i].section, KEYS[i].key,
+              KEYS[i].def, cause);
+      abort();
+    }
+    store_value(&KEYS[i], &v, c);
+  }
+}
+
+int config_key_count(void) { return NKEYS; }
+
+int config_key_at(int i, const char **section, const char **key) {
+  if (i < 0 || i >= NKEYS) return UTIL_ERROR(UTIL_ERR_INPUT, "key index %d outside [0, %d)", i, NKEYS);
+  *section = KEYS[i].section;
+  *key = KEYS[i].key;
+  return 0;
+}
+
+const char *config_source_dir(const config *c) { return c->source_dir; }
+
+/* Split "section.key" (dot before end) into trimmed parts. 0 on success. */
+static int split_name(const char *s, const char *end, char *section, size_t ns, char *key, size_t nk) {
+  const char *dot = memchr(s, '.', (size_t)(end - s));
+  if (!dot) return 1;
+  trim_copy(section, ns, s, (size_t)(dot - s));
+  trim_copy(key, nk, dot + 1, (size_t)(end - dot - 1));
+  return 0;
+}
+
+int config_get(const config *c, const char *name, char *buf, size_t n) {
+  char section[128], key[128];
+  if (split_name(name, name + strlen(name), section, sizeof section, key, sizeof key))
+    return UTIL_ERROR(UTIL_ERR_INPUT, "config_get: '%s' is not of the form section.key", name);
+  const key_entry *e = find_key(section, key);
+  if (!e) {
+    char msg[MSG_MAX];
+    unknown_message(msg, sizeof msg, "config_get", section, key, "?");
+    return UTIL_ERROR(UTIL_ERR_INPUT, "%s", msg);
+  }
+  char text[CONFIG_PATH_MAX + 64];
+  format_value(e, c, text, sizeof text);
+  if (strlen(text) >= n) return UTIL_ERROR(UTIL_ERR_INPUT, "config_get: buffer of %zu bytes too small for %s", n, name);
+  memcpy(buf, text, strlen(text) + 1);
+  return 0;
+}
+
+/* ---- reading a data file ------------------------------------------------------------------------ */
+
+typedef struct parse_ctx {
+  FILE *f;
+  const char *path;
+  char dir[CONFIG_PATH_MAX];     /* absolute directory of the data file */
+  config *c;
+  int lineno;                    /* line most recently handed to inih (= inih's own count) */
+  int indented;                  /* that line starts with a blank (inih: continuation line) */
+  char raw[1024];                /* that line, trimmed */
+  int status, err_line;          /* first error found by reader or handler */
+  char msg[MSG_MAX];
+  int seen[NKEYS];               /* line where each key was set (0 = not yet) */
+  char prev_section[128], prev_key[128];
+  value v;                       /* scratch (large: keep it off the stack) */
+} parse_ctx;
+
+static void ctx_fail(parse_ctx *p) {
+  p->status = UTIL_ERR_INPUT;
+  p->err_line = p->lineno;
+}
+
+/* fgets-style reader for ini_parse_stream: counts lines, rejects lines longer than inih's buffer
+ * (inih would split them), and checks section headers (inih does not report an empty section). */
+static char *config_reader(char *str, int num, void *stream) {
+  parse_ctx *p = stream;
+  if (p->status || !fgets(str, num, p->f)) return NULL;
+  p->lineno++;
+  size_t len = strlen(str);
+  if (len > 0 && str[len - 1] != '\n' && (int)len == num - 1) {
+    int ch = getc(p->f);
+    if (ch != EOF) {
+      say(p->msg, sizeof p->msg, "%s:%d: line longer than %d characters; allowed: shorter lines", p->path,
+               p->lineno, num - 3);
+      ctx_fail(p);
+      return NULL;
+    }
+  }
+  const char *s = str;
+  if (p->lineno == 1 && !strncmp(s, "\xEF\xBB\xBF", 3)) s += 3, len -= 3; /* UTF-8 BOM */
+  p->indented = len > 0 && (*s == ' ' || *s == '\t');
+  trim_copy(p->raw, sizeof p->raw, s, len);
+  if (p->raw[0] == '[') {
+    p->prev_section[0] = p->prev_key[0] = '\0';
+    const char *close = strchr(p->raw, ']');
+    if (close) {
+      char name[128];
+      trim_copy(name, sizeof name, p->raw + 1, (size_t)(close - p->raw - 1));
+      if (!known_section(name)) {
+        char allowed[ALLOWED_MAX];
+        list_sections(allowed, sizeof allowed);
+        say(p->msg, sizeof p->msg, "%s:%d: [%s]: unknown section [%s]; allowed: %s", p->path, p->lineno,
+                 name, name, allowed);
+        ctx_fail(p);
+        return NULL;
+      }
+    }
+  }
+  return str;
+}
+
+static int config_handler(void *user, const char *section_raw, const char *key, const char *text) {
+  parse_ctx *p = user;
+  if (p->status) return 0;
+  char loc[CONFIG_PATH_MAX + 32], section[128], cause[CAUSE_MAX];
+  snprintf(loc, sizeof loc, "%s:%d", p->path, p->lineno);
+  trim_copy(section, sizeof section, section_raw, strlen(section_raw));
+  if (p->indented && !strcmp(key, p->prev_key) && !strcmp(section, p->prev_section)) {
+    say(p->msg, sizeof p->msg,
+        "%s: [%s] %s: indented line '%s' is read as a continuation of the value of %s; allowed: one "
+        "'key = value' per line, without leading blanks",
+        loc, section, key, p->raw, key);
+    ctx_fail(p);
+    return 0;
+  }
+  snprintf(p->prev_section, sizeof p->prev_section, "%s", section);
+  snprintf(p->prev_key, sizeof p->prev_key, "%s", key);
+  const key_entry *e = find_key(section, key);
+  if (!e) {
+    unknown_message(p->msg, sizeof p->msg, loc, section, key, text);
+    ctx_fail(p);
+    return 0;
+  }
+  int idx = (int)(e - KEYS);
+  if (p->seen[idx]) {
+    snprintf(cause, sizeof cause, "duplicate key (already set on line %d)", p->seen[idx]);
+    say(p->msg, sizeof p->msg, "%s: [%s] %s = %s: %s; allowed: each key once per file", loc, section, key,
+             text, cause);
+    ctx_fail(p);
+    return 0;
+  }
+  if (parse_value(e, text, p->dir, &p->v, cause, sizeof cause)) {
+    value_message(p->msg, sizeof p->msg, loc, e, text, cause);
+    ctx_fail(p);
+    return 0;
+  }
+  store_value(e, &p->v, p->c);
+  p->seen[idx] = p->lineno;
+  return 1;
+}
+
+/* Absolute directory of a file path (the path itself need not be absolute). */
+static void directory_of(const char *path, char *dir, size_t n) {
+  char tmp[CONFIG_PATH_MAX];
+  const char *slash = strrchr(path, '/');
+  if (!slash)
+    snprintf(tmp, sizeof tmp, ".");
+  else if (slash == path)
+    snprintf(tmp, sizeof tmp, "/");
+  else
+    snprintf(tmp, sizeof tmp, "%.*s", (int)(slash - path), path);
+  char *abs = realpath(tmp, NULL);
+  snprintf(dir, n, "%s", abs ? abs : tmp);
+  free(abs);
+}
+
+/* Text of line `line` of f (1-based), trimmed, for the malformed-line message. */
+static void line_text(FILE *f, int line, char *buf, size_t n) {
+  char tmp[1024];
+  buf[0] = '\0';
+  rewind(f);
+  for (int i = 1; fgets(tmp, sizeof tmp, f); i++)
+    if (i == line) {
+      trim_copy(buf, n, tmp, strlen(tmp));
+      return;
+    }
+}
+
+/* After ini_parse_stream returned ret: the earliest error, as a util error. */
+static int parse_result(parse_ctx *p, int ret) {
+  if (ret == -2) return UTIL_ERROR(UTIL_ERR_MEMORY, "%s: inih could not allocate its line buffer", p->path);
+  if (ferror(p->f)) return UTIL_ERROR(UTIL_ERR_IO, "%s: read error: %s", p->path, strerror(errno));
+  if (ret > 0 && (!p->status || ret < p->err_line)) {
+    char text[1024];
+    line_text(p->f, ret, text, sizeof text);
+    return UTIL_ERROR(UTIL_ERR_INPUT,
+                      "%s:%d: '%s': malformed line; allowed: '[section]', 'key = value', or a comment "
+                      "starting with ; or #",
+                      p->path, ret, text);
+  }
+  if (p->status) return UTIL_ERROR(p->status, "%s", p->msg);
+  return 0;
+}
+
+int config_load(const char *path, config *c) {
+  config_defaults(c);
+  parse_ctx *p;
+  UTIL_CALLOC(p, 1);
+  p->f = fopen(path, "r");
+  if (!p->f) {
+    int err = errno;
+    free(p);
+    return UTIL_ERROR(UTIL_ERR_IO, "cannot open data file '%s': %s", path, strerror(err));
+  }
+  p->path = path;
+  p->c = c;
+  directory_of(path, p->dir, sizeof p->dir);
+  int ret = ini_parse_stream(config_reader, p, config_handler, p);
+  int st = parse_result(p, ret);
+  fclose(p->f);
+  if (!st) {
+    snprintf(c->source_file, sizeof c->source_file, "%s", path);
+    snprintf(c->source_dir, sizeof c->source_dir, "%s", p->dir);
+  }
+  free(p);
+  return st ? util_error_trace(st, __func__, __FILE__, __LINE__) : 0;
+}
+
+/* ---- -s overrides, validation ------------------------------------------------------------------- */
+
+int config_set(config *c, const char *assignment) {
+  char loc[CONFIG_PATH_MAX + 16], section[128], key[128], msg[MSG_MAX], cause[CAUSE_MAX];
+  snprintf(loc, sizeof loc, "-s %s", assignment);
+  const char *eq = strchr(assignment, '=');
+  if (!eq || split_name(assignment, eq, section, sizeof section, key, sizeof key))
+    return UTIL_ERROR(UTIL_ERR_INPUT, "%s: malformed override; allowed: section.key=value (e.g. -s time.dt=0.001)",
+                      loc);
+  char text[CONFIG_PATH_MAX];
+  trim_copy(text, sizeof text, eq + 1, strlen(eq + 1));
+  const key_entry *e = find_key(section, key);
+  if (!e) {
+    unknown_message(msg, sizeof msg, loc, section, key, text);
+    return UTIL_ERROR(UTIL_ERR_INPUT, "%s", msg);
+  }
+  char cwd[CONFIG_PATH_MAX];
+  if (!getcwd(cwd, sizeof cwd)) cwd[0] = '\0';
+  value *v;
+  UTIL_ALLOC(v, 1);
+  int bad = parse_value(e, text, cwd, v, cause, sizeof cause);
+  if (!bad) store_value(e, v, c);
+  free(v);
+  if (bad) {
+    value_message(msg, sizeof msg, loc, e, text, cause);
+    return UTIL_ERROR(UTIL_ERR_INPUT, "%s", msg);
+  }
+  return 0;
+}
+
+int config_validate(const config *c) {
+  value *v;
+  UTIL_ALLOC(v, 1);
+  char text[CONFIG_PATH_MAX + 64], cause[CAUSE_MAX], msg[MSG_MAX];
+  for (int i = 0; i < NKEYS; i++) {
+    format_value(&KEYS[i], c, text, sizeof text);
+    if (parse_value(&KEYS[i], text, NULL, v, cause, sizeof cause)) {
+      free(v);
+      value_message(msg, sizeof msg, "invalid configuration", &KEYS[i], text, cause);
+      return UTIL_ERROR(UTIL_ERR_INPUT, "%s", msg);
+    }
+  }
+  free(v);
+  char a[32], b[32];
+  if (!(c->time.end >= c->time.dt)) {
+    format_double(c->time.end, a, sizeof a);
+    format_double(c->time.dt, b, sizeof b);
+    return UTIL_ERROR(UTIL_ERR_INPUT,
+                      "invalid configuration: [time] end = %s is smaller than [time] dt = %s; allowed: end >= dt "
+                      "(at least one time step)",
+                      a, b);
+  }
+  if (c->mesh.type == CONFIG_MESH_GMSH && !c->mesh.file[0])
+    return UTIL_ERROR(UTIL_ERR_INPUT,
+                      "invalid configuration: [mesh] type = gmsh but [mesh] file is empty; allowed: give the .msh "
+                      "file in [mesh] file");
+  return 0;
+}
+
+int config_init(const char *path, int n_set, const char *const *set, config *c) {
+  if (path)
+    UTIL_CHECK(config_load(path, c));
+  else
+    config_defaults(c);
+  for (int i = 0; i < n_set; i++) UTIL_CHECK(config_set(c, set[i]));
+  UTIL_CHECK(config_validate(c));
+  return 0;
+}
+
+/* ---- printing ------------------------------------------------------------------------------------ */
+
+/* "; text" wrapped at about 96 columns (data file lines must stay below inih's 200-byte limit). */
+static void print_comment(FILE *f, const char *text) {
+  const size_t width = 94;
+  while (*text) {
+    size_t len = strlen(text), cut = len;
+    if (len > width) {
+      cut = width;
+      while (cut > 0 && text[cut] != ' ') cut--;
+      if (cut == 0) cut = width;
+    }
+    fprintf(f, "; %.*s\n", (int)cut, text);
+    text += cut;
+    while (*text == ' ') text++;
+  }
+}
+
+int config_print(const config *c, FILE *f) {
+  char text[CONFIG_PATH_MAX + 64], allowed[ALLOWED_MAX];
+  fprintf(f, "; lamina effective configuration (config_print); a valid data file\n");
+  fprintf(f, "; source: %s\n", c->source_file[0] ? c->source_file : "(defaults)");
+  for (int s = 0; s < NSECTIONS; s++) {
+    fprintf(f, "\n[%s]\n", SECTIONS[s].name);
+    for (int i = 0; i < NKEYS; i++) {
+      const key_entry *e = &KEYS[i];
+      if (strcmp(e->section, SECTIONS[s].name)) continue;
+      describe_allowed(e, allowed, sizeof allowed);
+      format_value(e, c, text, sizeof text);
+      char comment[2 * ALLOWED_MAX];
+      say(comment, sizeof comment, "%s%s%s%s Allowed: %s.", e->doc, *e->unit ? " Unit: " : "", e->unit,
+          *e->unit ? "." : "", allowed);
+      print_comment(f, comment);
+      fprintf(f, "%s = %s\n", e->key, text);
+    }
+  }
+  if (fflush(f) || ferror(f)) return UTIL_ERROR(UTIL_ERR_IO, "config_print: write error: %s", strerror(errno));
+  return 0;
+}
+
+/* Markdown table cell: '|' escaped. */
+static void md_cell(FILE *f, const char *s) {
+  fputs("| ", f);
+  for (; *s; s++) {
+    if (*s == '|') fputc('\\', f);
+    fputc(*s, f);
+  }
+  fputc(' ', f);
+}
+
+int config_write_reference_markdown(FILE *f) {
+  char allowed[ALLOWED_MAX], buf[256];
+  fprintf(f, "%s\n", CONFIG_DOC_BEGIN);
+  fprintf(f, "<!-- generated from the key table in core/io/config.c: do not edit by hand -->\n");
+  for (int s = 0; s < NSECTIONS; s++) {
+    fprintf(f, "\n### [%s]\n\n%s\n\n", SECTIONS[s].name, SECTIONS[s].doc);
+    fprintf(f, "| key | type | unit | default | allowed | meaning |\n|---|---|---|---|---|---|\n");
+    for (int i = 0; i < NKEYS; i++) {
+      const key_entry *e = &KEYS[i];
+      if (strcmp(e->section, SECTIONS[s].name)) continue;
+      snprintf(buf, sizeof buf, "`%s`", e->key);
+      md_cell(f, buf);
+      md_cell(f, type_name(e));
+      md_cell(f, *e->unit ? e->unit : "-");
+      if (*e->def)
+        snprintf(buf, sizeof buf, "`%s`", e->def);
+      else
+        snprintf(buf, sizeof buf, "(empty)");
+      md_cell(f, buf);
+      describe_allowed(e, allowed, sizeof allowed);
+      md_cell(f, allowed);
+      md_cell(f, e->doc);
+      fputs("|\n", f);
+    }
+  }
+  fprintf(f, "\n%s\n", CONFIG_DOC_END);
+  if (ferror(f)) return UTIL_ERROR(UTIL_ERR_IO, "config_write_reference_markdown: write error");
+  return 0;
+}

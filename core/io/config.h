@@ -1,0 +1,133 @@
+/* config: the data file (INI, parsed with inih) read once into a typed struct, validated with
+ * messages naming file, line, section, key, value, cause and the allowed range.
+ *
+ * One static table of keys in config.c is the single source of truth: parser, validator, the
+ * `-s section.key=value` overrides, config_print and the key reference in docs/data-file.md
+ * (config_write_reference_markdown) are all driven by it. To add a parameter: add a field to the
+ * section struct below and one row to the table in config.c, then regenerate the docs
+ * (`config_gen_docs --update`, see docs/data-file.md).
+ *
+ * Typical life cycle of a program:
+ *   config c;
+ *   UTIL_CHECK(config_load("case.ini", &c));        // defaults, then the file (per-key checks)
+ *   for each -s argument: UTIL_CHECK(config_set(&c, arg));
+ *   UTIL_CHECK(config_validate(&c));                // per-key ranges again + cross-key checks
+ * or all three in one call: config_init(path, n_set, sets, &c).
+ *
+ * The struct is plain data (no pointers): it may be copied with memcpy or broadcast as bytes.
+ * Units are CGS throughout: cm, g, s, dyne/cm^2. */
+#ifndef LAMINA_CONFIG_H
+#define LAMINA_CONFIG_H
+
+#include <stdbool.h>
+#include <stddef.h>
+#include <stdio.h>
+
+#define CONFIG_PATH_MAX 4096      /* capacity of path and text values (bytes, with the NUL) */
+#define CONFIG_MAX_WALL_LAYERS 8  /* maximum entries of mesh.wall_thickness */
+
+/* Enumerated values: the integer stored is the index of the name in the table's choice list. */
+enum { CONFIG_MESH_TUBE = 0, CONFIG_MESH_GMSH = 1 };
+enum { CONFIG_PARTITION_METIS = 0, CONFIG_PARTITION_BLOCK = 1 };
+enum { CONFIG_TIME_BDF2 = 0, CONFIG_TIME_BDF1 = 1 };
+/* output.log_level stores UTIL_LOG_ERROR/WARN/INFO/DEBUG (0..3) from util/util.h. */
+
+typedef struct config_mesh {
+  int type;                        /* CONFIG_MESH_TUBE | CONFIG_MESH_GMSH */
+  char file[CONFIG_PATH_MAX];      /* .msh path, resolved against the data file's directory; "" = none */
+  double radius;                   /* lumen radius [cm] */
+  double length;                   /* tube length [cm] */
+  int n_wall_layers;               /* number of entries in wall_thickness (1..CONFIG_MAX_WALL_LAYERS) */
+  double wall_thickness[CONFIG_MAX_WALL_LAYERS]; /* thickness of each wall layer, inner to outer [cm] */
+  int n_circ;                      /* cells around the circumference (multiple of 4, >= 8) */
+  int n_axial;                     /* cells along the axis */
+  int n_radial_lumen;              /* cells across the lumen radius */
+  int n_radial_layer;              /* cells across each wall layer */
+  int refinement;                  /* uniform refinement factor applied to all cell counts */
+  bool stats;                      /* print mesh statistics */
+} config_mesh;
+
+typedef struct config_partition {
+  int method;                      /* CONFIG_PARTITION_METIS | CONFIG_PARTITION_BLOCK */
+  double imbalance;                /* allowed load imbalance (METIS ufactor = 1000 (imbalance - 1)) */
+} config_partition;
+
+typedef struct config_fluid {
+  double density;                  /* rho_f [g/cm^3] */
+  double viscosity;                /* mu [g/(cm s)] (poise) */
+} config_fluid;
+
+typedef struct config_wall {
+  double density;                  /* rho_s [g/cm^3] */
+  double young;                    /* E [dyne/cm^2] */
+  double poisson;                  /* nu, [0, 0.5) */
+  double robin_stiffness;          /* elastic support of the outer surface [dyne/cm^3] */
+  double robin_damping;            /* viscous support of the outer surface [dyne s/cm^3] */
+} config_wall;
+
+typedef struct config_membrane {
+  double thickness;                /* h_m [cm]; 0 = no membrane */
+  double density;                  /* [g/cm^3] */
+  double young;                    /* [dyne/cm^2] */
+  double poisson;                  /* [0, 0.5) */
+} config_membrane;
+
+typedef struct config_time {
+  double dt;                       /* time step [s] */
+  double end;                      /* final time [s] */
+  int scheme;                      /* CONFIG_TIME_BDF2 | CONFIG_TIME_BDF1 */
+} config_time;
+
+typedef struct config_output {
+  char directory[CONFIG_PATH_MAX]; /* output directory (relative to the working directory) */
+  int every;                       /* write every n-th step */
+  int log_level;                   /* UTIL_LOG_ERROR .. UTIL_LOG_DEBUG */
+} config_output;
+
+typedef struct config {
+  config_mesh mesh;
+  config_partition partition;
+  config_fluid fluid;
+  config_wall wall;
+  config_membrane membrane;
+  config_time time;
+  config_output output;
+  char source_file[CONFIG_PATH_MAX]; /* data file as given to config_load ("" if none) */
+  char source_dir[CONFIG_PATH_MAX];  /* absolute directory of the data file ("" if none) */
+} config;
+
+/* Every key at its default value (no data file). */
+void config_defaults(config *c);
+/* Defaults, then the keys of the INI file at path. Each key is checked (type and range) as it is read.
+ * UTIL_ERR_IO if the file cannot be opened; UTIL_ERR_INPUT for an unknown section or key, a value of
+ * the wrong type or out of range, a duplicate key or a malformed line, with the message
+ * "<file>:<line>: [section] key = value: <cause>; allowed: <range or choices>".
+ * Cross-key checks are NOT done here (overrides may follow): call config_validate. */
+int config_load(const char *path, config *c);
+/* Apply one override "section.key=value" (the argument of -s) with the same checks; errors read
+ * "-s section.key=value: [section] key = value: <cause>; allowed: ...". Relative paths given
+ * here are resolved against the current working directory. */
+int config_set(config *c, const char *assignment);
+/* Re-check every key's range and the cross-key constraints (time.end >= time.dt, a gmsh mesh needs
+ * mesh.file). UTIL_ERR_INPUT naming the keys and values on failure. */
+int config_validate(const config *c);
+/* config_load (or config_defaults if path is NULL), then each override, then config_validate. */
+int config_init(const char *path, int n_set, const char *const *set, config *c);
+
+/* The effective configuration as a valid INI file (reloads to the same values), one comment per key. */
+int config_print(const config *c, FILE *f);
+/* The value of "section.key" formatted as config_print writes it. */
+int config_get(const config *c, const char *name, char *buf, size_t n);
+/* Introspection of the key table: number of keys, and section/key of entry i (0 <= i < count). */
+int config_key_count(void);
+int config_key_at(int i, const char **section, const char **key);
+/* Directory of the data file (absolute; "" when the configuration did not come from a file). */
+const char *config_source_dir(const config *c);
+
+/* Markdown key reference (one table per section) generated from the key table; docs/data-file.md
+ * embeds it between the markers CONFIG_DOC_BEGIN and CONFIG_DOC_END. */
+#define CONFIG_DOC_BEGIN "<!-- BEGIN GENERATED KEY REFERENCE (config_write_reference_markdown) -->"
+#define CONFIG_DOC_END "<!-- END GENERATED KEY REFERENCE -->"
+int config_write_reference_markdown(FILE *f);
+
+#endif
