@@ -510,3 +510,34 @@ int fe_tri_p2_eval(const double xv[3][3], const fe_quad *q, fe_tri_p2_table *t) 
   }
   return UTIL_OK;
 }
+
+/* Face f: points xi = fe_tet_face_point(f, s_k); n, dA from the face triangle (vertices in
+ * fe_tet_face order, so n is outward); gradients are the tet's J^{-T} gradhat phi. */
+int fe_tet_face_p2_eval(const double xv[4][3], int f, const fe_quad *q, fe_tet_face_table *t) {
+  if (f < 0 || f > 3) return UTIL_ERROR(UTIL_ERR_INPUT, "local face index %d not in 0..3", f);
+  if (q->dim != 2 || q->npts < 1 || q->npts > FE_QUAD_MAX)
+    return UTIL_ERROR(UTIL_ERR_INPUT,
+                      "fe_tet_face_p2_eval needs a triangle rule (got dim %d, %d points)", q->dim,
+                      q->npts);
+  fe_tet_geom *g = &t->geom;
+  UTIL_CHECK(fe_tet_geometry(xv, g));
+  double xf[3][3];
+  fe_tri_geom tg;
+  for (int k = 0; k < 3; k++) memcpy(xf[k], xv[fe_tet_face[f][k]], sizeof xf[k]);
+  UTIL_CHECK(fe_tri_geometry((const double(*)[3])xf, &tg));
+  t->npts = q->npts;
+  t->face = f;
+  memcpy(t->n, tg.n, sizeof t->n);
+  t->area = 0.5 * tg.dA;
+  for (int i = 0; i < 4; i++) fe_tet_grad(g, tet_dl[i], t->dphi1[i]);
+  for (int k = 0; k < q->npts; k++) {
+    double ref[10][3];
+    fe_tet_face_point(f, q->xi[k], t->xi[k]);
+    fe_tet_map(g, t->xi[k], t->x[k]);
+    t->wda[k] = tg.dA * q->w[k];
+    fe_tet_p1_basis(t->xi[k], t->phi1[k], NULL);
+    fe_tet_p2_basis(t->xi[k], t->phi2[k], ref);
+    for (int i = 0; i < 10; i++) fe_tet_grad(g, ref[i], t->dphi2[k][i]);
+  }
+  return UTIL_OK;
+}

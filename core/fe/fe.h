@@ -153,4 +153,26 @@ typedef struct {
  * t->geom.n. Errors: UTIL_ERR_INPUT for a tet rule, UTIL_ERR_MESH for a degenerate triangle. */
 int fe_tri_p2_eval(const double xv[3][3], const fe_quad *q, fe_tri_p2_table *t);
 
+/* Tet basis functions on a local face f (face quadrature with a triangle rule): values and VOLUME
+ * gradients of the tet's P1/P2 basis at the face points, with the outward unit normal and the area
+ * weights. For boundary terms that need the full 3D gradient (tractions sigma(u) n, Neumann loads). */
+typedef struct {
+  int npts;
+  int face;                          /* local face index, opposite vertex `face` */
+  fe_tet_geom geom;
+  double n[3];                       /* outward unit normal of the face */
+  double area;
+  double xi[FE_QUAD_MAX][3];         /* tet reference coordinates of the face points */
+  double x[FE_QUAD_MAX][3];          /* physical points */
+  double wda[FE_QUAD_MAX];           /* area weights (sum = face area) */
+  double phi2[FE_QUAD_MAX][10];      /* tet P2 values (only fe_tet_face_nodes[face] are non-zero) */
+  double dphi2[FE_QUAD_MAX][10][3];  /* tet P2 physical (3D) gradients */
+  double phi1[FE_QUAD_MAX][4];       /* tet P1 values */
+  double dphi1[4][3];                /* tet P1 physical gradients */
+} fe_tet_face_table;
+
+/* Fill t for local face f (0..3) of tet xv with the triangle rule q (q->dim must be 2).
+ * Errors: UTIL_ERR_INPUT (bad face index or rule), UTIL_ERR_MESH (inverted/degenerate tet). */
+int fe_tet_face_p2_eval(const double xv[4][3], int f, const fe_quad *q, fe_tet_face_table *t);
+
 #endif

@@ -502,6 +502,57 @@ static void test_divergence(void) {
         if (i < 4) err = fmax(err, fabs(vol1[i][d] - bnd1[i][d]));
       }
   }
+  /* the same identity through fe_tet_face_p2_eval, plus its points/normal/gradients */
+  double err3 = 0.0, ferr = 0.0;
+  static fe_tet_face_table ft;
+  for (int trial = 0; trial < 10; trial++) {
+    double xv[4][3], vol[10][3] = {{0}}, bnd[10][3] = {{0}};
+    random_tet(xv);
+    fe_tet_p2_eval(xv, &qv, &tt);
+    for (int k = 0; k < tt.npts; k++)
+      for (int i = 0; i < 10; i++)
+        for (int d = 0; d < 3; d++) vol[i][d] += tt.wdx[k] * tt.dphi2[k][i][d];
+    double fn[10];
+    for (int i = 0; i < 10; i++) {
+      double xn[3];
+      fe_tet_map(&tt.geom, fe_tet_p2_nodes[i], xn);
+      fn[i] = quadf(xn, NULL);
+    }
+    for (int f = 0; f < 4; f++) {
+      CHECK(fe_tet_face_p2_eval(xv, f, &qf, &ft) == 0, "face table: %s", util_error_message());
+      double c[3];
+      for (int d = 0; d < 3; d++)
+        c[d] = (xv[fe_tet_face[f][0]][d] + xv[fe_tet_face[f][1]][d] + xv[fe_tet_face[f][2]][d]) / 3.0 -
+               xv[f][d];
+      CHECK(fe_vec3_dot(c, ft.n) > 0.0, "face table normal of face %d points inward", f);
+      for (int k = 0; k < ft.npts; k++) {
+        double g[3], fh = 0.0, gh[3] = {0, 0, 0};
+        const double fx = quadf(ft.x[k], g);
+        /* the point lies on the face plane and the opposite basis function vanishes there */
+        double r[3];
+        for (int d = 0; d < 3; d++) r[d] = ft.x[k][d] - xv[fe_tet_face[f][0]][d];
+        ferr = fmax(ferr, fabs(fe_vec3_dot(r, ft.n)) + fabs(ft.phi1[k][f]));
+        for (int i = 0; i < 10; i++) {
+          fh += fn[i] * ft.phi2[k][i];
+          for (int d = 0; d < 3; d++) {
+            gh[d] += fn[i] * ft.dphi2[k][i][d];
+            bnd[i][d] += ft.wda[k] * ft.n[d] * ft.phi2[k][i];
+          }
+        }
+        ferr = fmax(ferr, fabs(fh - fx));
+        for (int d = 0; d < 3; d++) ferr = fmax(ferr, fabs(gh[d] - g[d]));
+      }
+    }
+    for (int i = 0; i < 10; i++)
+      for (int d = 0; d < 3; d++) err3 = fmax(err3, fabs(vol[i][d] - bnd[i][d]));
+  }
+  CHECK(err3 < 1e-13, "divergence theorem through fe_tet_face_p2_eval: %g", err3);
+  CHECK(ferr < 1e-12, "face table: points / trace / 3D gradient of a quadratic: error %g", ferr);
+  double xbad[4][3];
+  random_tet(xbad);
+  CHECK(fe_tet_face_p2_eval(xbad, 4, &qf, &ft) == UTIL_ERR_INPUT, "face index 4 accepted");
+  CHECK(fe_tet_face_p2_eval(xbad, 0, &qv, &ft) == UTIL_ERR_INPUT, "tet rule accepted on a face");
+  printf("  face table: divergence %.1e, points/trace/gradient %.1e\n", err3, ferr);
   CHECK(outward > 0.0, "a face normal points into the tet (min n.(c_f - x_f) = %g)", outward);
   CHECK(err < 1e-13, "int grad phi - boundary integral (tet basis on faces) = %g", err);
   CHECK(err2 < 1e-13, "int grad phi - boundary integral (triangle basis via face nodes) = %g", err2);
