@@ -3,5 +3,5 @@
 if(EXISTS ${CMAKE_CURRENT_LIST_DIR}/config.cmake)
   include(${CMAKE_CURRENT_LIST_DIR}/config.cmake)
 endif()
-add_library(lamina_io STATIC xdmf.c csv.c ${LAMINA_IO_CONFIG_SOURCES})
+add_library(lamina_io STATIC xdmf.c csv.c)
 target_link_libraries(lamina_io PUBLIC lamina_util PkgConfig::HDF5MPI MPI::MPI_C ${MATH_LIBRARY})
