@@ -609,6 +609,7 @@ typedef struct parse_ctx {
   int indented;                  /* that line starts with a blank (inih: continuation line) */
   char raw[1024];                /* that line, trimmed */
   int status, err_line;          /* first error found by reader or handler */
+  int read_errno;                /* errno of a failed read */
   char msg[MSG_MAX];
   int seen[NKEYS];               /* line where each key was set (0 = not yet) */
   char prev_section[128], prev_key[128];
@@ -624,7 +625,11 @@ static void ctx_fail(parse_ctx *p) {
  * (inih would split them), and checks section headers (inih does not report an empty section). */
 static char *config_reader(char *str, int num, void *stream) {
   parse_ctx *p = stream;
-  if (p->status || !fgets(str, num, p->f)) return NULL;
+  if (p->status) return NULL;
+  if (!fgets(str, num, p->f)) {
+    if (ferror(p->f)) p->read_errno = errno;
+    return NULL;
+  }
   p->lineno++;
   size_t len = strlen(str);
   if (len > 0 && str[len - 1] != '\n' && (int)len == num - 1) {
@@ -729,7 +734,8 @@ static void line_text(FILE *f, int line, char *buf, size_t n) {
 /* After ini_parse_stream returned ret: the earliest error, as a util error. */
 static int parse_result(parse_ctx *p, int ret) {
   if (ret == -2) return UTIL_ERROR(UTIL_ERR_MEMORY, "%s: inih could not allocate its line buffer", p->path);
-  if (ferror(p->f)) return UTIL_ERROR(UTIL_ERR_IO, "%s: read error: %s", p->path, strerror(errno));
+  if (ferror(p->f))
+    return UTIL_ERROR(UTIL_ERR_IO, "cannot read data file '%s': %s", p->path, strerror(p->read_errno));
   if (ret > 0 && (!p->status || ret < p->err_line)) {
     char text[1024];
     line_text(p->f, ret, text, sizeof text);

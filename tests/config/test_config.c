@@ -212,7 +212,33 @@ static void test_io_errors(void) {
   EXPECT(has("no/such/dir/case.ini") && has(strerror(ENOENT)));
   st = config_load(".", &c); /* a directory opens but cannot be read */
   EXPECT(st == UTIL_ERR_IO);
-  EXPECT(has("read error"));
+  EXPECT(has("cannot read data file '.'") && has(strerror(EISDIR)));
+}
+
+/* Accepted syntax variants: BOM, CRLF, inline comments, ':' separator, case of booleans/choices,
+ * a reopened section, blanks around names; each must give the stated value. */
+static void test_syntax_variants(void) {
+  static const struct {
+    const char *text, *name, *want;
+  } GOOD[] = {
+      {"\xEF\xBB\xBF[fluid]\ndensity = 2\n", "fluid.density", "2"},
+      {"[fluid]\r\ndensity = 2.5\r\n", "fluid.density", "2.5"},
+      {"[ fluid ]\n  \ndensity=3 ; g/cm^3\n", "fluid.density", "3"},
+      {"# comment\n[time]\nscheme: BDF1\n", "time.scheme", "bdf1"},
+      {"[mesh]\nstats = OFF\n[fluid]\ndensity = 1\n[mesh]\nn_circ = 12\n", "mesh.n_circ", "12"},
+      {"[mesh]\nstats = 1\n", "mesh.stats", "true"},
+      {"[mesh]\nfile = /abs/x.msh\n", "mesh.file", "/abs/x.msh"},
+      {"[output]\ndirectory = a#b\n", "output.directory", "a#b"},
+  };
+  for (size_t i = 0; i < sizeof GOOD / sizeof GOOD[0]; i++) {
+    write_file("config_good.ini", GOOD[i].text);
+    config c;
+    char got[256] = "";
+    int st = config_load("config_good.ini", &c);
+    EXPECT(st == 0 && config_get(&c, GOOD[i].name, got, sizeof got) == 0 && !strcmp(got, GOOD[i].want));
+    if (st || strcmp(got, GOOD[i].want))
+      fprintf(stderr, "  ^ variant %zu: %s = '%s', want '%s'\n%s\n", i, GOOD[i].name, got, GOOD[i].want, msg());
+  }
 }
 
 static void test_overrides(void) {
@@ -284,6 +310,7 @@ int main(void) {
   test_valid_file(dir);
   test_bad_inputs();
   test_io_errors();
+  test_syntax_variants();
   test_overrides();
   test_validate();
   printf("config_unit: %d checks, %d failures (%zu bad-input cases, %d keys)\n", checks, fails,
