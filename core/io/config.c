@@ -64,6 +64,8 @@ static const char *const MESH_TYPES[] = {"tube", "gmsh", NULL};
 static const char *const PARTITION_METHODS[] = {"metis", "block", NULL};
 static const char *const TIME_SCHEMES[] = {"bdf2", "bdf1", NULL};
 static const char *const LOG_LEVELS[] = {"error", "warn", "info", "debug", NULL}; /* = UTIL_LOG_* */
+_Static_assert(UTIL_LOG_ERROR == 0 && UTIL_LOG_WARN == 1 && UTIL_LOG_INFO == 2 && UTIL_LOG_DEBUG == 3,
+               "LOG_LEVELS must list the names in the order of the UTIL_LOG_* values");
 
 static const section_entry SECTIONS[] = {
     {"mesh", "Geometry and discretisation: the built-in straight tube (lumen plus wall layers) or a Gmsh "
