@@ -146,57 +146,114 @@ static double checksum(la_vec x, la_map m) {
 }
 
 /* ---- Laplacian + GMRES/ML: distributed vs all rows on rank 0 -------------------------------------- */
-static void solve_laplacian(int n, int serial, double *norm, double *sum, int *iters) {
-  problem pb;
-  OK(problem_create(&pb, n, 1, serial));
+/* Solve the n^3 Laplacian with GMRES + ML (params mp) from x = 0; x is left on pb->map. */
+static void solve_laplacian(problem *pb, int n, int serial, const la_ml_params *mp, la_vec *xout, int *iters) {
+  OK(problem_create(pb, n, 1, serial));
   int64_t N = (int64_t)n * n * n;
-  EXPECT(la_mat_num_global_nonzeros(pb.a) == N + 6 * (int64_t)n * n * (n - 1));
+  EXPECT(la_mat_num_global_nonzeros(pb->a) == N + 6 * (int64_t)n * n * (n - 1));
   la_vec xe, b, x;
-  OK(la_vec_create(pb.map, &xe));
-  OK(la_vec_create(pb.map, &b));
-  OK(la_vec_create(pb.map, &x));
-  fill_exact(xe, pb.map);
-  OK(la_mat_apply(pb.a, xe, b));
+  OK(la_vec_create(pb->map, &xe));
+  OK(la_vec_create(pb->map, &b));
+  OK(la_vec_create(pb->map, &x));
+  fill_exact(xe, pb->map);
+  OK(la_mat_apply(pb->a, xe, b));
   OK(la_vec_set(x, 0.0));
-  la_ml_params mp;
-  la_ml_params_default(&mp);
   la_prec prec = NULL;
-  OK(la_prec_ml_create(pb.a, &mp, NULL, &prec));
+  OK(la_prec_ml_create(pb->a, mp, NULL, &prec));
   la_gmres_params gp;
   la_gmres_params_default(&gp);
   gp.rtol = 1e-10;
   gp.krylov = 50;
   gp.max_iters = 200;
   la_gmres_result res;
-  OK(la_gmres_solve(pb.a, NULL, NULL, NULL, prec, NULL, NULL, b, x, &gp, &res));
+  memset(&res, 0, sizeof res);
+  if (prec) OK(la_gmres_solve(pb->a, NULL, NULL, NULL, prec, NULL, NULL, b, x, &gp, &res));
   EXPECT(res.converged == 1);
   EXPECT(res.residual < 1e-10);
-  double e = err_inf(x, pb.map);
+  double e = err_inf(x, pb->map);
   EXPECT(e < 1e-7);
-  OK(la_vec_norm2(x, norm));
-  *sum = checksum(x, pb.map);
   *iters = res.iterations;
   if (util_rank() == 0)
-    printf("laplacian n=%d %s: GMRES+ML(SA) %d iterations, rel. residual %.2e, error %.2e, ML setup %.3f s, solve %.3f s\n",
-           n, serial ? "all rows on rank 0" : "distributed", res.iterations, res.residual, e,
-           la_prec_setup_seconds(prec), res.seconds);
+    printf("laplacian n=%d %s, ML %s / %s / %s / coarse %s: GMRES %d iterations, rel. residual %.2e, error %.2e, "
+           "ML setup %.3f s, solve %.3f s\n",
+           n, serial ? "all rows on rank 0" : "distributed", mp->type, mp->smoother, mp->aggregation, mp->coarse,
+           res.iterations, res.residual, e, la_prec_setup_seconds(prec), res.seconds);
   la_prec_destroy(&prec);
   la_vec_destroy(&xe);
   la_vec_destroy(&b);
-  la_vec_destroy(&x);
-  problem_destroy(&pb);
+  *xout = x;
 }
 
 static void test_laplacian_ml(void) {
-  double n1, s1, n2, s2;
+  problem pd, ps;
+  la_vec xd, xs, xsd;
   int i1, i2;
-  solve_laplacian(16, 0, &n1, &s1, &i1);
-  solve_laplacian(16, 1, &n2, &s2, &i2);
+  la_ml_params mp;
+  la_ml_params_default(&mp);
+  solve_laplacian(&pd, 16, 0, &mp, &xd, &i1);
+  solve_laplacian(&ps, 16, 1, &mp, &xs, &i2);
+  double n1, n2, s1 = checksum(xd, pd.map), s2 = checksum(xs, ps.map);
+  OK(la_vec_norm2(xd, &n1));
+  OK(la_vec_norm2(xs, &n2));
   EXPECT(fabs(n1 - n2) <= 1e-8 * fabs(n2));
   EXPECT(fabs(s1 - s2) <= 1e-8 * fabs(s2));
+  /* entry by entry: bring the rank-0 layout solution onto the distributed map */
+  la_import im = NULL;
+  OK(la_import_create(pd.map, ps.map, &im));
+  OK(la_vec_create(pd.map, &xsd));
+  OK(la_vec_import(xsd, xs, im));
+  double d = 0.0;
+  for (int i = 0; i < la_map_num_local(pd.map); i++) d = fmax(d, fabs(la_vec_data(xsd)[i] - la_vec_data(xd)[i]));
+  util_allreduce_max_double(&d, 1);
+  EXPECT(d < 1e-8);
   if (util_rank() == 0)
-    printf("distributed vs serial layout: |norm diff| %.2e, |checksum diff| %.2e (iterations %d vs %d)\n", fabs(n1 - n2),
-           fabs(s1 - s2), i1, i2);
+    printf("distributed vs rank-0 layout: rel. norm diff %.2e, rel. checksum diff %.2e, max entry diff %.2e "
+           "(iterations %d vs %d)\n", fabs(n1 - n2) / n2, fabs(s1 - s2) / fabs(s2), d, i1, i2);
+  la_import_destroy(&im);
+  la_vec_destroy(&xd);
+  la_vec_destroy(&xs);
+  la_vec_destroy(&xsd);
+  problem_destroy(&ps);
+  /* other ML settings (smoothers, aggregation, coarse solvers, NSSA, DD) also converge */
+  static const char *var[][4] = {{"SA", "Chebyshev", "MIS", "Amesos-KLU"},
+                                 {"SA", "Jacobi", "Uncoupled-MIS", "symmetric Gauss-Seidel"},
+                                 {"NSSA", "Gauss-Seidel", "Uncoupled", "Amesos-KLU"},
+                                 {"SA", "ILU", "Uncoupled", "Chebyshev"},
+                                 {"DD", "ILU", "Uncoupled", "Amesos-KLU"}};
+  for (size_t k = 0; k < sizeof var / sizeof var[0]; k++) {
+    problem pv;
+    la_vec xv;
+    int it;
+    la_ml_params_default(&mp);
+    snprintf(mp.type, sizeof mp.type, "%s", var[k][0]);
+    snprintf(mp.smoother, sizeof mp.smoother, "%s", var[k][1]);
+    snprintf(mp.aggregation, sizeof mp.aggregation, "%s", var[k][2]);
+    snprintf(mp.coarse, sizeof mp.coarse, "%s", var[k][3]);
+    if (!strcmp(var[k][1], "Jacobi")) mp.damping = 0.6;
+    solve_laplacian(&pv, 10, 0, &mp, &xv, &it);
+    la_vec_destroy(&xv);
+    problem_destroy(&pv);
+  }
+  /* METIS aggregation is not in Debian's ML: an input error, not a crash */
+  la_ml_params_default(&mp);
+  snprintf(mp.aggregation, sizeof mp.aggregation, "METIS");
+  la_prec bad = NULL;
+  EXPECT(la_prec_ml_create(pd.a, &mp, NULL, &bad) == UTIL_ERR_INPUT && bad == NULL);
+  util_error_clear();
+  /* Matrix Market output */
+  char path[512];
+  const char *bin = getenv("LAMINA_BINARY_DIR");
+  snprintf(path, sizeof path, "%s/la_test_laplacian.mtx", bin ? bin : ".");
+  OK(la_mat_write_mm(pd.a, path));
+  if (util_rank() == 0) {
+    FILE *f = fopen(path, "r");
+    char line[256] = "";
+    EXPECT(f && fgets(line, sizeof line, f));
+    EXPECT(strstr(line, "%%MatrixMarket matrix coordinate real") == line);
+    if (f) fclose(f);
+    remove(path);
+  }
+  problem_destroy(&pd);
 }
 
 /* ---- 3 dofs per node with the rigid-body null space ---------------------------------------------- */
