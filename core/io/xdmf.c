@@ -600,7 +600,6 @@ int io_xdmf_begin_step(io_xdmf *w, double time) {
   if (!st) st = io_write_step_attrs(w);
   st = util_agree(st);
   if (st) {
-    H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
     io_h5_close_file(&w->step_fid, w->step_path);
     return util_error_trace(st, __func__, __FILE__, __LINE__);
   }

@@ -54,6 +54,7 @@ BLOCKS = {  # name: (meshio type, XDMF TopologyType, nodes, cells, times)
     "fluid": ("tetra10", "Tetrahedron_10", 75, 24, [0.5, 1.25]),
     "interface": ("triangle6", "Triangle_6", 35, 12, [0.5, 1.25]),
     "mesh": ("tetra", "Tetrahedron", 27, 48, [0.0]),
+    "tiny": ("triangle", "Triangle", 4, 2, [0.5, 1.25]),  # all on rank 0, other ranks empty
 }
 
 
@@ -121,8 +122,8 @@ def check_block(d, nranks, name):
         check_geometry(tag, mtype, pts, conn)
         expect(r.num_steps == len(times), f"{tag}: {r.num_steps} steps")
         nv = 4 if mtype.startswith("tetra") else 3
-        owner = np.array([next(q for q in range(nranks) if q * nc // nranks <= c < (q + 1) * nc // nranks)
-                          for c in range(nc)])
+        P = 1 if name == "tiny" else nranks
+        owner = np.array([next(q for q in range(P) if q * nc // P <= c < (q + 1) * nc // P) for c in range(nc)])
         for k in range(min(r.num_steps, len(times))):
             t, pd, cd = r.read_data(k)
             expect(t == times[k], f"{tag}: step {k} time {t} != {times[k]}")

@@ -147,8 +147,10 @@ typedef struct {
   const double **x_own;
 } test_part;
 
+static int root_only = 0; /* all cells on rank 0: the other ranks are empty */
+
 static void partition(const test_mesh *m, test_part *p) {
-  int P = util_size(), r = util_rank();
+  int P = root_only ? 1 : util_size(), r = util_rank();
   int *owner = malloc(sizeof(int) * m->nnodes);
   int64_t *newid = malloc(sizeof(int64_t) * m->nnodes);
   for (int64_t n = 0; n < m->nnodes; n++) owner[n] = P;
@@ -167,8 +169,8 @@ static void partition(const test_mesh *m, test_part *p) {
   int64_t k = 0;
   for (int64_t n = 0; n < m->nnodes; n++)
     if (owner[n] == r) memcpy(&p->xyz_own[3 * k++], &m->xyz[3 * n], 3 * sizeof(double));
-  p->c0 = r * m->ncells / P;
-  p->nc = (r + 1) * m->ncells / P - p->c0;
+  p->c0 = r < P ? r * m->ncells / P : m->ncells;
+  p->nc = r < P ? (r + 1) * m->ncells / P - p->c0 : 0;
   p->conn = malloc(sizeof(int64_t) * m->npc * (p->nc + 1));
   p->x_cell = malloc(sizeof(double) * 3 * (p->nc + 1));
   int nv = m->dim == 3 ? 4 : 3;
@@ -455,6 +457,12 @@ int main(int argc, char **argv) {
   EXPECT(write_block(dir, "fluid", IO_CELL_TET10, &tet10, 2, times) == 0);
   EXPECT(write_block(dir, "interface", IO_CELL_TRI6, &tri6, 2, times) == 0);
   EXPECT(write_block(dir, "mesh", IO_CELL_TET4, &tet4, 1, t0) == 0); /* static output */
+  test_mesh tri3;
+  build_mesh(&tri3, 2, 1, 1, 1, 0);
+  root_only = 1; /* empty ranks still take part in every collective write */
+  EXPECT(write_block(dir, "tiny", IO_CELL_TRI3, &tri3, 2, times) == 0);
+  root_only = 0;
+  free_mesh(&tri3);
   test_restart(dir, &tri6);
   test_errors(dir, &tet10);
   test_csv(dir);
