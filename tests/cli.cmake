@@ -1,0 +1,41 @@
+# The lamina program: --version/--help, a successful `lamina mesh` on 1 and 2 ranks checked with an
+# independent reader, and bad input of every documented kind giving its message and a non-zero exit
+# on all ranks together (expect_fail.sh also fails on a timeout, i.e. a rank left waiting).
+set(LAMINA_CLI_FAIL ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect_fail.sh)
+set(LAMINA_TUBE ${CMAKE_SOURCE_DIR}/data/tube.ini)
+set(LAMINA_MPIRUN ${MPIEXEC_EXECUTABLE} --oversubscribe)
+function(lamina_cli_test name)
+  add_test(NAME ${name} COMMAND ${ARGN})
+  set_tests_properties(${name} PROPERTIES ENVIRONMENT
+    "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1"
+    WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+endfunction()
+lamina_cli_test(cli_version sh -c "$<TARGET_FILE:lamina> --version | grep -q '^lamina ${PROJECT_VERSION}$'")
+lamina_cli_test(cli_help sh -c "$<TARGET_FILE:lamina> mesh --help | grep -q 'usage: lamina mesh'")
+lamina_cli_test(cli_no_command ${LAMINA_CLI_FAIL} "usage: lamina" $<TARGET_FILE:lamina>)
+lamina_cli_test(cli_unknown_command ${LAMINA_CLI_FAIL} "unknown command 'frobnicate'" $<TARGET_FILE:lamina> frobnicate)
+lamina_cli_test(cli_missing_datafile ${LAMINA_CLI_FAIL} "nonexistent.ini" $<TARGET_FILE:lamina> mesh nonexistent.ini)
+lamina_cli_test(cli_unknown_key ${LAMINA_CLI_FAIL} "unknown key.*colour"
+  $<TARGET_FILE:lamina> mesh ${LAMINA_TUBE} -s mesh.colour=red)
+lamina_cli_test(cli_poisson_half ${LAMINA_CLI_FAIL} "poisson.*0\\.5"
+  ${LAMINA_MPIRUN} -n 2 $<TARGET_FILE:lamina> mesh ${LAMINA_TUBE} -s wall.poisson=0.5)
+lamina_cli_test(cli_negative_thickness ${LAMINA_CLI_FAIL} "thickness.*-0\\.01"
+  $<TARGET_FILE:lamina> mesh ${LAMINA_TUBE} -s membrane.thickness=-0.01)
+lamina_cli_test(cli_dt_zero ${LAMINA_CLI_FAIL} "dt.*0"
+  $<TARGET_FILE:lamina> mesh ${LAMINA_TUBE} -s time.dt=0)
+lamina_cli_test(cli_missing_mesh ${LAMINA_CLI_FAIL} "nonexistent\\.msh"
+  ${LAMINA_MPIRUN} -n 2 $<TARGET_FILE:lamina> mesh ${LAMINA_TUBE} -s mesh.type=gmsh -s mesh.file=nonexistent.msh)
+lamina_cli_test(cli_truncated_mesh ${LAMINA_CLI_FAIL} "truncated\\.msh"
+  ${LAMINA_MPIRUN} -n 2 $<TARGET_FILE:lamina> mesh ${LAMINA_TUBE} -s mesh.type=gmsh
+  -s mesh.file=${CMAKE_CURRENT_SOURCE_DIR}/cli/truncated.msh)
+lamina_cli_test(cli_inverted_element ${LAMINA_CLI_FAIL} "negative volume|inverted"
+  ${LAMINA_MPIRUN} -n 2 $<TARGET_FILE:lamina> mesh ${LAMINA_TUBE} -s mesh.type=gmsh
+  -s mesh.file=${CMAKE_CURRENT_SOURCE_DIR}/cli/inverted.msh)
+foreach(np 1 2)
+  lamina_cli_test(cli_mesh_np${np} ${LAMINA_MPIRUN} -n ${np} $<TARGET_FILE:lamina> mesh ${LAMINA_TUBE}
+    -s output.directory=cli_mesh_np${np} -s mesh.stats=true)
+  set_tests_properties(cli_mesh_np${np} PROPERTIES FIXTURES_SETUP cli_mesh_np${np})
+  lamina_cli_test(cli_mesh_np${np}_read /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/cli/check_mesh_output.py
+    cli_mesh_np${np} ${np})
+  set_tests_properties(cli_mesh_np${np}_read PROPERTIES FIXTURES_REQUIRED cli_mesh_np${np})
+endforeach()
