@@ -9,6 +9,7 @@ node positions (VTK order), positive tet volumes, dataset types and attributes, 
 index (kept steps, new mesh file, interrupted step not listed). Across directories (1 vs 2
 ranks): the same mesh and bit-identical field values, compared node by node through the
 coordinates (the output numbering depends on the partition)."""
+import os
 import sys
 import xml.etree.ElementTree as ET
 
@@ -108,6 +109,7 @@ def check_block(d, nranks, name):
     mtype, topo, nn, nc, times = BLOCKS[name]
     tag = f"{d}/{name}"
     check_xml(tag, f"{d}/{name}.xdmf", topo, len(times))
+    expect(not os.path.exists(f"{d}/{name}.xdmf.tmp"), f"{tag}: temporary index left behind")
     with h5py.File(f"{d}/{name}_mesh.h5", "r") as f:
         pts_h5, conn_h5 = f["coordinates"][()], f["connectivity"][()]
         expect(conn_h5.dtype == np.int64 and pts_h5.dtype == np.float64, f"{tag}: mesh dtypes")

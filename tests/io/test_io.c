@@ -8,6 +8,8 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include "io/csv.h"
 #include "io/xdmf.h"
@@ -323,6 +325,16 @@ static void test_errors(const char *dir, const test_mesh *m) {
                       p.conn, &w);
   EXPECT(st == UTIL_ERR_IO && w == NULL);
   EXPECT(strstr(util_error_message(), "/proc/lamina_io_test") != NULL);
+  /* an existing read-only directory (root may write anyway: only checked for other users) */
+  if (geteuid() != 0) {
+    char ro[1100];
+    snprintf(ro, sizeof ro, "%s/read_only", dir);
+    if (util_rank() == 0) EXPECT(mkdir(ro, 0500) == 0 || chmod(ro, 0500) == 0);
+    util_barrier();
+    st = io_xdmf_create(ro, "fluid", IO_CELL_TET10, p.nown, p.xyz_own, p.nc, p.conn, &w);
+    EXPECT(st == UTIL_ERR_IO && w == NULL);
+    EXPECT(strstr(util_error_message(), ro) != NULL);
+  }
   /* bad block name, cell type */
   EXPECT(io_xdmf_create(dir, "a/b", IO_CELL_TET10, p.nown, p.xyz_own, p.nc, p.conn, &w) ==
          UTIL_ERR_INPUT);
