@@ -128,13 +128,11 @@ int util_agree(int local_status) {
   if (util_rank_ == first) memcpy(buf, util_msg, sizeof buf);
   MPI_Bcast(buf, UTIL_MSG_MAX, MPI_CHAR, first, util_world);
   buf[UTIL_MSG_MAX - 1] = 0;
-  if (util_rank_ != first) {
-    if (local_status) {
-      /* keep our own message: it is a real cause on this rank too */
-    } else {
-      snprintf(util_msg, sizeof util_msg, "rank %d failed: %s", first, buf);
-    }
-    if (!local_status) return code;
+  /* A rank that failed itself keeps its own message: it is a real cause there too. */
+  if (!local_status) {
+    int n = snprintf(util_msg, sizeof util_msg, "rank %d failed: ", first);
+    if (n > 0 && (size_t)n < sizeof util_msg) memcpy(util_msg + n, buf, sizeof util_msg - (size_t)n - 1);
+    util_msg[sizeof util_msg - 1] = 0;
   }
   return local_status ? local_status : code;
 }
