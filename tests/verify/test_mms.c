@@ -8,6 +8,7 @@
  *   test_mms surface    OUT   on the interface cylinder Gamma (P2 triangles): area and integrals of
  *                             known functions, and the vector surface problem
  *                             -Laplace_Gamma u + u = f with grad_Gamma = grad (I - n n), u = g on the rings
+ *   test_mms KIND OUT LEVELS  the same on levels 1..LEVELS (bench/foundation.sh)
  *   test_mms compare A B      the errors written by a 1-rank and a 2-rank run agree to 1e-8 relative
  *
  * Each solve run asserts the observed orders between consecutive levels (L2 >= 2.8, H1 >= 1.8 for
@@ -25,7 +26,8 @@
 #include "mesh/mesh.h"
 #include "util/util.h"
 
-#define NLEVEL 3
+#define NLEVEL_MAX 8
+static int NLEVEL = 3; /* levels 1..NLEVEL (argument 3 overrides, for bench/) */
 static const double mms_R = 0.5, mms_L = 1.0, mms_H = 0.2;
 static const double mms_E = 3.0e6 * 1e-6, mms_nu = 0.3; /* scaled E: errors are relative anyway */
 
@@ -453,14 +455,19 @@ static int mms_compare(const char *a, const char *b) {
 
 int main(int argc, char **argv) {
   if (argc == 4 && !strcmp(argv[1], "compare")) return mms_compare(argv[2], argv[3]);
-  if (argc != 3) {
-    fprintf(stderr, "usage: test_mms poisson|elasticity|surface OUT | compare A B\n");
+  if (argc != 3 && argc != 4) {
+    fprintf(stderr, "usage: test_mms poisson|elasticity|surface OUT [LEVELS] | compare A B\n");
+    return 2;
+  }
+  if (argc == 4) NLEVEL = atoi(argv[3]);
+  if (NLEVEL < 2 || NLEVEL > NLEVEL_MAX) {
+    fprintf(stderr, "test_mms: LEVELS must be in 2..%d\n", NLEVEL_MAX);
     return 2;
   }
   CHECK(util_init(&argc, &argv));
   const char *kind = argv[1];
-  double err[NLEVEL][2], integ[NLEVEL][3];
-  int64_t ndof[NLEVEL];
+  double err[NLEVEL_MAX][2], integ[NLEVEL_MAX][3];
+  int64_t ndof[NLEVEL_MAX];
   for (int k = 0; k < NLEVEL; k++) {
     mms_problem P;
     CHECK(mms_level(kind, k + 1, err[k], integ[k], &ndof[k], &P));
