@@ -1,0 +1,3 @@
+# fluid: ALE Navier–Stokes P2–P1 element kernels (fsi/fluid.h): Jacobians vs finite differences,
+# deformed-tet equivalence, closed-form integrals, invariances, Neumann loads. Serial (also under ASan).
+lamina_test(NAME fluid_unit SOURCES fluid/test_fluid.c LIBS lamina_fsi lamina_fe lamina_util LABELS serial)
