@@ -1,0 +1,3 @@
+file(GLOB LAMINA_FSI_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/*.c)
+add_library(lamina_fsi STATIC ${LAMINA_FSI_SOURCES})
+target_link_libraries(lamina_fsi PUBLIC lamina_fe lamina_util ${MATH_LIBRARY})
