@@ -93,6 +93,11 @@ int mesh_derive_interface(mesh *m);
  * boundary face tagged or an interface), valid indices; an error names the first bad element. */
 int mesh_check(const mesh *m);
 
+/* (Added by mesh.) Orient every tagged face so that its normal points out of its owning tet (out of
+ * the domain). Error if a tagged face is not a face of exactly one tet. labels (may be NULL): one
+ * number per face used in error messages instead of the face index (e.g. Gmsh element tags). */
+int mesh_orient_faces(mesh *m, const int64_t *labels);
+
 /* Region helpers. */
 int mesh_region_kind(const mesh *m, int tag); /* MESH_KIND_*, or -1 if unknown */
 const char *mesh_region_name(const mesh *m, int tag);

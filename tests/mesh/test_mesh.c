@@ -1,0 +1,401 @@
+#define _POSIX_C_SOURCE 200809L
+/* mesh tests (argv[1] selects the group):
+ *   tube: generator at refinement 1..3 -> mesh_check, exact counts, interface geometry (radius R,
+ *         normals fluid -> solid), ring = interface vertices at z = 0, L, face orientation, second-order
+ *         convergence of volumes and areas to the circle values, quality, multi-layer tube, mesh_check
+ *         catches corrupted meshes, refinement-4 timing;
+ *   gmsh: meshes tests/mesh/cylinder.geo with gmsh (P1 and P2), reads it, compares volumes and areas
+ *         with the geometry;
+ *   bad:  hand-written small_ok.msh (non-contiguous node tags, inward triangles, unused node) and
+ *         bad_*.msh variants, each error code and message (file:line, element, name). */
+#include "mesh/mesh.h"
+#include "util/util.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#ifndef M_PI
+#define M_PI 3.14159265358979323846
+#endif
+
+static int fails = 0;
+#define EXPECT(c)                                                        \
+  do {                                                                   \
+    if (!(c)) {                                                          \
+      fprintf(stderr, "FAIL %s:%d: %s\n", __FILE__, __LINE__, #c);       \
+      fails++;                                                           \
+    }                                                                    \
+  } while (0)
+#define EXPECT_OK(call)                                                                  \
+  do {                                                                                   \
+    int st_ = (call);                                                                    \
+    if (st_) {                                                                           \
+      fprintf(stderr, "FAIL %s:%d: %s -> %s\n", __FILE__, __LINE__, #call, util_error_message()); \
+      fails++;                                                                           \
+    }                                                                                    \
+  } while (0)
+
+static const char *src_dir(void) {
+  const char *s = getenv("LAMINA_SOURCE_DIR");
+  return s ? s : "..";
+}
+
+static double radius_xy(const double *x) { return sqrt(x[0] * x[0] + x[1] * x[1]); }
+
+static void tri_normal(const mesh *m, const int64_t *v, double n[3], double c[3]) {
+  const double *a = m->xyz + 3 * v[0], *b = m->xyz + 3 * v[1], *d = m->xyz + 3 * v[2];
+  double u[3], w[3];
+  for (int k = 0; k < 3; k++) u[k] = b[k] - a[k], w[k] = d[k] - a[k], c[k] = (a[k] + b[k] + d[k]) / 3;
+  n[0] = u[1] * w[2] - u[2] * w[1];
+  n[1] = u[2] * w[0] - u[0] * w[2];
+  n[2] = u[0] * w[1] - u[1] * w[0];
+}
+
+static int region_index(const mesh *m, int tag) {
+  for (int i = 0; i < m->nregion; i++)
+    if (m->region[i].tag == tag) return i;
+  return -1;
+}
+
+/* ---- tube ------------------------------------------------------------------------------------ */
+/* Interface geometry: every Gamma vertex at radius R, normals point radially out of the fluid,
+ * (fluid, solid) owners; ring = Gamma vertices at z = 0 or z = L. */
+static void check_interface(const mesh *m, double R, double L) {
+  char *gam = calloc((size_t)m->nv, 1);
+  double worst = 0;
+  int bad_normal = 0, bad_owner = 0;
+  for (int64_t i = 0; i < m->niface; i++) {
+    double n[3], c[3];
+    for (int k = 0; k < 3; k++) {
+      int64_t v = m->iface[3 * i + k];
+      gam[v] = 1;
+      worst = fmax(worst, fabs(radius_xy(m->xyz + 3 * v) - R));
+    }
+    tri_normal(m, m->iface + 3 * i, n, c);
+    if (n[0] * c[0] + n[1] * c[1] <= 0 || fabs(n[2]) > 1e-12) bad_normal++;
+    if (mesh_region_kind(m, m->tet_region[m->iface_tet[2 * i]]) != MESH_KIND_FLUID ||
+        mesh_region_kind(m, m->tet_region[m->iface_tet[2 * i + 1]]) != MESH_KIND_SOLID)
+      bad_owner++;
+  }
+  EXPECT(worst <= 1e-12);
+  EXPECT(bad_normal == 0);
+  EXPECT(bad_owner == 0);
+  int64_t mismatch = 0;
+  for (int64_t v = 0; v < m->nv; v++) {
+    double z = m->xyz[3 * v + 2];
+    int want = gam[v] && (z == 0.0 || z == L);
+    mismatch += want != (m->ring[v] != 0);
+  }
+  EXPECT(mismatch == 0);
+  free(gam);
+}
+
+/* Tagged faces point out of the domain: inlet/wall_inlet -z, outlet/wall_outlet +z, outer radially. */
+static void check_face_orientation(const mesh *m) {
+  int bad = 0;
+  for (int64_t i = 0; i < m->nface; i++) {
+    double n[3], c[3], len;
+    tri_normal(m, m->face + 3 * i, n, c);
+    len = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+    switch (m->face_tag[i]) {
+    case MESH_FACE_INLET:
+    case MESH_FACE_WALL_INLET: bad += !(n[2] < -0.999999 * len); break;
+    case MESH_FACE_OUTLET:
+    case MESH_FACE_WALL_OUTLET: bad += !(n[2] > 0.999999 * len); break;
+    case MESH_FACE_OUTER: bad += !(n[0] * c[0] + n[1] * c[1] > 0); break;
+    default: bad++;
+    }
+  }
+  EXPECT(bad == 0);
+}
+
+/* Errors |computed - exact| of fluid volume, wall volume, interface area, inlet area. */
+typedef struct {
+  double ef, ew, ei, ein, qmin;
+} tube_err;
+
+static tube_err tube_level(int ref) {
+  mesh_tube_params p;
+  mesh_tube_params_default(&p);
+  p.refinement = ref;
+  double R = p.radius, L = p.length, H = p.thickness[0];
+  mesh m;
+  tube_err e = {0};
+  EXPECT_OK(mesh_tube_create(&p, &m));
+  EXPECT_OK(mesh_check(&m));
+  double vmin = INFINITY;
+  for (int64_t t = 0; t < m.ntet; t++) vmin = fmin(vmin, mesh_tet_volume(&m, t));
+  EXPECT(vmin > 0);
+  /* exact counts of the structured mesh */
+  int64_t N = 16 * ref, nz = 20 * ref, q = N / 4, nr = 3 * ref, nw = 2 * ref;
+  mesh_stats s;
+  EXPECT_OK(mesh_compute_stats(&m, &s));
+  EXPECT(s.ntet == 6 * nz * (q * q + N * (nr + nw)));
+  EXPECT(s.nv == (nz + 1) * ((q + 1) * (q + 1) + N * (nr + nw)));
+  EXPECT(s.niface == 2 * N * nz);
+  EXPECT(s.nface_tag[MESH_FACE_INLET] == 2 * (q * q + N * nr));
+  EXPECT(s.nface_tag[MESH_FACE_OUTLET] == 2 * (q * q + N * nr));
+  EXPECT(s.nface_tag[MESH_FACE_WALL_INLET] == 2 * N * nw);
+  EXPECT(s.nface_tag[MESH_FACE_WALL_OUTLET] == 2 * N * nw);
+  EXPECT(s.nface_tag[MESH_FACE_OUTER] == 2 * N * nz);
+  EXPECT(s.nring == 2 * N);
+  EXPECT(s.ntet_fluid == 6 * nz * (q * q + N * nr));
+  EXPECT(m.nregion == 2 && !strcmp(mesh_region_name(&m, MESH_REGION_FLUID), "fluid") &&
+         !strcmp(mesh_region_name(&m, MESH_REGION_WALL), "wall0"));
+  check_interface(&m, R, L);
+  check_face_orientation(&m);
+  /* idempotent derivation */
+  int64_t ni = m.niface;
+  EXPECT_OK(mesh_derive_interface(&m));
+  EXPECT(m.niface == ni);
+  int f = region_index(&m, MESH_REGION_FLUID), w = region_index(&m, MESH_REGION_WALL);
+  e.ef = fabs(s.volume_region[f] - M_PI * R * R * L);
+  e.ew = fabs(s.volume_region[w] - M_PI * ((R + H) * (R + H) - R * R) * L);
+  e.ei = fabs(s.area_tag[MESH_FACE_INTERFACE] - 2 * M_PI * R * L);
+  e.ein = fabs(s.area_tag[MESH_FACE_INLET] - M_PI * R * R);
+  e.qmin = s.quality_min;
+  if (ref == 1) mesh_print_stats(&m, &s);
+  printf("tube refinement %d: %lld tets, errors fluid %.3e wall %.3e interface %.3e inlet %.3e, quality %.4f..%.4f\n",
+         ref, (long long)s.ntet, e.ef, e.ew, e.ei, e.ein, s.quality_min, s.quality_max);
+  mesh_free(&m);
+  return e;
+}
+
+static void expect_order(const char *what, const double *err) {
+  double o12 = log(err[0] / err[1]) / log(2.0), o23 = log(err[1] / err[2]) / log(1.5);
+  printf("  %-10s observed order %.3f (1->2) %.3f (2->3)\n", what, o12, o23);
+  EXPECT(o12 >= 1.8 && o23 >= 1.8);
+}
+
+static void test_tube_convergence(void) {
+  double ef[3], ew[3], ei[3], ein[3];
+  for (int r = 1; r <= 3; r++) {
+    tube_err e = tube_level(r);
+    ef[r - 1] = e.ef, ew[r - 1] = e.ew, ei[r - 1] = e.ei, ein[r - 1] = e.ein;
+    /* The defaults have wall cells 0.05 (radial) x 0.2 (circumferential) x 0.25 (axial) cm, which
+     * bounds the shape quality of their tets near 0.18; the lumen O-grid tets stay above 0.22. */
+    EXPECT(e.qmin > 0.15);
+  }
+  expect_order("fluid vol", ef);
+  expect_order("wall vol", ew);
+  expect_order("interface", ei);
+  expect_order("inlet", ein);
+}
+
+/* Two layers: region table, per-layer volumes, outer radius, interface only fluid-wall0. */
+static void test_tube_layers(void) {
+  mesh_tube_params p;
+  mesh_tube_params_default(&p);
+  p.nlayers = 2;
+  p.thickness[0] = 0.06;
+  p.thickness[1] = 0.04;
+  p.n_axial = 10;
+  mesh m;
+  EXPECT_OK(mesh_tube_create(&p, &m));
+  EXPECT_OK(mesh_check(&m));
+  mesh_stats s;
+  EXPECT_OK(mesh_compute_stats(&m, &s));
+  EXPECT(m.nregion == 3 && !strcmp(mesh_region_name(&m, MESH_REGION_WALL + 1), "wall1"));
+  EXPECT(mesh_region_kind(&m, MESH_REGION_WALL + 1) == MESH_KIND_SOLID);
+  EXPECT(mesh_region_kind(&m, MESH_REGION_FLUID) == MESH_KIND_FLUID);
+  EXPECT(mesh_region_kind(&m, 77) == -1);
+  EXPECT(s.niface == 2 * 16 * 10);
+  double R = p.radius, L = p.length, r1 = R + 0.06, r2 = r1 + 0.04;
+  /* inscribed 16-gon: area (N/2) r^2 sin(2 pi / N), exact for the structured rings */
+  double poly = 8 * sin(2 * M_PI / 16);
+  double v0 = s.volume_region[region_index(&m, MESH_REGION_WALL)];
+  double v1 = s.volume_region[region_index(&m, MESH_REGION_WALL + 1)];
+  EXPECT(fabs(v0 - poly * (r1 * r1 - R * R) * L) < 1e-12 * v0 * 100);
+  EXPECT(fabs(v1 - poly * (r2 * r2 - r1 * r1) * L) < 1e-12 * v1 * 100);
+  double worst = 0;
+  for (int64_t i = 0; i < m.nface; i++)
+    if (m.face_tag[i] == MESH_FACE_OUTER)
+      for (int k = 0; k < 3; k++) worst = fmax(worst, fabs(radius_xy(m.xyz + 3 * m.face[3 * i + k]) - r2));
+  EXPECT(worst < 1e-12);
+  check_interface(&m, R, L);
+  mesh_free(&m);
+}
+
+/* mesh_check must reject corrupted meshes, naming the element. */
+static void expect_check_fails(mesh *m, const char *want1, const char *want2) {
+  int st = mesh_check(m);
+  EXPECT(st == UTIL_ERR_MESH);
+  if (!strstr(util_error_message(), want1) || !strstr(util_error_message(), want2)) {
+    fprintf(stderr, "FAIL: message lacks '%s'/'%s': %s\n", want1, want2, util_error_message());
+    fails++;
+  }
+  util_error_clear();
+}
+
+static void test_check_catches(void) {
+  mesh_tube_params p;
+  mesh_tube_params_default(&p);
+  p.n_axial = 4;
+  mesh m;
+  EXPECT_OK(mesh_tube_create(&p, &m));
+  int64_t t = 7, tmp = m.tet[4 * t + 2];
+  m.tet[4 * t + 2] = m.tet[4 * t + 3], m.tet[4 * t + 3] = tmp;
+  expect_check_fails(&m, "tet 7 ", "negative volume");
+  m.tet[4 * t + 3] = m.tet[4 * t + 2], m.tet[4 * t + 2] = tmp;
+  EXPECT_OK(mesh_check(&m));
+  tmp = m.face[3 * 3 + 1];
+  m.face[3 * 3 + 1] = m.face[3 * 3 + 2], m.face[3 * 3 + 2] = tmp;
+  expect_check_fails(&m, "face 3 ", "points into tet");
+  EXPECT_OK(mesh_orient_faces(&m, NULL));
+  EXPECT_OK(mesh_check(&m));
+  m.nface--;
+  expect_check_fails(&m, "has no tag", "boundary face");
+  m.nface++;
+  tmp = m.tet[4 * 5];
+  m.tet[4 * 5] = m.nv;
+  expect_check_fails(&m, "tet 5:", "out of range");
+  m.tet[4 * 5] = tmp;
+  int64_t ni = m.niface;
+  m.niface = ni - 1;
+  expect_check_fails(&m, "interface", "mesh_derive_interface");
+  m.niface = ni;
+  EXPECT_OK(mesh_check(&m));
+  mesh_free(&m);
+}
+
+static void test_tube_timing(void) {
+  mesh_tube_params p;
+  mesh_tube_params_default(&p);
+  p.refinement = 4;
+  mesh m;
+  double t0 = util_wtime();
+  EXPECT_OK(mesh_tube_create(&p, &m));
+  double t1 = util_wtime();
+  EXPECT_OK(mesh_check(&m));
+  double t2 = util_wtime();
+  printf("refinement 4: %lld tets, create %.3f s, check %.3f s\n", (long long)m.ntet, t1 - t0, t2 - t1);
+  EXPECT(m.ntet == 6 * 80 * (16 * 16 + 64 * 20));
+  EXPECT(t1 - t0 < 5.0 && t2 - t1 < 5.0); /* loose: catches quadratic behaviour, not machine noise */
+  mesh_free(&m);
+}
+
+/* ---- gmsh -------------------------------------------------------------------------------------- */
+static int run_gmsh(const char *extra, const char *out) {
+  char cmd[2048];
+  snprintf(cmd, sizeof cmd, "gmsh -3 -format msh41 %s '%s/tests/mesh/cylinder.geo' -o %s > %s.log 2>&1", extra,
+           src_dir(), out, out);
+  int rc = system(cmd);
+  if (rc != 0) fprintf(stderr, "FAIL: '%s' returned %d (gmsh is a required dependency)\n", cmd, rc);
+  return rc;
+}
+
+static void test_gmsh(void) {
+  const double R = 0.5, H = 0.1, L = 1.0; /* as in cylinder.geo */
+  EXPECT(run_gmsh("", "cylinder_p1.msh") == 0);
+  mesh m;
+  int st = mesh_read_msh("cylinder_p1.msh", &m);
+  EXPECT_OK(st);
+  if (st) return;
+  EXPECT_OK(mesh_check(&m));
+  mesh_stats s;
+  EXPECT_OK(mesh_compute_stats(&m, &s));
+  mesh_print_stats(&m, &s);
+  double vf = s.volume_region[region_index(&m, MESH_REGION_FLUID)];
+  double vw = s.volume_region[region_index(&m, MESH_REGION_WALL)];
+  double ef = fabs(vf / (M_PI * R * R * L) - 1), ew = fabs(vw / (M_PI * ((R + H) * (R + H) - R * R) * L) - 1);
+  double ei = fabs(s.area_tag[MESH_FACE_INTERFACE] / (2 * M_PI * R * L) - 1);
+  double ein = fabs(s.area_tag[MESH_FACE_INLET] / (M_PI * R * R) - 1);
+  double eo = fabs(s.area_tag[MESH_FACE_OUTER] / (2 * M_PI * (R + H) * L) - 1);
+  double ewi = fabs(s.area_tag[MESH_FACE_WALL_INLET] / (M_PI * ((R + H) * (R + H) - R * R)) - 1);
+  printf("gmsh P1: %lld tets, relative errors fluid %.2e wall %.2e interface %.2e inlet %.2e outer %.2e "
+         "wall_inlet %.2e\n", (long long)s.ntet, ef, ew, ei, ein, eo, ewi);
+  /* chord error of edges h = 0.1 on radius 0.5: area deficit ~ (2 pi / n)^2 / 6 ~ 0.7% */
+  EXPECT(ef < 0.02 && ew < 0.03 && ei < 0.02 && ein < 0.02 && eo < 0.02 && ewi < 0.03);
+  EXPECT(s.niface > 0 && s.nring > 0);
+  EXPECT(m.nregion == 2 && !strcmp(mesh_region_name(&m, MESH_REGION_WALL), "wall0"));
+  for (int t = MESH_FACE_INLET; t <= MESH_FACE_OUTER; t++) EXPECT(s.nface_tag[t] > 0);
+  double worst = 0;
+  for (int64_t i = 0; i < 3 * m.niface; i++) worst = fmax(worst, fabs(radius_xy(m.xyz + 3 * m.iface[i]) - R));
+  printf("gmsh P1: interface vertices within %.2e of radius R\n", worst);
+  EXPECT(worst < 1e-6);
+  check_face_orientation(&m);
+  /* P2 file (type 11, type 9): same vertices and tets, mid-edge nodes dropped */
+  EXPECT(run_gmsh("-order 2", "cylinder_p2.msh") == 0);
+  mesh m2;
+  EXPECT_OK(mesh_read_msh("cylinder_p2.msh", &m2));
+  EXPECT(m2.ntet == m.ntet && m2.nv == m.nv && m2.nface == m.nface && m2.niface == m.niface);
+  mesh_free(&m2);
+  mesh_free(&m);
+}
+
+/* ---- bad inputs ------------------------------------------------------------------------------- */
+static void test_small_ok(void) {
+  char path[1024];
+  snprintf(path, sizeof path, "%s/tests/mesh/small_ok.msh", src_dir());
+  mesh m;
+  int st = mesh_read_msh(path, &m);
+  EXPECT_OK(st);
+  if (st) return;
+  EXPECT(m.nv == 5 && m.ntet == 2 && m.nface == 6 && m.niface == 1); /* unused node 99 dropped */
+  EXPECT_OK(mesh_check(&m));
+  mesh_stats s;
+  EXPECT_OK(mesh_compute_stats(&m, &s));
+  EXPECT(fabs(s.volume_region[region_index(&m, MESH_REGION_FLUID)] - 1.0 / 6) < 1e-15);
+  EXPECT(fabs(s.volume_region[region_index(&m, MESH_REGION_WALL)] - 2.0 / 6) < 1e-15);
+  EXPECT(s.nface_tag[MESH_FACE_INLET] == 2 && s.nface_tag[MESH_FACE_OUTER] == 1);
+  /* interface BCD, normal from the fluid tet (vertex A = origin) towards E = (1,1,1) */
+  double n[3], c[3];
+  tri_normal(&m, m.iface, n, c);
+  EXPECT(n[0] > 0 && n[1] > 0 && n[2] > 0);
+  EXPECT(s.nring == 3);
+  /* inlet face ABC was written inward (10 20 30 = +z): must be re-oriented to -z */
+  int found = 0;
+  for (int64_t i = 0; i < m.nface; i++) {
+    tri_normal(&m, m.face + 3 * i, n, c);
+    if (m.face_tag[i] == MESH_FACE_INLET && c[2] == 0.0) found += n[2] < 0;
+  }
+  EXPECT(found == 1);
+  mesh_free(&m);
+}
+
+static void expect_read_fails(const char *file, int code, const char *want1, const char *want2) {
+  char path[1024];
+  snprintf(path, sizeof path, "%s/tests/mesh/%s", src_dir(), file);
+  mesh m;
+  int st = mesh_read_msh(path, &m);
+  const char *msg = util_error_message();
+  int ok = st == code && strstr(msg, want1) && strstr(msg, want2) && m.ntet == 0 && m.xyz == NULL;
+  printf("%-26s -> %s: %.*s\n", file, util_error_name(st), (int)strcspn(msg, "\n"), msg);
+  if (!ok) {
+    fprintf(stderr, "FAIL %s: code %d (want %d), message must contain '%s' and '%s':\n%s\n", file, st, code, want1,
+            want2, msg);
+    fails++;
+  }
+  util_error_clear();
+}
+
+static void test_bad_inputs(void) {
+  test_small_ok();
+  expect_read_fails("does_not_exist.msh", UTIL_ERR_IO, "does_not_exist.msh", "cannot open");
+  expect_read_fails("bad_binary.msh", UTIL_ERR_INPUT, "bad_binary.msh:2:", "binary");
+  expect_read_fails("bad_version.msh", UTIL_ERR_INPUT, "bad_version.msh:2:", "version 2.2");
+  expect_read_fails("bad_truncated_nodes.msh", UTIL_ERR_INPUT, "bad_truncated_nodes.msh:38:", "end of file");
+  expect_read_fails("bad_unknown_name.msh", UTIL_ERR_INPUT, "element 5:", "'lumen_end'");
+  expect_read_fails("bad_inverted.msh", UTIL_ERR_MESH, "bad_inverted.msh:58:", "element 8: negative volume");
+  expect_read_fails("bad_nonnumeric.msh", UTIL_ERR_INPUT, "bad_nonnumeric.msh:38:", "'x1'");
+  expect_read_fails("bad_no_physical.msh", UTIL_ERR_INPUT, "element 9:", "no physical group");
+}
+
+int main(int argc, char **argv) {
+  util_init(&argc, &argv);
+  const char *what = argc > 1 ? argv[1] : "all";
+  int all = !strcmp(what, "all");
+  if (all || !strcmp(what, "tube")) {
+    test_tube_convergence();
+    test_tube_layers();
+    test_check_catches();
+    test_tube_timing();
+  }
+  if (all || !strcmp(what, "gmsh")) test_gmsh();
+  if (all || !strcmp(what, "bad")) test_bad_inputs();
+  printf("%s: %d failure(s)\n", fails ? "FAILED" : "passed", fails);
+  util_finalize();
+  return fails ? 1 : 0;
+}
