@@ -50,8 +50,9 @@ static int la_umf_sort_rows(la_umfpack *u, const int64_t *cols) {
     qsort(tmp, (size_t)len, sizeof *tmp, la_umf_cmp);
     for (SuiteSparse_long k = 0; k < len; k++) {
       if (k > 0 && tmp[k].col == tmp[k - 1].col) {
+        long dup = (long)tmp[k].col;
         free(tmp);
-        return UTIL_ERROR(UTIL_ERR_INPUT, "UMFPACK: duplicate column %ld in row %ld", (long)tmp[k].col, (long)i);
+        return UTIL_ERROR(UTIL_ERR_INPUT, "UMFPACK: duplicate column %ld in row %ld", dup, (long)i);
       }
       u->ai[b + k] = tmp[k].col;
       u->perm[b + k] = tmp[k].pos;

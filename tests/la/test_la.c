@@ -555,9 +555,9 @@ static int cb_fail(void *ctx, la_vec x, la_vec y) {
   return UTIL_ERROR(UTIL_ERR_INPUT, "callback refuses");
 }
 
-static void test_callbacks(void) {
+static void test_callbacks(int serial) {
   problem pb;
-  OK(problem_create(&pb, 10, 1, 0));
+  OK(problem_create(&pb, 10, 1, serial));
   la_vec xe, b, x, dinv;
   OK(la_vec_create(pb.map, &xe));
   OK(la_vec_create(pb.map, &b));
@@ -581,7 +581,8 @@ static void test_callbacks(void) {
   double e = err_inf(x, pb.map);
   EXPECT(e < 1e-7);
   if (util_rank() == 0)
-    printf("GMRES callback operator + Jacobi callback: %d iterations, error %.2e\n", res.iterations, e);
+    printf("GMRES callback operator + Jacobi callback (%s): %d iterations, error %.2e\n",
+           serial ? "all rows on rank 0" : "distributed", res.iterations, e);
   /* non-convergence is reported, not an error */
   gp.max_iters = 2;
   OK(la_vec_set(x, 0.0));
@@ -669,7 +670,8 @@ int main(int argc, char **argv) {
   test_rows_and_products();
   test_laplacian_ml();
   test_direct();
-  test_callbacks();
+  test_callbacks(0);
+  test_callbacks(1);
   test_triple();
   test_block_ml();
   int f = fails;
