@@ -361,7 +361,7 @@ extern "C" int la_graph_create(la_map row_map, int max_entries_per_row_hint, la_
 extern "C" int la_graph_insert(la_graph g, int nrows, const int64_t *row_gids, int ncols, const int64_t *col_gids) {
   LA_BEGIN
   if (g->finalized) return UTIL_ERROR(UTIL_ERR_INTERNAL, "la_graph_insert after la_graph_finalize");
-  std::vector<int> r, c;
+  static thread_local std::vector<int> r, c; /* reused: called once per element */
   UTIL_CHECK(la_gids_to_int(nrows, row_gids, r, "row_gids"));
   UTIL_CHECK(la_gids_to_int(ncols, col_gids, c, "col_gids"));
   if (nrows == 0 || ncols == 0) return 0;
@@ -454,7 +454,7 @@ static int la_mat_missing_entry(la_mat a, int row, int ncols, const int *cols) {
 extern "C" int la_mat_sum_block(la_mat a, int nrows, const int64_t *row_gids, int ncols, const int64_t *col_gids,
                                 const double *vals) {
   LA_BEGIN
-  std::vector<int> r, c;
+  static thread_local std::vector<int> r, c; /* reused: called once per element */
   UTIL_CHECK(la_gids_to_int(nrows, row_gids, r, "row_gids"));
   UTIL_CHECK(la_gids_to_int(ncols, col_gids, c, "col_gids"));
   if (nrows == 0 || ncols == 0) return 0;
