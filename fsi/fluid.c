@@ -1,6 +1,7 @@
 /* fluid: ALE Navier–Stokes element kernels, P2–P1 Taylor–Hood (fluid.h, docs/formulation-fluid.md). */
 #include "fluid.h"
 
+#include <math.h>
 #include <string.h>
 
 #include "util/util.h"
@@ -234,5 +235,70 @@ int fluid_element_energy(const fluid_params *prm, const fe_tet_p2_table *ref, co
   }
   *kinetic = ek;
   *dissipation = ed;
+  return UTIL_OK;
+}
+
+/* Reference gradients ∇̂φ_a (w.r.t. x̂) at the reference-tet point xi. */
+static void point_basis(const fe_tet_geom *g, const double xi[3], double phi[10], double Gh[10][3]) {
+  double dxi[10][3];
+  fe_tet_p2_basis(xi, phi, dxi);
+  for (int a = 0; a < 10; a++) fe_tet_grad(g, dxi[a], Gh[a]);
+}
+
+/* F = I + Σ_a d_a ⊗ ∇̂φ_a, its inverse and J at one point; UTIL_ERR_SOLVER if J <= 0. */
+static int point_map(const double Gh[10][3], const double df[10][3], double Finv[3][3], double *J) {
+  double F[3][3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+  for (int a = 0; a < 10; a++)
+    for (int i = 0; i < 3; i++)
+      for (int j = 0; j < 3; j++) F[i][j] += df[a][i] * Gh[a][j];
+  *J = fe_mat3_det(F);
+  if (!(*J > 0.0)) return UTIL_ERROR(UTIL_ERR_SOLVER, "fluid element: ALE map inverted (J = %.6g)", *J);
+  UTIL_CHECK(fe_mat3_inv(F, Finv, NULL));
+  return UTIL_OK;
+}
+
+int fluid_stress_at(const fluid_params *prm, const fe_tet_geom *g, const double xi[3], const double u[10][3],
+                    const double p[4], const double df[10][3], double sigma[3][3]) {
+  double phi[10], Gh[10][3], G[10][3], Finv[3][3], J, gu[3][3], psi[4];
+  point_basis(g, xi, phi, Gh);
+  UTIL_CHECK(point_map(Gh, df, Finv, &J));
+  for (int a = 0; a < 10; a++) fe_mat3_tvec(Finv, Gh[a], G[a]); /* G_a = F⁻ᵀ ∇̂φ_a */
+  nodal_gradient(u, G, gu);
+  fe_tet_p1_basis(xi, psi, NULL);
+  const double pq = psi[0] * p[0] + psi[1] * p[1] + psi[2] * p[2] + psi[3] * p[3];
+  for (int i = 0; i < 3; i++)
+    for (int j = 0; j < 3; j++) sigma[i][j] = prm->mu * (gu[i][j] + gu[j][i]) - (i == j ? pq : 0.0);
+  return UTIL_OK;
+}
+
+int fluid_face_traction(const fluid_params *prm, const fe_tet_geom *g, int f, const double s[2],
+                        const double u[10][3], const double p[4], const double df[10][3], double n[3],
+                        double t[3], double wss[3]) {
+  if (f < 0 || f > 3) return UTIL_ERROR(UTIL_ERR_INPUT, "fluid_face_traction: local face %d not in 0..3", f);
+  double xi[3], phi[10], Gh[10][3], Finv[3][3], J, sigma[3][3];
+  fe_tet_face_point(f, s, xi);
+  UTIL_CHECK(fluid_stress_at(prm, g, xi, u, p, df, sigma));
+  /* reference outward normal n̂ of face f, then Nanson: n ∝ J F⁻ᵀ n̂ */
+  const int *fv = fe_tet_face[f];
+  double x[3][3], e1[3], e2[3], nh[3], nd[3];
+  for (int v = 0; v < 3; v++) fe_tet_map(g, fe_tet_p2_nodes[fv[v]], x[v]);
+  for (int i = 0; i < 3; i++) {
+    e1[i] = x[1][i] - x[0][i];
+    e2[i] = x[2][i] - x[0][i];
+  }
+  fe_vec3_cross(e1, e2, nh);
+  point_basis(g, xi, phi, Gh);
+  UTIL_CHECK(point_map(Gh, df, Finv, &J));
+  fe_mat3_tvec(Finv, nh, nd);
+  const double len = sqrt(fe_vec3_dot(nd, nd));
+  for (int i = 0; i < 3; i++) nd[i] /= len;
+  double tr[3];
+  fe_mat3_vec(sigma, nd, tr);
+  const double tn = fe_vec3_dot(tr, nd);
+  for (int i = 0; i < 3; i++) {
+    if (n) n[i] = nd[i];
+    if (t) t[i] = tr[i];
+    if (wss) wss[i] = tr[i] - tn * nd[i];
+  }
   return UTIL_OK;
 }

@@ -63,4 +63,17 @@ void fluid_neumann_face(const fe_tri_p2_table *tri, double p_in, double Rf[18]);
 int fluid_element_energy(const fluid_params *prm, const fe_tet_p2_table *ref, const double u[10][3],
                          const double df[10][3], double *kinetic, double *dissipation);
 
+/* Cauchy stress σ = −pI + 2μ ε(u) on the current configuration at the reference-tet point xi
+ * (reference coordinates of fe.h, xi may lie on a face), for the element with reference geometry g.
+ * Errors: UTIL_ERR_SOLVER if the ALE map is inverted there. */
+int fluid_stress_at(const fluid_params *prm, const fe_tet_geom *g, const double xi[3], const double u[10][3],
+                    const double p[4], const double df[10][3], double sigma[3][3]);
+
+/* Traction on local face f (fe.h numbering) at the face point with triangle reference coordinates s:
+ * n = outward unit normal of the DEFORMED face (n ∝ cof(F) n̂), traction t = σ n and wall shear stress
+ * wss = t − (t·n) n (tangential part). Any of n, t, wss may be NULL. Errors as fluid_stress_at. */
+int fluid_face_traction(const fluid_params *prm, const fe_tet_geom *g, int f, const double s[2],
+                        const double u[10][3], const double p[4], const double df[10][3], double n[3],
+                        double t[3], double wss[3]);
+
 #endif

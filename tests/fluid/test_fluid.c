@@ -478,6 +478,99 @@ static void test_neumann(void) {
   CHECK(eout > 0, "face load not along the outward normal");
 }
 
+/* ---- 8. stress, traction and wall shear stress ---- */
+/* x(xi) = x̂(xi) + d_f(x̂(xi)) */
+static void deformed_point(const double df[10][3], const double xi[3], double x[3]) {
+  double phi[10];
+  fe_tet_p2_basis(xi, phi, NULL);
+  fe_tet_map(&ref.geom, xi, x);
+  for (int a = 0; a < 10; a++)
+    for (int i = 0; i < 3; i++) x[i] += phi[a] * df[a][i];
+}
+
+static void test_traction(void) {
+  state s;
+  random_state(&s, 0.0);
+  double B[3][3], t0[3], A[3][3], g[3];
+  for (int i = 0; i < 3; i++) {
+    t0[i] = 0.2 * rnd();
+    g[i] = rnd();
+    for (int j = 0; j < 3; j++) {
+      B[i][j] = 0.15 * rnd();
+      A[i][j] = rnd();
+    }
+  }
+  affine_df(B, t0, s.df);
+  double xd[10][3];
+  for (int a = 0; a < 10; a++)
+    for (int i = 0; i < 3; i++) xd[a][i] = X[a][i] + s.df[a][i];
+  for (int a = 0; a < 10; a++)
+    for (int i = 0; i < 3; i++) s.u[a][i] = A[i][0] * xd[a][0] + A[i][1] * xd[a][1] + A[i][2] * xd[a][2];
+  for (int a = 0; a < 4; a++) s.p[a] = 0.5 + fe_vec3_dot(g, xd[a]); /* p = 0.5 + g·x */
+  double es = 0.0, en = 0.0, et = 0.0, ew = 0.0;
+  for (int f = 0; f < 4; f++) {
+    double xf[3][3];
+    fe_tri_geom tg;
+    for (int v = 0; v < 3; v++) memcpy(xf[v], xd[fe_tet_face[f][v]], sizeof(xf[v]));
+    CHECK_OK(fe_tri_geometry(xf, &tg));
+    const double sp[2] = {0.2 + 0.1 * f, 0.3};
+    double xi[3], x[3], n[3], t[3], w[3], sig[3][3];
+    fe_tet_face_point(f, sp, xi);
+    deformed_point(s.df, xi, x);
+    CHECK_OK(fluid_stress_at(&prm, &ref.geom, xi, s.u, s.p, s.df, sig));
+    const double px = 0.5 + fe_vec3_dot(g, x);
+    for (int i = 0; i < 3; i++)
+      for (int j = 0; j < 3; j++)
+        es = fmax(es, fabs(sig[i][j] - (prm.mu * (A[i][j] + A[j][i]) - (i == j ? px : 0.0))));
+    CHECK_OK(fluid_face_traction(&prm, &ref.geom, f, sp, s.u, s.p, s.df, n, t, w));
+    double sn[3];
+    fe_mat3_vec(sig, tg.n, sn);
+    for (int i = 0; i < 3; i++) {
+      en = fmax(en, fabs(n[i] - tg.n[i]));
+      et = fmax(et, fabs(t[i] - sn[i]));
+      ew = fmax(ew, fabs(w[i] - (sn[i] - fe_vec3_dot(sn, tg.n) * tg.n[i])));
+    }
+  }
+  printf("  stress/traction (affine): sigma %.2e, normal %.2e, traction %.2e, wss %.2e\n", es, en, et, ew);
+  CHECK(es <= 1e-13 && en <= 1e-13 && et <= 1e-13 && ew <= 1e-13, "stress %g normal %g traction %g wss %g", es, en,
+        et, ew);
+
+  /* curved element: the deformed normal is orthogonal to finite-difference tangents of the deformed face */
+  random_state(&s, 0.03);
+  double worst = 0.0;
+  for (int f = 0; f < 4; f++) {
+    const double sp[2] = {0.25, 0.35};
+    double n[3], w[3], xi[3], xp[3], xm[3];
+    CHECK_OK(fluid_face_traction(&prm, &ref.geom, f, sp, s.u, s.p, s.df, n, NULL, w));
+    CHECK(fabs(fe_vec3_dot(n, n) - 1.0) < 1e-14, "normal not unit");
+    CHECK(fabs(fe_vec3_dot(w, n)) < 1e-12 * (1 + maxabs(w, 3)), "wss not tangential");
+    for (int d = 0; d < 2; d++) {
+      double s1[2] = {sp[0], sp[1]}, s2[2] = {sp[0], sp[1]}, tan[3];
+      s1[d] += 1e-6;
+      s2[d] -= 1e-6;
+      fe_tet_face_point(f, s1, xi);
+      deformed_point(s.df, xi, xp);
+      fe_tet_face_point(f, s2, xi);
+      deformed_point(s.df, xi, xm);
+      for (int i = 0; i < 3; i++) tan[i] = xp[i] - xm[i];
+      worst = fmax(worst, fabs(fe_vec3_dot(n, tan)) / sqrt(fe_vec3_dot(tan, tan)));
+    }
+    /* outward: n points away from the opposite vertex */
+    double xo[3], xc[3];
+    deformed_point(s.df, fe_tet_p2_nodes[f], xo);
+    fe_tet_face_point(f, sp, xi);
+    deformed_point(s.df, xi, xc);
+    double dv[3] = {xc[0] - xo[0], xc[1] - xo[1], xc[2] - xo[2]};
+    CHECK(fe_vec3_dot(n, dv) > 0, "face %d normal not outward", f);
+  }
+  printf("  curved face normal vs FD tangents: max |n.t|/|t| %.2e\n", worst);
+  CHECK(worst <= 1e-8, "deformed normal not orthogonal to the face: %g", worst);
+  CHECK(fluid_face_traction(&prm, &ref.geom, 4, (const double[2]){0.2, 0.2}, s.u, s.p, s.df, NULL, NULL, NULL) ==
+            UTIL_ERR_INPUT,
+        "face 4 accepted");
+  util_error_clear();
+}
+
 int main(void) {
   setup_reference();
   test_fd_jacobian();
@@ -487,6 +580,7 @@ int main(void) {
   test_linear_fields();
   test_errors();
   test_neumann();
+  test_traction();
   printf("%d passed, %d failed\n", n_pass, n_fail);
   return n_fail ? 1 : 0;
 }
