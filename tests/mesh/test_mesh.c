@@ -113,7 +113,7 @@ static void check_face_orientation(const mesh *m) {
 
 /* Errors |computed - exact| of fluid volume, wall volume, interface area, inlet area. */
 typedef struct {
-  double ef, ew, ei, ein, qmin;
+  double ef, ew, ei, ein, qmin, qfluid;
 } tube_err;
 
 static tube_err tube_level(int ref) {
@@ -156,9 +156,22 @@ static tube_err tube_level(int ref) {
   e.ei = fabs(s.area_tag[MESH_FACE_INTERFACE] - 2 * M_PI * R * L);
   e.ein = fabs(s.area_tag[MESH_FACE_INLET] - M_PI * R * R);
   e.qmin = s.quality_min;
+  /* independent quality of the lumen (O-grid) tets: 6 sqrt2 V / l_rms^3 */
+  e.qfluid = 1;
+  for (int64_t t = 0; t < m.ntet; t++) {
+    if (m.tet_region[t] != MESH_REGION_FLUID) continue;
+    const int64_t *v = m.tet + 4 * t;
+    double l2 = 0;
+    for (int a = 0; a < 4; a++)
+      for (int b = a + 1; b < 4; b++)
+        for (int k = 0; k < 3; k++) l2 += pow(m.xyz[3 * v[a] + k] - m.xyz[3 * v[b] + k], 2);
+    double lrms = sqrt(l2 / 6);
+    e.qfluid = fmin(e.qfluid, 6 * sqrt(2.0) * mesh_tet_volume(&m, t) / (lrms * lrms * lrms));
+  }
   if (ref == 1) mesh_print_stats(&m, &s);
   printf("tube refinement %d: %lld tets, errors fluid %.3e wall %.3e interface %.3e inlet %.3e, quality %.4f..%.4f\n",
          ref, (long long)s.ntet, e.ef, e.ew, e.ei, e.ein, s.quality_min, s.quality_max);
+  printf("  lumen tets quality min %.4f\n", e.qfluid);
   mesh_free(&m);
   return e;
 }
@@ -177,6 +190,7 @@ static void test_tube_convergence(void) {
     /* The defaults have wall cells 0.05 (radial) x 0.2 (circumferential) x 0.25 (axial) cm, which
      * bounds the shape quality of their tets near 0.18; the lumen O-grid tets stay above 0.22. */
     EXPECT(e.qmin > 0.15);
+    EXPECT(e.qfluid > 0.2);
   }
   expect_order("fluid vol", ef);
   expect_order("wall vol", ew);
@@ -258,6 +272,26 @@ static void test_check_catches(void) {
   m.niface = ni;
   EXPECT_OK(mesh_check(&m));
   mesh_free(&m);
+}
+
+/* Invalid parameters and region table conflicts are input errors naming the key. */
+static void test_tube_params(void) {
+  mesh_tube_params p;
+  mesh_tube_params_default(&p);
+  p.n_circ = 6;
+  mesh m;
+  EXPECT(mesh_tube_create(&p, &m) == UTIL_ERR_INPUT && strstr(util_error_message(), "n_circ = 6"));
+  EXPECT(m.ntet == 0 && m.xyz == NULL);
+  mesh_tube_params_default(&p);
+  p.thickness[0] = -1;
+  EXPECT(mesh_tube_create(&p, &m) == UTIL_ERR_INPUT && strstr(util_error_message(), "thickness[0]"));
+  util_error_clear();
+  mesh r = {0};
+  EXPECT_OK(mesh_add_region(&r, MESH_REGION_FLUID, MESH_KIND_FLUID, "fluid"));
+  EXPECT_OK(mesh_add_region(&r, MESH_REGION_FLUID, MESH_KIND_FLUID, "fluid"));
+  EXPECT(r.nregion == 1);
+  EXPECT(mesh_add_region(&r, MESH_REGION_FLUID, MESH_KIND_SOLID, "wall0") == UTIL_ERR_INPUT);
+  util_error_clear();
 }
 
 static void test_tube_timing(void) {
@@ -391,6 +425,7 @@ int main(int argc, char **argv) {
     test_tube_convergence();
     test_tube_layers();
     test_check_catches();
+    test_tube_params();
     test_tube_timing();
   }
   if (all || !strcmp(what, "gmsh")) test_gmsh();
