@@ -46,40 +46,38 @@ static void face_p2(const int64_t *tet_p2, int f, int64_t out[6]) {
   for (int i = 0; i < 6; i++) out[i] = tet_p2[ln[i]];
 }
 
-static int cmp_i64(const void *pa, const void *pb) {
-  int64_t a = *(const int64_t *)pa, b = *(const int64_t *)pb;
-  return (a > b) - (a < b);
-}
-
 /* ============================== rank-0 global preprocessing ============================== */
 
-typedef struct {
-  int64_t a, b, slot; /* edge vertices a < b; slot = 10*tet + local node */
-} dof_edge_rec;
-
-static int edge_rec_cmp(const void *pa, const void *pb) {
-  const dof_edge_rec *x = pa, *y = pb;
-  if (x->a != y->a) return x->a < y->a ? -1 : 1;
-  if (x->b != y->b) return x->b < y->b ? -1 : 1;
-  return (x->slot > y->slot) - (x->slot < y->slot);
-}
-
-typedef struct {
-  int64_t v[3]; /* sorted vertices */
-  int64_t tet;
-  int lf; /* local face (opposite vertex lf) */
-} dof_face_rec;
-
-static int face_key_cmp(const int64_t *a, const int64_t *b) {
-  for (int i = 0; i < 3; i++)
-    if (a[i] != b[i]) return a[i] < b[i] ? -1 : 1;
+/* LSD radix sort of (key, val) pairs by key, stable, 16-bit digits (passes whose digit is the same
+ * for every key are skipped): O(n) per pass, the rank-0 preprocessing hot spot. */
+static int sort_kv(uint64_t *key, int64_t *val, size_t n) {
+  uint64_t *k2 = util_malloc(n + 1, sizeof *k2);
+  int64_t *v2 = util_malloc(n + 1, sizeof *v2);
+  size_t *cnt = util_malloc(65536, sizeof *cnt);
+  if (!k2 || !v2 || !cnt) {
+    free(k2), free(v2), free(cnt);
+    return util_error_trace(UTIL_ERR_MEMORY, __func__, __FILE__, __LINE__);
+  }
+  uint64_t *ka = key, *kb = k2;
+  int64_t *va = val, *vb = v2;
+  for (int shift = 0; shift < 64; shift += 16) {
+    memset(cnt, 0, 65536 * sizeof *cnt);
+    for (size_t i = 0; i < n; i++) cnt[(ka[i] >> shift) & 0xffff]++;
+    if (n == 0 || cnt[(ka[0] >> shift) & 0xffff] == n) continue;
+    for (size_t d = 0, sum = 0; d < 65536; d++) {
+      size_t c = cnt[d];
+      cnt[d] = sum, sum += c;
+    }
+    for (size_t i = 0; i < n; i++) {
+      size_t j = cnt[(ka[i] >> shift) & 0xffff]++;
+      kb[j] = ka[i], vb[j] = va[i];
+    }
+    uint64_t *tk = ka; ka = kb, kb = tk;
+    int64_t *tv = va; va = vb, vb = tv;
+  }
+  if (ka != key) memcpy(key, ka, n * sizeof *key), memcpy(val, va, n * sizeof *val);
+  free(k2), free(v2), free(cnt);
   return 0;
-}
-
-static int face_rec_cmp(const void *pa, const void *pb) {
-  const dof_face_rec *x = pa, *y = pb;
-  int c = face_key_cmp(x->v, y->v);
-  return c ? c : (x->tet > y->tet) - (x->tet < y->tet);
 }
 
 static void sort3(int64_t *v) {
@@ -89,6 +87,11 @@ static void sort3(int64_t *v) {
   if (v[0] > v[1]) t = v[0], v[0] = v[1], v[1] = t;
 }
 
+/* key of the vertex pair a < b (vertex ids < 2^31) */
+static uint64_t pair_key(int64_t a, int64_t b) {
+  return a < b ? (uint64_t)a << 32 | (uint64_t)b : (uint64_t)b << 32 | (uint64_t)a;
+}
+
 typedef struct {
   int64_t nv, ne, ntet;
   int nparts;
@@ -96,7 +99,9 @@ typedef struct {
   int *kind;                /* ntet */
   int64_t *tet_p2;          /* 10*ntet global P2 ids */
   int64_t *edge_v;          /* 2*ne */
+  uint64_t *edge_key;       /* ne sorted pair keys (edge id = position) */
   int *owner, *flags;       /* nv+ne */
+  int *stamp;               /* nv+ne scratch: last part that collected the node */
   int64_t nface;            /* accepted tagged faces */
   int64_t *face_src, *face_tet;
   int *face_lf, *face_tag;
@@ -109,7 +114,7 @@ typedef struct {
 } dof_glob;
 
 static void glob_free(dof_glob *g) {
-  free(g->kind), free(g->tet_p2), free(g->edge_v), free(g->owner), free(g->flags);
+  free(g->kind), free(g->tet_p2), free(g->edge_v), free(g->edge_key), free(g->owner), free(g->flags), free(g->stamp);
   free(g->face_src), free(g->face_tet), free(g->face_lf), free(g->face_tag);
   free(g->if_ftet), free(g->if_stet), free(g->if_flf), free(g->if_slf);
   free(g->tet_by_part), free(g->tet_start), free(g->face_by_part), free(g->face_start);
@@ -120,41 +125,64 @@ static void glob_free(dof_glob *g) {
 /* Number the edges (sorted unique vertex pairs) and fill tet_p2. */
 static int glob_edges(const mesh *m, dof_glob *g) {
   int64_t n = 6 * m->ntet;
-  dof_edge_rec *e;
-  UTIL_ALLOC(e, n);
-  UTIL_ALLOC(g->tet_p2, 10 * m->ntet);
+  uint64_t *key;
+  int64_t *slot;
+  UTIL_ALLOC(key, n + 1);
+  UTIL_ALLOC(slot, n + 1);
+  UTIL_ALLOC(g->tet_p2, 10 * m->ntet + 1);
   for (int64_t t = 0; t < m->ntet; t++) {
     const int64_t *v = m->tet + 4 * t;
     for (int i = 0; i < 4; i++) g->tet_p2[10 * t + i] = v[i];
-    for (int k = 0; k < 6; k++) {
-      int64_t a = v[dof_tet_edge[k][0]], b = v[dof_tet_edge[k][1]];
-      e[6 * t + k] = (dof_edge_rec){a < b ? a : b, a < b ? b : a, 10 * t + 4 + k};
-    }
+    for (int k = 0; k < 6; k++)
+      key[6 * t + k] = pair_key(v[dof_tet_edge[k][0]], v[dof_tet_edge[k][1]]), slot[6 * t + k] = 10 * t + 4 + k;
   }
-  qsort(e, (size_t)n, sizeof *e, edge_rec_cmp);
+  int st = sort_kv(key, slot, (size_t)n);
   int64_t ne = 0;
-  for (int64_t i = 0; i < n; i++) ne += (i == 0 || e[i].a != e[i - 1].a || e[i].b != e[i - 1].b);
+  for (int64_t i = 0; i < n && !st; i++) ne += (i == 0 || key[i] != key[i - 1]);
   g->ne = ne;
-  g->edge_v = util_malloc((size_t)ne * 2 + 1, sizeof *g->edge_v);
-  if (!g->edge_v) { free(e); return util_error_trace(UTIL_ERR_MEMORY, __func__, __FILE__, __LINE__); }
-  int64_t id = -1;
-  for (int64_t i = 0; i < n; i++) {
-    if (i == 0 || e[i].a != e[i - 1].a || e[i].b != e[i - 1].b) {
+  if (!st && (!(g->edge_v = util_malloc((size_t)ne * 2 + 1, sizeof *g->edge_v)) ||
+              !(g->edge_key = util_malloc((size_t)ne + 1, sizeof *g->edge_key))))
+    st = util_error_trace(UTIL_ERR_MEMORY, __func__, __FILE__, __LINE__);
+  for (int64_t i = 0, id = -1; i < n && !st; i++) {
+    if (i == 0 || key[i] != key[i - 1]) {
       id++;
-      g->edge_v[2 * id] = e[i].a, g->edge_v[2 * id + 1] = e[i].b;
+      g->edge_key[id] = key[i];
+      g->edge_v[2 * id] = (int64_t)(key[i] >> 32), g->edge_v[2 * id + 1] = (int64_t)(key[i] & 0xffffffffu);
     }
-    g->tet_p2[e[i].slot] = g->nv + id;
+    g->tet_p2[slot[i]] = g->nv + id;
   }
-  free(e);
-  return 0;
+  free(key), free(slot);
+  return st;
+}
+
+/* Edge id of the vertex pair (a, b), -1 if it is not an edge of any tet. */
+static int64_t glob_edge_id(const dof_glob *g, int64_t a, int64_t b) {
+  uint64_t k = pair_key(a, b);
+  int64_t lo = 0, hi = g->ne;
+  while (lo < hi) {
+    int64_t mid = lo + (hi - lo) / 2;
+    if (g->edge_key[mid] < k) lo = mid + 1;
+    else hi = mid;
+  }
+  return lo < g->ne && g->edge_key[lo] == k ? lo : -1;
+}
+
+/* Key of a triangle: (smallest vertex) << 32 | edge id of the other two (unique per triangle since
+ * the edge determines the two vertices); -1 if that pair is not an edge. */
+static int64_t glob_face_key(const dof_glob *g, const int64_t *v3) {
+  int64_t v[3] = {v3[0], v3[1], v3[2]};
+  sort3(v);
+  int64_t e = glob_edge_id(g, v[1], v[2]);
+  return e < 0 ? -1 : (int64_t)((uint64_t)v[0] << 32 | (uint64_t)e);
 }
 
 /* Owner = smallest part among the tets containing the node; kind flags from all tets. */
 static int glob_owner_kind(dof_glob *g) {
   int64_t nn = g->nv + g->ne;
   UTIL_ALLOC(g->owner, nn);
+  UTIL_ALLOC(g->stamp, nn);
   UTIL_CALLOC(g->flags, nn);
-  for (int64_t i = 0; i < nn; i++) g->owner[i] = INT_MAX;
+  for (int64_t i = 0; i < nn; i++) g->owner[i] = INT_MAX, g->stamp[i] = -1;
   for (int64_t i = 0; i < g->nv; i++) g->flags[i] |= DOF_NODE_VERTEX;
   for (int64_t t = 0; t < g->ntet; t++)
     for (int i = 0; i < 10; i++) {
@@ -173,83 +201,85 @@ static void mark_face(dof_glob *g, int64_t tet, int lf, int bit) {
   for (int i = 0; i < 6; i++) g->flags[nodes[i]] |= bit;
 }
 
-/* Sorted table of all tet faces; derive Gamma (faces shared by a fluid and a solid tet) and match the
- * tagged boundary faces of the mesh to their tet and local face. */
+/* Sorted table of all tet faces (radix sort of face keys); derive Gamma (faces shared by a fluid and
+ * a solid tet) and match the tagged boundary faces of the mesh to their tet and local face. */
 static int glob_faces(const mesh *m, dof_glob *g) {
-  int64_t n = 4 * m->ntet;
-  dof_face_rec *f;
-  UTIL_ALLOC(f, n);
+  int64_t n = 4 * m->ntet, nf = m->nface;
+  uint64_t *key;
+  int64_t *tf; /* 4*tet + local face */
+  UTIL_ALLOC(key, n + 1);
+  UTIL_ALLOC(tf, n + 1);
   for (int64_t t = 0; t < m->ntet; t++)
     for (int i = 0; i < 4; i++) {
-      dof_face_rec *x = &f[4 * t + i];
-      for (int j = 0; j < 3; j++) x->v[j] = m->tet[4 * t + dof_tet_face[i][j]];
-      sort3(x->v);
-      x->tet = t, x->lf = i;
+      int64_t v[3];
+      for (int j = 0; j < 3; j++) v[j] = m->tet[4 * t + dof_tet_face[i][j]];
+      key[4 * t + i] = (uint64_t)glob_face_key(g, v), tf[4 * t + i] = 4 * t + i;
     }
-  qsort(f, (size_t)n, sizeof *f, face_rec_cmp);
-  int st = 0;
-  /* interface: consecutive equal keys with different kinds */
+  int st = sort_kv(key, tf, (size_t)n);
   int64_t ni = 0;
-  for (int64_t i = 0; i + 1 < n; i++)
-    if (!face_key_cmp(f[i].v, f[i + 1].v) && g->kind[f[i].tet] != g->kind[f[i + 1].tet]) ni++;
-  g->if_ftet = util_malloc((size_t)ni + 1, sizeof(int64_t));
-  g->if_stet = util_malloc((size_t)ni + 1, sizeof(int64_t));
-  g->if_flf = util_malloc((size_t)ni + 1, sizeof(int));
-  g->if_slf = util_malloc((size_t)ni + 1, sizeof(int));
-  int64_t nf = m->nface;
-  g->face_src = util_malloc((size_t)nf + 1, sizeof(int64_t));
-  g->face_tet = util_malloc((size_t)nf + 1, sizeof(int64_t));
-  g->face_lf = util_malloc((size_t)nf + 1, sizeof(int));
-  g->face_tag = util_malloc((size_t)nf + 1, sizeof(int));
-  if (!g->if_ftet || !g->if_stet || !g->if_flf || !g->if_slf || !g->face_src || !g->face_tet || !g->face_lf ||
-      !g->face_tag) {
-    free(f);
-    return util_error_trace(UTIL_ERR_MEMORY, __func__, __FILE__, __LINE__);
+  for (int64_t i = 0; i + 1 < n && !st; i++)
+    ni += key[i] == key[i + 1] && g->kind[tf[i] / 4] != g->kind[tf[i + 1] / 4];
+  if (!st) {
+    g->if_ftet = util_malloc((size_t)ni + 1, sizeof(int64_t));
+    g->if_stet = util_malloc((size_t)ni + 1, sizeof(int64_t));
+    g->if_flf = util_malloc((size_t)ni + 1, sizeof(int));
+    g->if_slf = util_malloc((size_t)ni + 1, sizeof(int));
+    g->face_src = util_malloc((size_t)nf + 1, sizeof(int64_t));
+    g->face_tet = util_malloc((size_t)nf + 1, sizeof(int64_t));
+    g->face_lf = util_malloc((size_t)nf + 1, sizeof(int));
+    g->face_tag = util_malloc((size_t)nf + 1, sizeof(int));
+    if (!g->if_ftet || !g->if_stet || !g->if_flf || !g->if_slf || !g->face_src || !g->face_tet || !g->face_lf ||
+        !g->face_tag)
+      st = util_error_trace(UTIL_ERR_MEMORY, __func__, __FILE__, __LINE__);
   }
+  if (st) goto done;
+  /* interface: consecutive equal keys with different kinds (interface order = key order) */
   g->niface = 0;
   for (int64_t i = 0; i + 1 < n; i++) {
-    if (face_key_cmp(f[i].v, f[i + 1].v)) continue;
-    if (i + 2 < n && !face_key_cmp(f[i].v, f[i + 2].v)) {
-      st = UTIL_ERROR(UTIL_ERR_MESH, "face (%lld %lld %lld) of tet %lld is shared by more than two tets",
-                      (long long)f[i].v[0], (long long)f[i].v[1], (long long)f[i].v[2], (long long)f[i].tet);
+    if (key[i] != key[i + 1]) continue;
+    if (i + 2 < n && key[i] == key[i + 2]) {
+      int64_t t = tf[i] / 4;
+      st = UTIL_ERROR(UTIL_ERR_MESH, "face %d of tet %lld is shared by more than two tets", (int)(tf[i] % 4),
+                      (long long)t);
       goto done;
     }
-    if (g->kind[f[i].tet] == g->kind[f[i + 1].tet]) continue;
-    const dof_face_rec *fl = g->kind[f[i].tet] == MESH_KIND_FLUID ? &f[i] : &f[i + 1];
-    const dof_face_rec *so = fl == &f[i] ? &f[i + 1] : &f[i];
+    int64_t a = tf[i], b = tf[i + 1];
+    if (g->kind[a / 4] == g->kind[b / 4]) continue;
+    int64_t fl = g->kind[a / 4] == MESH_KIND_FLUID ? a : b, so = fl == a ? b : a;
     int64_t k = g->niface++;
-    g->if_ftet[k] = fl->tet, g->if_flf[k] = fl->lf, g->if_stet[k] = so->tet, g->if_slf[k] = so->lf;
-    mark_face(g, fl->tet, fl->lf, DOF_NODE_FACE(MESH_FACE_INTERFACE));
+    g->if_ftet[k] = fl / 4, g->if_flf[k] = (int)(fl % 4), g->if_stet[k] = so / 4, g->if_slf[k] = (int)(so % 4);
+    mark_face(g, fl / 4, (int)(fl % 4), DOF_NODE_FACE(MESH_FACE_INTERFACE));
   }
-  /* tagged faces: binary search of the sorted key */
+  /* tagged faces: binary search of the face key */
   g->nface = 0;
   for (int64_t k = 0; k < nf; k++) {
     int tag = m->face_tag[k];
     if (tag == MESH_FACE_NONE || tag == MESH_FACE_INTERFACE) continue; /* Gamma is derived above */
+    const int64_t *v = m->face + 3 * k;
     if (tag < 0 || tag >= MESH_FACE_NTAGS) {
       st = UTIL_ERROR(UTIL_ERR_MESH, "boundary face %lld has tag %d, outside [0, %d)", (long long)k, tag,
                       MESH_FACE_NTAGS);
       goto done;
     }
-    int64_t key[3] = {m->face[3 * k], m->face[3 * k + 1], m->face[3 * k + 2]};
-    sort3(key);
+    int ok = 1;
+    for (int i = 0; i < 3; i++) ok &= v[i] >= 0 && v[i] < g->nv;
+    int64_t fk = ok ? glob_face_key(g, v) : -1;
     int64_t lo = 0, hi = n;
-    while (lo < hi) {
+    while (fk >= 0 && lo < hi) {
       int64_t mid = lo + (hi - lo) / 2;
-      if (face_key_cmp(f[mid].v, key) < 0) lo = mid + 1;
+      if (key[mid] < (uint64_t)fk) lo = mid + 1;
       else hi = mid;
     }
     int cnt = 0;
-    while (lo + cnt < n && !face_key_cmp(f[lo + cnt].v, key)) cnt++;
+    while (fk >= 0 && lo + cnt < n && key[lo + cnt] == (uint64_t)fk) cnt++;
     if (cnt != 1) {
       st = UTIL_ERROR(UTIL_ERR_MESH, "boundary face %lld (vertices %lld %lld %lld, tag %d) belongs to %d tets, expected 1",
-                      (long long)k, (long long)m->face[3 * k], (long long)m->face[3 * k + 1],
-                      (long long)m->face[3 * k + 2], tag, cnt);
+                      (long long)k, (long long)v[0], (long long)v[1], (long long)v[2], tag, cnt);
       goto done;
     }
     int64_t j = g->nface++;
-    g->face_src[j] = k, g->face_tet[j] = f[lo].tet, g->face_lf[j] = f[lo].lf, g->face_tag[j] = tag;
-    mark_face(g, f[lo].tet, f[lo].lf, DOF_NODE_FACE(tag));
+    g->face_src[j] = k, g->face_tet[j] = tf[lo] / 4, g->face_lf[j] = (int)(tf[lo] % 4), g->face_tag[j] = tag;
+    mark_face(g, tf[lo] / 4, (int)(tf[lo] % 4), DOF_NODE_FACE(tag));
   }
   /* ring = Gamma node on an inlet/outlet/wall-end face; coupled = Gamma and not ring */
   const int ends = DOF_NODE_FACE(MESH_FACE_INLET) | DOF_NODE_FACE(MESH_FACE_OUTLET) |
@@ -258,7 +288,7 @@ static int glob_faces(const mesh *m, dof_glob *g) {
     if (g->flags[i] & DOF_NODE_FACE(MESH_FACE_INTERFACE))
       g->flags[i] |= (g->flags[i] & ends) ? DOF_NODE_RING : DOF_NODE_COUPLED;
 done:
-  free(f);
+  free(key), free(tf);
   return st;
 }
 
@@ -388,7 +418,7 @@ static int dm_tet_local(const dof_mesh *dm, int64_t gid) {
 }
 
 /* Rank 0: the part of rank r (transported arrays only). */
-static int glob_build_part(const mesh *m, const dof_glob *g, int r, dof_mesh *s) {
+static int glob_build_part(const mesh *m, dof_glob *g, int r, dof_mesh *s) {
   int64_t t0 = g->tet_start[r], nt = g->tet_start[r + 1] - t0;
   int64_t f0 = g->face_start[r], i0 = g->if_start[r];
   s->ntet = (int)nt;
@@ -397,11 +427,13 @@ static int glob_build_part(const mesh *m, const dof_glob *g, int r, dof_mesh *s)
   /* nodes: sorted unique P2 ids of the part's tets */
   int64_t *nodes;
   UTIL_ALLOC(nodes, 10 * nt + 1);
-  for (int64_t k = 0; k < nt; k++) memcpy(nodes + 10 * k, g->tet_p2 + 10 * g->tet_by_part[t0 + k], 10 * sizeof *nodes);
-  qsort(nodes, (size_t)(10 * nt), sizeof *nodes, cmp_i64);
   int64_t nn = 0;
-  for (int64_t k = 0; k < 10 * nt; k++)
-    if (k == 0 || nodes[k] != nodes[k - 1]) nodes[nn++] = nodes[k];
+  for (int64_t k = 0; k < nt; k++)
+    for (int i = 0; i < 10; i++) {
+      int64_t n = g->tet_p2[10 * g->tet_by_part[t0 + k] + i];
+      if (g->stamp[n] != r) g->stamp[n] = r, nodes[nn++] = n;
+    }
+  util_sort_int64(nodes, (size_t)nn);
   s->nnode = (int)nn;
   int st = dm_alloc(s);
   if (st) { free(nodes); return util_error_trace(st, __func__, __FILE__, __LINE__); }
@@ -472,7 +504,7 @@ static void dm_recv(dof_mesh *d) {
 }
 
 /* Rank 0 side of the per-rank transfer: header {status, counts}, ack, arrays. */
-static int distribute_root(const mesh *m, const dof_glob *g, int size, int st) {
+static int distribute_root(const mesh *m, dof_glob *g, int size, int st) {
   for (int r = 1; r < size; r++) {
     dof_mesh s;
     memset(&s, 0, sizeof s);

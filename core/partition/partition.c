@@ -4,6 +4,7 @@
 
 #include <limits.h>
 #include <metis.h>
+#include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -51,47 +52,113 @@ static void sort3(int64_t *v) {
   if (v[0] > v[1]) t = v[0], v[0] = v[1], v[1] = t;
 }
 
-/* Dual graph in CSR (METIS idx_t): tets t, s adjacent iff they share a face (3 vertices).
- * O(n log n): sort the 4 ntet faces by vertex triple; equal neighbours are shared faces. */
+/* LSD radix sort of (key, val) by key, stable, 16-bit digits, constant digits skipped. */
+static int sort_kv(uint64_t *key, int64_t *val, size_t n) {
+  uint64_t *k2 = util_malloc(n + 1, sizeof *k2);
+  int64_t *v2 = util_malloc(n + 1, sizeof *v2);
+  size_t *cnt = util_malloc(65536, sizeof *cnt);
+  if (!k2 || !v2 || !cnt) {
+    free(k2), free(v2), free(cnt);
+    return util_error_trace(UTIL_ERR_MEMORY, __func__, __FILE__, __LINE__);
+  }
+  uint64_t *ka = key, *kb = k2;
+  int64_t *va = val, *vb = v2;
+  for (int shift = 0; shift < 64; shift += 16) {
+    memset(cnt, 0, 65536 * sizeof *cnt);
+    for (size_t i = 0; i < n; i++) cnt[(ka[i] >> shift) & 0xffff]++;
+    if (n == 0 || cnt[(ka[0] >> shift) & 0xffff] == n) continue;
+    for (size_t d = 0, sum = 0; d < 65536; d++) {
+      size_t c = cnt[d];
+      cnt[d] = sum, sum += c;
+    }
+    for (size_t i = 0; i < n; i++) {
+      size_t j = cnt[(ka[i] >> shift) & 0xffff]++;
+      kb[j] = ka[i], vb[j] = va[i];
+    }
+    uint64_t *tk = ka; ka = kb, kb = tk;
+    int64_t *tv = va; va = vb, vb = tv;
+  }
+  if (ka != key) memcpy(key, ka, n * sizeof *key), memcpy(val, va, n * sizeof *val);
+  free(k2), free(v2), free(cnt);
+  return 0;
+}
+
+/* Sort the 4 ntet tet faces; on return key[i] identifies a face (equal keys = same face) and tet[i]
+ * its tet. Meshes with < 2^21 vertices pack the sorted triple in one 63-bit key and radix sort;
+ * larger ones sort (triple, tet) records with qsort and number the distinct triples. O(n log n). */
+static int sorted_faces(const mesh *m, uint64_t **key_out, int64_t **tet_out) {
+  int64_t nf = 4 * m->ntet;
+  uint64_t *key;
+  int64_t *tet;
+  UTIL_ALLOC(key, nf + 1);
+  tet = util_malloc((size_t)nf + 1, sizeof *tet);
+  if (!tet) { free(key); return util_error_trace(UTIL_ERR_MEMORY, __func__, __FILE__, __LINE__); }
+  int st = 0;
+  if (m->nv < ((int64_t)1 << 21)) {
+    for (int64_t t = 0; t < m->ntet; t++)
+      for (int i = 0; i < 4; i++) { /* face i opposite vertex i */
+        int64_t v[3];
+        for (int j = 0, k = 0; j < 4; j++)
+          if (j != i) v[k++] = m->tet[4 * t + j];
+        sort3(v);
+        key[4 * t + i] = (uint64_t)v[0] << 42 | (uint64_t)v[1] << 21 | (uint64_t)v[2];
+        tet[4 * t + i] = t;
+      }
+    st = sort_kv(key, tet, (size_t)nf);
+  } else {
+    part_face *f = util_malloc((size_t)nf + 1, sizeof *f);
+    if (!f) st = util_error_trace(UTIL_ERR_MEMORY, __func__, __FILE__, __LINE__);
+    for (int64_t t = 0; t < m->ntet && !st; t++)
+      for (int i = 0; i < 4; i++) {
+        part_face *x = &f[4 * t + i];
+        for (int j = 0, k = 0; j < 4; j++)
+          if (j != i) x->v[k++] = m->tet[4 * t + j];
+        sort3(x->v);
+        x->tet = t;
+      }
+    if (!st) qsort(f, (size_t)nf, sizeof *f, part_face_cmp);
+    for (int64_t i = 0, id = 0; i < nf && !st; i++) {
+      if (i > 0 && memcmp(f[i].v, f[i - 1].v, sizeof f[i].v)) id++;
+      key[i] = (uint64_t)id, tet[i] = f[i].tet;
+    }
+    free(f);
+  }
+  if (st) { free(key), free(tet); return st; }
+  *key_out = key, *tet_out = tet;
+  return 0;
+}
+
+/* Dual graph in CSR (METIS idx_t): tets t, s adjacent iff they share a face (3 vertices). */
 static int dual_graph(const mesh *m, idx_t **xadj_out, idx_t **adj_out) {
   int64_t nf = 4 * m->ntet;
-  part_face *f;
-  UTIL_ALLOC(f, nf);
-  for (int64_t t = 0; t < m->ntet; t++)
-    for (int i = 0; i < 4; i++) { /* face i opposite vertex i */
-      part_face *x = &f[4 * t + i];
-      for (int j = 0, k = 0; j < 4; j++)
-        if (j != i) x->v[k++] = m->tet[4 * t + j];
-      sort3(x->v);
-      x->tet = t;
-    }
-  qsort(f, (size_t)nf, sizeof *f, part_face_cmp);
+  uint64_t *key = NULL;
+  int64_t *tet = NULL;
+  UTIL_CHECK(sorted_faces(m, &key, &tet));
   idx_t *xadj = util_calloc((size_t)m->ntet + 1, sizeof *xadj);
-  if (!xadj) { free(f); return util_error_trace(UTIL_ERR_MEMORY, __func__, __FILE__, __LINE__); }
+  if (!xadj) { free(key), free(tet); return util_error_trace(UTIL_ERR_MEMORY, __func__, __FILE__, __LINE__); }
   for (int64_t i = 0; i + 1 < nf; i++)
-    if (!memcmp(f[i].v, f[i + 1].v, sizeof f[i].v)) {
-      if (i + 2 < nf && !memcmp(f[i].v, f[i + 2].v, sizeof f[i].v)) {
-        int64_t t = f[i].tet;
-        free(f), free(xadj);
-        return UTIL_ERROR(UTIL_ERR_MESH, "face (%lld %lld %lld) of tet %lld is shared by more than two tets",
-                          (long long)f[i].v[0], (long long)f[i].v[1], (long long)f[i].v[2], (long long)t);
+    if (key[i] == key[i + 1]) {
+      if (i + 2 < nf && key[i] == key[i + 2]) {
+        int64_t t = tet[i];
+        free(key), free(tet), free(xadj);
+        return UTIL_ERROR(UTIL_ERR_MESH, "a face of tet %lld is shared by more than two tets", (long long)t);
       }
-      xadj[f[i].tet + 1]++, xadj[f[i + 1].tet + 1]++;
+      xadj[tet[i] + 1]++, xadj[tet[i + 1] + 1]++;
     }
   for (int64_t t = 0; t < m->ntet; t++) xadj[t + 1] += xadj[t];
   idx_t *adj = util_malloc((size_t)xadj[m->ntet] + 1, sizeof *adj);
   idx_t *fill = util_malloc((size_t)m->ntet + 1, sizeof *fill);
   if (!adj || !fill) {
-    free(f), free(xadj), free(adj), free(fill);
+    free(key), free(tet), free(xadj), free(adj), free(fill);
     return util_error_trace(UTIL_ERR_MEMORY, __func__, __FILE__, __LINE__);
   }
   memcpy(fill, xadj, ((size_t)m->ntet + 1) * sizeof *fill);
   for (int64_t i = 0; i + 1 < nf; i++)
-    if (!memcmp(f[i].v, f[i + 1].v, sizeof f[i].v)) {
-      adj[fill[f[i].tet]++] = (idx_t)f[i + 1].tet;
-      adj[fill[f[i + 1].tet]++] = (idx_t)f[i].tet;
+    if (key[i] == key[i + 1]) {
+      adj[fill[tet[i]]++] = (idx_t)tet[i + 1];
+      adj[fill[tet[i + 1]]++] = (idx_t)tet[i];
     }
-  free(f), free(fill);
+  free(key), free(tet), free(fill);
   *xadj_out = xadj, *adj_out = adj;
   return 0;
 }
