@@ -11,6 +11,7 @@
 #include <string.h>
 
 #include "dof/dof.h"
+#include "fe/fe.h"
 #include "la/la.h"
 #include "mesh/mesh.h"
 #include "partition/partition.h"
@@ -257,7 +258,7 @@ static void check_geometry(const dof_mesh *dm) {
     for (int e = 0; e < 6; e++)
       for (int c = 0; c < 3; c++)
         bad += fabs(dm->node_xyz[3 * ln[4 + e] + c] -
-                    0.5 * (dm->node_xyz[3 * ln[tet_e[e][0]] + c] + dm->node_xyz[3 * ln[tet_e[e][1]] + c])) > 1e-14;
+                    0.5 * (dm->node_xyz[3 * ln[fe_tet_edge[e][0]] + c] + dm->node_xyz[3 * ln[fe_tet_edge[e][1]] + c])) > 1e-14;
     for (int i = 0; i < 10; i++) bad += dm->node_gid[ln[i]] != dm->tet_node[10 * t + i];
     int kb = dm->tet_kind[t] == MESH_KIND_FLUID ? DOF_NODE_FLUID : DOF_NODE_SOLID;
     for (int i = 0; i < 10; i++) bad += !(dm->node_flags[ln[i]] & kb);
@@ -276,6 +277,9 @@ static void check_geometry(const dof_mesh *dm) {
       for (int k = 0; k < 3; k++)
         bad += fabs(dm->node_xyz[3 * ln[3 + e] + k] -
                     0.5 * (dm->node_xyz[3 * ln[te[e][0]] + k] + dm->node_xyz[3 * ln[te[e][1]] + k])) > 1e-14;
+    /* dof's replicated tables agree with core/fe: face nodes = fe_tet_face_nodes of the local face */
+    for (int i = 0; i < 6; i++)
+      bad += dm->face_node[6 * f + i] != dm->tet_node[10 * dm->face_tet[f] + fe_tet_face_nodes[dm->face_local[f]][i]];
     /* the face's vertices are the tet's vertices other than face_local */
     int opp = dm->tet_lnode[10 * dm->face_tet[f] + dm->face_local[f]];
     for (int i = 0; i < 3; i++) bad += ln[i] == opp;
@@ -288,6 +292,12 @@ static void check_geometry(const dof_mesh *dm) {
     tet_centroid(dm, t, c);
     bad += dm->tet_kind[t] != MESH_KIND_SOLID;
     bad += face_side(dm, dm->iface_lnode + 6 * k, c) <= 0;
+    /* same 6 nodes as fe_tet_face_nodes of the solid tet's local face (opposite orientation) */
+    int64_t a[6], b[6];
+    for (int i = 0; i < 6; i++)
+      a[i] = dm->iface_node[6 * k + i], b[i] = dm->tet_node[10 * t + fe_tet_face_nodes[dm->iface_solid_face[k]][i]];
+    util_sort_int64(a, 6), util_sort_int64(b, 6);
+    bad += memcmp(a, b, sizeof a) != 0;
     for (int i = 0; i < 6; i++) bad += !(dm->node_flags[dm->iface_lnode[6 * k + i]] & DOF_NODE_FACE(MESH_FACE_INTERFACE));
     int tf = dm->iface_fluid_tet[k];
     if (tf >= 0) {
