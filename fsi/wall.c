@@ -137,6 +137,13 @@ void wall_strain_at(const fe_tet_geom *g, const double xi[3], const double d[WAL
     for (int l = 0; l < 3; l++) eps[i][l] = 0.5 * (G[i][l] + G[l][i]);
 }
 
+void wall_stress_at(const fe_tet_geom *g, const wall_material *m, const double xi[3], const double d[WALL_NDOF],
+                    double sigma[3][3]) {
+  double eps[3][3];
+  wall_strain_at(g, xi, d, eps); /* Σ depends on sym ∇d only */
+  stress(m, (const double(*)[3])eps, sigma);
+}
+
 /* Eigenvalues of a symmetric 3x3 matrix, closed form (O. K. Smith, CACM 4(4), 1961):
  * A = p B + q I with q = tr A / 3, p = sqrt(tr((A − qI)²)/6), eigenvalues q + 2p cos(φ + 2πk/3),
  * φ = acos(det B / 2) / 3. Returned descending. */

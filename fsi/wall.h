@@ -51,6 +51,9 @@ double wall_kinetic_energy(const fe_tet_p2_table *t, double rho, const double v[
 
 /* Small strain ε(d) = sym ∇d at the reference point xi of the tet with geometry g (output fields). */
 void wall_strain_at(const fe_tet_geom *g, const double xi[3], const double d[WALL_NDOF], double eps[3][3]);
+/* Stress Σ(d) = 2μ ε + λ tr(ε) I (eq. 8) at the reference point xi (output fields). */
+void wall_stress_at(const fe_tet_geom *g, const wall_material *m, const double xi[3], const double d[WALL_NDOF],
+                    double sigma[3][3]);
 /* Principal strains of the symmetric eps, descending (e[0] >= e[1] >= e[2]), and the maximum shear
  * strain (tensor component) γ = (e[0] − e[2])/2; the engineering shear strain is 2γ. max_shear may be NULL. */
 void wall_principal_strains(const double eps[3][3], double e[3], double *max_shear);

@@ -144,6 +144,11 @@ static void test_wall(void) {
       for (int a = 0; a < 10; a++)
         for (int i = 0; i < 3; i++) Rb[3 * a + i] += ft.wda[k] * Sn[i] * ft.phi2[k][a];
   }
+  double Sq[3][3], smax = 0.0;
+  wall_stress_at(&t.geom, &m, (const double[3]){0.1, 0.2, 0.3}, d, Sq);
+  for (int i = 0; i < 3; i++)
+    for (int j = 0; j < 3; j++) smax = fmax(smax, fabs(Sq[i][j] - S[i][j]));
+  CHECK(smax <= 1e-12 * m.E, "wall stress of a linear field off by %g", smax);
   wall_residual(&t, &m, 0.0, d, NULL, R);
   double dmax = 0.0;
   for (int i = 0; i < N; i++) dmax = fmax(dmax, fabs(R[i] - Rb[i]));
@@ -590,6 +595,27 @@ static double bdf_error(int order, int k, int n, double T) {
   return err;
 }
 
+/* Undamped oscillator d'' + ω² d = 0 (d(0) = 1, v(0) = 0, exact history at -dt) with the first-order form:
+ * returns the largest ratio E_n/E_0 of E = ½v² + ½ω²d² over the steps and the final ratio. */
+static void bdf_oscillator(int order, double wdt, int n, double *emax, double *efinal) {
+  const double w = 1.0, dt = wdt / w;
+  timeint_bdf b;
+  OK(timeint_bdf_init(order, dt, &b));
+  double dn = 1.0, dnm1 = cos(-w * dt), vn = 0.0, vnm1 = -w * sin(-w * dt);
+  const double e0 = 0.5 * w * w, ca = timeint_accel_coeff(&b);
+  *emax = 0.0;
+  for (int s = 0; s < n; s++) {
+    double ah, dnew, vnew;
+    timeint_accel_history(&b, 1, &dn, &dnm1, &vn, &vnm1, &ah);
+    dnew = -ah / (ca + w * w);
+    timeint_velocity(&b, 1, &dnew, &dn, &dnm1, &vnew);
+    timeint_shift(1, &dnew, &dn, &dnm1);
+    timeint_shift(1, &vnew, &vn, &vnm1);
+    *efinal = (0.5 * vn * vn + 0.5 * w * w * dn * dn) / e0;
+    if (s > 2) *emax = fmax(*emax, *efinal);
+  }
+}
+
 static void test_bdf(void) {
   timeint_bdf b;
   OK(timeint_bdf_init(2, 1e-3, &b));
@@ -617,6 +643,13 @@ static void test_bdf(void) {
          e2, e3[0], e3[1], e3[2], p3, e1[0], e1[1], e1[2], p1);
   CHECK(p3 > 1.8 && p3 < 2.2, "BDF2 order %.2f on d = t^3", p3);
   CHECK(p1 > 0.8 && p1 < 1.2 && e1[2] > 1e-6, "BDF1 order %.2f on d = t^2", p1);
+  /* energy of the free oscillator must not grow (the discrete stability the FSI energy test relies on) */
+  for (int order = 1; order <= 2; order++) {
+    double emax, efin;
+    bdf_oscillator(order, 0.3, 400, &emax, &efin);
+    printf("BDF%d oscillator w dt = 0.3, 400 steps: max E_n/E_0 (n > 3) = %.6f, final %.6f\n", order, emax, efin);
+    CHECK(emax <= 1.0 + 1e-12 && efin < 1.0 && efin > 0.0, "BDF%d oscillator energy grows: %g", order, emax);
+  }
 }
 
 int main(void) {
