@@ -63,6 +63,10 @@ typedef struct section_entry {
 static const char *const MESH_TYPES[] = {"tube", "gmsh", NULL};
 static const char *const PARTITION_METHODS[] = {"metis", "block", NULL};
 static const char *const TIME_SCHEMES[] = {"bdf2", "bdf1", NULL};
+static const char *const INLET_TYPES[] = {"pulse", "csv", NULL};
+static const char *const SOLVER_TYPES[] = {"direct", "facsi", NULL};
+static const char *const DIRECT_KINDS[] = {"auto", "umfpack", "mumps", "klu", NULL};
+static const char *const EXTENSIONS[] = {"harmonic", "elastic", NULL};
 static const char *const LOG_LEVELS[] = {"error", "warn", "info", "debug", NULL}; /* = UTIL_LOG_* */
 _Static_assert(UTIL_LOG_ERROR == 0 && UTIL_LOG_WARN == 1 && UTIL_LOG_INFO == 2 && UTIL_LOG_DEBUG == 3,
                "LOG_LEVELS must list the names in the order of the UTIL_LOG_* values");
@@ -77,6 +81,12 @@ static const section_entry SECTIONS[] = {
     {"membrane", "Thin membrane on the fluid-wall interface (e.g. the intima); thickness 0 disables it."},
     {"time", "Time integration."},
     {"output", "Results and logging."},
+    {"inlet", "Inlet boundary data: normal stress sigma n = -p_in(t) n on the fluid inlet section."},
+    {"outlet", "Outlet boundary data: normal stress sigma n = -p_out n on the fluid outlet section."},
+    {"newton", "Newton iterations on the monolithic residual (one Newton solve per time step)."},
+    {"solver", "Linear solver of each Newton step."},
+    {"probe", "Probe lines on the interface Gamma (lines of constant angle theta along the axis)."},
+    {"geometry", "Extension of the interface displacement into the fluid domain (the ALE map)."},
 };
 
 static const char NU_NOTE[] = "for a compressible solid (0.5 is the incompressible limit)";
@@ -162,6 +172,62 @@ static const key_entry KEYS[] = {
      .offset = OFF(output.every), .doc = "Write results every n-th time step."},
     {.section = "output", .key = "log_level", .type = K_ENUM, .unit = "", .def = "info",
      .choices = LOG_LEVELS, .offset = OFF(output.log_level), .doc = "Verbosity of the log on rank 0."},
+    /* [inlet] */
+    {.section = "inlet", .key = "type", .type = K_ENUM, .unit = "", .def = "pulse", .choices = INLET_TYPES,
+     .offset = OFF(inlet.type),
+     .doc = "`pulse`: p_in = amplitude for t < duration, then 0; `csv`: p_in(t) interpolated linearly from `file`."},
+    {.section = "inlet", .key = "amplitude", .type = K_DOUBLE, .unit = "dyne/cm^2", .def = "1.33e4",
+     .offset = OFF(inlet.amplitude), .doc = "Pulse inlet pressure (paper 4.1: 1.33e4 = 10 mmHg)."},
+    {.section = "inlet", .key = "duration", .type = K_DOUBLE, .unit = "s", .def = "0.003", .flags = GE,
+     .offset = OFF(inlet.duration), .doc = "Pulse length: p_in = amplitude for t < duration."},
+    {.section = "inlet", .key = "file", .type = K_STRING, .unit = "", .def = "", .flags = F_PATH,
+     .offset = OFF(inlet.file), .size = CAP(inlet.file),
+     .doc = "CSV waveform (header line, then rows time,pressure with increasing time); required when type = csv."},
+    {.section = "inlet", .key = "periodic", .type = K_BOOL, .unit = "", .def = "false",
+     .offset = OFF(inlet.periodic),
+     .doc = "Repeat the CSV waveform with period (last time - first time); else hold the end values."},
+    /* [outlet] */
+    {.section = "outlet", .key = "pressure", .type = K_DOUBLE, .unit = "dyne/cm^2", .def = "0",
+     .offset = OFF(outlet.pressure), .doc = "Constant outlet pressure p_out."},
+    /* [newton] */
+    {.section = "newton", .key = "abstol", .type = K_DOUBLE, .unit = "", .def = "0", .flags = GE,
+     .offset = OFF(newton.abstol),
+     .doc = "Absolute tolerance: stop when max|R_k| <= abstol + reltol max|R_0| (residual units mixed: "
+            "force rows in dyne, kinematic rows in cm/s)."},
+    {.section = "newton", .key = "reltol", .type = K_DOUBLE, .unit = "", .def = "1e-6", .flags = GE | LT,
+     .min = 0, .max = 1, .offset = OFF(newton.reltol), .doc = "Relative tolerance (see abstol)."},
+    {.section = "newton", .key = "max_iterations", .type = K_INT, .unit = "", .def = "10", .flags = GE,
+     .min = 1, .offset = OFF(newton.max_iterations),
+     .doc = "Iterations per time step; not converging within them stops the run with an error."},
+    {.section = "newton", .key = "shape_derivatives", .type = K_BOOL, .unit = "", .def = "true",
+     .offset = OFF(newton.shape_derivatives),
+     .doc = "Include the derivatives of the fluid residual with respect to the mesh displacement (exact "
+            "Newton); false gives a quasi-Newton method."},
+    {.section = "newton", .key = "extrapolate", .type = K_BOOL, .unit = "", .def = "false",
+     .offset = OFF(newton.extrapolate), .doc = "Initial guess 2 X^n - X^(n-1) instead of X^n."},
+    /* [solver] */
+    {.section = "solver", .key = "type", .type = K_ENUM, .unit = "", .def = "direct", .choices = SOLVER_TYPES,
+     .offset = OFF(solver.type), .doc = "`direct`: factorise the whole monolithic Jacobian (reference solver); `facsi`: the FaCSI "
+            "preconditioned GMRES (not available yet: an error at start-up)."},
+    {.section = "solver", .key = "direct", .type = K_ENUM, .unit = "", .def = "auto", .choices = DIRECT_KINDS,
+     .offset = OFF(solver.direct),
+     .doc = "Direct solver: `umfpack` (1 rank only), `mumps` or `klu` (Amesos, any number of ranks); "
+            "`auto` = umfpack on 1 rank, mumps on more."},
+    /* [probe] */
+    {.section = "probe", .key = "angles", .type = K_DLIST, .unit = "degree", .def = "0", .flags = GE | LE,
+     .min = -360, .max = 360, .offset = OFF(probe.angles), .size = NITEMS(probe.angles),
+     .count_offset = OFF(probe.n_angles),
+     .doc = "Angles theta = atan2(y, x) of the probe lines, comma-separated; each writes "
+            "probe_theta<deg>.csv."},
+    /* [geometry] */
+    {.section = "geometry", .key = "extension", .type = K_ENUM, .unit = "", .def = "harmonic",
+     .choices = EXTENSIONS, .offset = OFF(geometry.extension),
+     .doc = "`harmonic` (vector Laplacian) or `elastic` (linear elasticity stiffened by (V0/Ve)^chi)."},
+    {.section = "geometry", .key = "chi", .type = K_DOUBLE, .unit = "", .def = "1", .flags = GE,
+     .offset = OFF(geometry.chi), .doc = "Stiffening power of the elastic extension (0 = plain elasticity)."},
+    {.section = "geometry", .key = "poisson", .type = K_DOUBLE, .unit = "", .def = "0.3", .flags = GE | LT,
+     .min = 0, .max = 0.5, .offset = OFF(geometry.poisson), .note = NU_NOTE,
+     .doc = "Pseudo Poisson ratio of the elastic extension."},
 };
 
 #define NKEYS ((int)(sizeof KEYS / sizeof KEYS[0]))
@@ -826,6 +892,10 @@ int config_validate(const config *c) {
                       "(at least one time step)",
                       a, b);
   }
+  if (c->inlet.type == CONFIG_INLET_CSV && !c->inlet.file[0])
+    return UTIL_ERROR(UTIL_ERR_INPUT,
+                      "invalid configuration: [inlet] type = csv but [inlet] file is empty; allowed: give the "
+                      "waveform file (columns time,pressure) in [inlet] file");
   if (c->mesh.type == CONFIG_MESH_GMSH && !c->mesh.file[0])
     return UTIL_ERROR(UTIL_ERR_INPUT,
                       "invalid configuration: [mesh] type = gmsh but [mesh] file is empty; allowed: give the .msh "

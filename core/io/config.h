@@ -30,6 +30,11 @@
 enum { CONFIG_MESH_TUBE = 0, CONFIG_MESH_GMSH = 1 };
 enum { CONFIG_PARTITION_METIS = 0, CONFIG_PARTITION_BLOCK = 1 };
 enum { CONFIG_TIME_BDF2 = 0, CONFIG_TIME_BDF1 = 1 };
+enum { CONFIG_INLET_PULSE = 0, CONFIG_INLET_CSV = 1 };
+enum { CONFIG_SOLVER_DIRECT = 0, CONFIG_SOLVER_FACSI = 1 };
+enum { CONFIG_DIRECT_AUTO = 0, CONFIG_DIRECT_UMFPACK = 1, CONFIG_DIRECT_MUMPS = 2, CONFIG_DIRECT_KLU = 3 };
+enum { CONFIG_EXTENSION_HARMONIC = 0, CONFIG_EXTENSION_ELASTIC = 1 };
+#define CONFIG_MAX_PROBES 16      /* maximum entries of probe.angles */
 /* output.log_level stores UTIL_LOG_ERROR/WARN/INFO/DEBUG (0..3) from util/util.h. */
 
 typedef struct config_mesh {
@@ -84,6 +89,41 @@ typedef struct config_output {
   int log_level;                   /* UTIL_LOG_ERROR .. UTIL_LOG_DEBUG */
 } config_output;
 
+typedef struct config_inlet {
+  int type;                        /* CONFIG_INLET_PULSE | CONFIG_INLET_CSV */
+  double amplitude;                /* pulse: inlet normal stress p_in for t < duration [dyne/cm^2] */
+  double duration;                 /* pulse length [s] */
+  char file[CONFIG_PATH_MAX];      /* csv: columns time,pressure (resolved against the data file) */
+  bool periodic;                   /* csv: repeat the waveform with its period (last time - first time) */
+} config_inlet;
+
+typedef struct config_outlet {
+  double pressure;                 /* constant outlet normal stress p_out [dyne/cm^2] */
+} config_outlet;
+
+typedef struct config_newton {
+  double abstol, reltol;           /* stop when |R_k|inf <= abstol + reltol |R_0|inf */
+  int max_iterations;
+  bool shape_derivatives;          /* exact Jacobian (true) or quasi-Newton without dR/dd_f */
+  bool extrapolate;                /* initial guess 2 X^n - X^(n-1) */
+} config_newton;
+
+typedef struct config_solver {
+  int type;                        /* CONFIG_SOLVER_DIRECT | CONFIG_SOLVER_FACSI */
+  int direct;                      /* CONFIG_DIRECT_AUTO | UMFPACK | MUMPS | KLU */
+} config_solver;
+
+typedef struct config_probe {
+  int n_angles;
+  double angles[CONFIG_MAX_PROBES]; /* theta of each probe line on Gamma [degrees] */
+} config_probe;
+
+typedef struct config_geometry {
+  int extension;                   /* CONFIG_EXTENSION_HARMONIC | CONFIG_EXTENSION_ELASTIC */
+  double chi;                      /* elastic: stiffening power */
+  double poisson;                  /* elastic: pseudo Poisson ratio */
+} config_geometry;
+
 typedef struct config {
   config_mesh mesh;
   config_partition partition;
@@ -92,6 +132,12 @@ typedef struct config {
   config_membrane membrane;
   config_time time;
   config_output output;
+  config_inlet inlet;
+  config_outlet outlet;
+  config_newton newton;
+  config_solver solver;
+  config_probe probe;
+  config_geometry geometry;
   char source_file[CONFIG_PATH_MAX]; /* data file as given to config_load ("" if none) */
   char source_dir[CONFIG_PATH_MAX];  /* absolute directory of the data file ("" if none) */
 } config;

@@ -261,7 +261,7 @@ static void test_overrides(void) {
   EXPECT(c.time.dt == 0.002);
   EXPECT(config_set(&c, "mesh.n_circ=abc") == UTIL_ERR_INPUT && has("n_circ = abc") && has("not an integer"));
   EXPECT(config_set(&c, "time.dtt=1") == UTIL_ERR_INPUT && has("-s time.dtt=1") && has("unknown key 'dtt'"));
-  EXPECT(config_set(&c, "solver.tol=1") == UTIL_ERR_INPUT && has("unknown section [solver]"));
+  EXPECT(config_set(&c, "solvr.tol=1") == UTIL_ERR_INPUT && has("unknown section [solvr]"));
   EXPECT(config_set(&c, "timedt=1") == UTIL_ERR_INPUT && has("-s timedt=1: malformed override"));
   EXPECT(config_set(&c, "time.dt") == UTIL_ERR_INPUT && has("malformed override"));
   EXPECT(config_set(&c, "output.directory=a ;b") == UTIL_ERR_INPUT && has("starts a comment"));
