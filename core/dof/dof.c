@@ -22,6 +22,9 @@ static const int dof_tet_edge[6][2] = {{0, 1}, {1, 2}, {0, 2}, {0, 3}, {1, 3}, {
  * tet. Replicates fe_tet_face of core/fe. */
 static const int dof_tet_face[4][3] = {{1, 2, 3}, {0, 3, 2}, {0, 1, 3}, {0, 2, 1}};
 
+/* node_flags keeps face-tag bits below bit 8 (DOF_NODE_FLUID) */
+_Static_assert(MESH_FACE_NTAGS <= 8, "face tag bits overlap the DOF_NODE_* kind bits");
+
 static MPI_Comm dof_comm(void) { return *(MPI_Comm *)util_comm(); }
 
 /* Tet-local P2 node of the edge (a, b) of a tet (either orientation). */

@@ -395,6 +395,11 @@ static void check_distribution(const mesh *m, const int *part, const expect_coun
     int fl = dm.node_flags[l];
     ngam += !!(fl & DOF_NODE_FACE(MESH_FACE_INTERFACE)), nring += !!(fl & DOF_NODE_RING), ncoup += !!(fl & DOF_NODE_COUPLED);
   }
+  /* ownership rule owner = min part of the tets containing the node: never above this rank (a local
+   * tet contains it), and the owner holds the node (every node is owned exactly once, checked above) */
+  int above = 0;
+  for (int l = 0; l < dm.nnode; l++) above += dm.node_owner[l] > dm.rank || dm.node_owner[l] < 0;
+  EXPECT(above == 0);
   g->ring = sum64(nring);
   EXPECT(sum64(ngam) == ex->gamma_p2 && g->ring == ex->ring_p2 && sum64(ncoup) == ex->gamma_p2 - ex->ring_p2);
   check_geometry(&dm);
@@ -410,6 +415,19 @@ static void check_distribution(const mesh *m, const int *part, const expect_coun
     in[l] = !!(dm.node_flags[l] & DOF_NODE_COUPLED), ing[l] = !!(dm.node_flags[l] & DOF_NODE_FACE(MESH_FACE_INTERFACE));
   OK(dof_field_create_nodeset(&dm, "lambda", 3, in, &lam));
   OK(dof_field_create_nodeset(&dm, "gamma", 1, ing, &gam));
+  /* a node set that a non-owner marks but the owner does not is an error on every rank */
+  int ghost = -1;
+  for (int l = 0; l < dm.nnode && ghost < 0; l++)
+    if (dm.node_owner[l] != dm.rank) ghost = l;
+  if (sum64(ghost >= 0) > 0) {
+    char *bad_set = calloc((size_t)dm.nnode + 1, 1);
+    if (ghost >= 0) bad_set[ghost] = 1;
+    dof_field bf;
+    EXPECT(dof_field_create_nodeset(&dm, "bad", 1, bad_set, &bf) == UTIL_ERR_INPUT);
+    EXPECT(strstr(util_error_message(), "but not on its owner rank") != NULL);
+    util_error_clear();
+    free(bad_set);
+  }
   g->fluid_p2 = u.nglobal_nodes, g->fluid_p1 = p.nglobal_nodes, g->solid_p2 = ds.nglobal_nodes;
   g->lambda = lam.nglobal_nodes, g->gamma_out = gam.nglobal_nodes;
   EXPECT(u.nglobal_nodes == ex->p2_fluid && u.nglobal == 3 * ex->p2_fluid);
