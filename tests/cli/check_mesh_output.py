@@ -3,15 +3,15 @@
 
 Reads DIR/mesh.xdmf and DIR/boundary.xdmf and checks, from the coordinates alone: every tet has positive
 volume; the Tetrahedron_10 mid-edge nodes are the midpoints of the edges (0,1),(1,2),(0,2),(0,3),(1,3),(2,3);
-the fluid and wall volumes of the default tube (R = 0.5, L = 5, wall 0.1) are within 2% of the cylinder
-volumes; region tags are {1 (fluid), 10 (wall0)}; partition ids cover 0..NRANKS-1; the boundary carries
-every face tag 1..6 and the interface (tag 6) area is within 2% of 2 pi R L."""
+the fluid and wall volumes of the default tube (R = 0.5, L = 5, wall 0.1) equal those of the inscribed
+16-gon prisms; region tags are {1 (fluid), 10 (wall0)}; partition ids cover 0..NRANKS-1; the boundary carries
+every face tag 1..6 and the interface (tag 6) area equals that of the 16-gon cylinder."""
 import sys
 import numpy as np
 import meshio
 
 d, nranks = sys.argv[1], int(sys.argv[2])
-R, L, H = 0.5, 5.0, 0.1
+R, L, H, NC = 0.5, 5.0, 0.1, 16  # data/tube.ini: n_circ = 16 cells around
 fails = []
 
 
@@ -41,9 +41,12 @@ part = np.asarray(cd["partition"][0]).ravel()
 check(set(np.unique(region)) == {1, 10}, f"regions {np.unique(region)}")
 check(set(np.unique(part)) == set(range(nranks)), f"partitions {np.unique(part)}")
 vf, vw = vol[region == 1].sum(), vol[region == 10].sum()
-ef, ew = np.pi * R * R * L, np.pi * ((R + H) ** 2 - R * R) * L
-check(abs(vf - ef) / ef < 0.02, f"fluid volume {vf} vs {ef}")
-check(abs(vw - ew) / ew < 0.02, f"wall volume {vw} vs {ew}")
+# the generator puts the NC boundary vertices of every circle exactly on it: the exact volumes are
+# those of the inscribed NC-gon prisms (the curved cylinder is 2.5% larger at NC = 16)
+poly = 0.5 * NC * np.sin(2 * np.pi / NC)
+ef, ew = poly * R * R * L, poly * ((R + H) ** 2 - R * R) * L
+check(abs(vf - ef) / ef < 1e-9, f"fluid volume {vf} vs {ef}")
+check(abs(vw - ew) / ew < 1e-9, f"wall volume {vw} vs {ew}")
 
 bpts, bcells, bpd, bcd = read(f"{d}/boundary.xdmf")
 check(bcells[0].type == "triangle6", f"boundary cell type {bcells[0].type}")
@@ -51,7 +54,8 @@ tag = np.asarray(bcd["tag"][0]).ravel()
 check(set(np.unique(tag)) == {1, 2, 3, 4, 5, 6}, f"face tags {np.unique(tag)}")
 y = bpts[bcells[0].data[tag == 6]]
 area = 0.5 * np.linalg.norm(np.cross(y[:, 1] - y[:, 0], y[:, 2] - y[:, 0]), axis=1).sum()
-check(abs(area - 2 * np.pi * R * L) / (2 * np.pi * R * L) < 0.02, f"interface area {area}")
+ea = NC * 2 * R * np.sin(np.pi / NC) * L
+check(abs(area - ea) / ea < 1e-9, f"interface area {area} vs {ea}")
 r = np.hypot(y[:, :3, 0], y[:, :3, 1])
 check(np.abs(r - R).max() < 1e-9, f"interface vertices off the lumen circle by {np.abs(r - R).max()}")
 

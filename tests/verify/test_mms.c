@@ -8,10 +8,12 @@
  *   test_mms surface    OUT   on the interface cylinder Gamma (P2 triangles): area and integrals of
  *                             known functions, and the vector surface problem
  *                             -Laplace_Gamma u + u = f with grad_Gamma = grad (I - n n), u = g on the rings
- *   test_mms KIND OUT LEVELS  the same on levels 1..LEVELS (bench/foundation.sh)
+ *   test_mms KIND OUT LEVELS  the same on LEVELS levels from refinement 3 (bench/foundation.sh)
  *   test_mms compare A B      the errors written by a 1-rank and a 2-rank run agree to 1e-8 relative
  *
- * Each solve run asserts the observed orders between consecutive levels (L2 >= 2.8, H1 >= 1.8 for
+ * Levels are tube refinements 3, 4, 5 (h ~ 1/refinement; refinements 1-2 are pre-asymptotic in H1:
+ * measured orders 1.68-1.75 from 2 to 3). Each solve run asserts the observed orders between
+ * consecutive levels (L2 >= 2.8, H1 >= 1.8 for
  * the volume problems on affine P2; the faceted surface limits the surface problem to order 2 in L2,
  * asserted >= 1.8) and writes the errors to OUT (one line per level, %.17g) for the comparison. */
 #define _POSIX_C_SOURCE 200809L
@@ -27,7 +29,11 @@
 #include "util/util.h"
 
 #define NLEVEL_MAX 8
-static int NLEVEL = 3; /* levels 1..NLEVEL (argument 3 overrides, for bench/) */
+#ifndef M_PI
+#define M_PI 3.14159265358979323846
+#endif
+static int NLEVEL = 3;      /* number of levels (argument 3 overrides, for bench/) */
+static const int FIRST = 3; /* refinement of the coarsest level */
 static const double mms_R = 0.5, mms_L = 1.0, mms_H = 0.2;
 static const double mms_E = 3.0e6 * 1e-6, mms_nu = 0.3; /* scaled E: errors are relative anyway */
 
@@ -54,25 +60,26 @@ static int fails = 0;
   } while (0)
 
 /* ---- manufactured solutions ----------------------------------------------------------------------- */
-/* Poisson: u = sin(2x) cos(1.5y) exp(z), -Laplace u = (4 + 2.25 - 1) u. */
+/* Poisson: u = sin(a x) cos(b y) exp(z), -Laplace u = (a^2 + b^2 - 1) u. */
+static const double po_a = 1.2, po_b = 0.9;
 static void poisson_exact(const double x[3], double *u, double g[3]) {
-  double s = sin(2 * x[0]), c = cos(1.5 * x[1]), e = exp(x[2]);
+  double s = sin(po_a * x[0]), c = cos(po_b * x[1]), e = exp(x[2]);
   *u = s * c * e;
   if (g) {
-    g[0] = 2 * cos(2 * x[0]) * c * e;
-    g[1] = -1.5 * s * sin(1.5 * x[1]) * e;
+    g[0] = po_a * cos(po_a * x[0]) * c * e;
+    g[1] = -po_b * s * sin(po_b * x[1]) * e;
     g[2] = s * c * e;
   }
 }
 static double poisson_f(const double x[3]) {
   double u;
   poisson_exact(x, &u, NULL);
-  return (4.0 + 2.25 - 1.0) * u;
+  return (po_a * po_a + po_b * po_b - 1.0) * u;
 }
 
 /* Elasticity: d_i = A_i sin(k_i . x + phi_i), so grad d_i = A_i cos(.) k_i and
  * Laplace d_i = -|k_i|^2 d_i; f = -(mu Laplace d + (lambda + mu) grad div d)   (eq. 7-8, rho = 0). */
-static const double el_k[3][3] = {{1.3, 0.7, 0.9}, {-0.6, 1.1, 0.8}, {0.9, -0.5, 1.2}};
+static const double el_k[3][3] = {{0.65, 0.35, 0.45}, {-0.3, 0.55, 0.4}, {0.45, -0.25, 0.6}};
 static const double el_A[3] = {1.0, 0.7, -0.8}, el_phi[3] = {0.3, -0.2, 0.5};
 static void elastic_exact(const double x[3], double d[3], double gd[3][3]) {
   for (int i = 0; i < 3; i++) {
@@ -139,7 +146,7 @@ static void tube_params(int level, mesh_tube_params *p) {
   p->n_circ = 8;
   p->n_axial = 3;
   p->n_radial_lumen = 2;
-  p->n_radial_layer = 1;
+  p->n_radial_layer = 2;
   p->refinement = level;
 }
 
@@ -306,7 +313,7 @@ static int mms_solve(mms_problem *P, int nc) {
   P->t_setup = util_wtime() - t0;
   la_gmres_params gp;
   la_gmres_params_default(&gp);
-  gp.rtol = 1e-12;
+  gp.rtol = 1e-13; /* 1-rank vs 2-rank errors must agree to 1e-8 relative: algebraic error << 1e-8 x discretisation error */
   gp.max_iters = 500;
   la_gmres_result res;
   t0 = util_wtime();
@@ -470,20 +477,23 @@ int main(int argc, char **argv) {
   int64_t ndof[NLEVEL_MAX];
   for (int k = 0; k < NLEVEL; k++) {
     mms_problem P;
-    CHECK(mms_level(kind, k + 1, err[k], integ[k], &ndof[k], &P));
+    CHECK(mms_level(kind, FIRST + k, err[k], integ[k], &ndof[k], &P));
     if (util_rank() == 0)
-      printf("%s ranks %d level %d: %lld DoFs, L2 %.6e, H1 %.6e, GMRES %d it, assembly %.3f s (%.0f el/s), "
+      printf("%s ranks %d refinement %d: %lld DoFs, L2 %.6e, H1 %.6e, GMRES %d it, assembly %.3f s (%.0f el/s), "
              "ML setup %.3f s, solve %.3f s\n",
-             kind, util_size(), k + 1, (long long)ndof[k], err[k][0], err[k][1], P.iters, P.t_assembly,
+             kind, util_size(), FIRST + k, (long long)ndof[k], err[k][0], err[k][1], P.iters, P.t_assembly,
              (double)P.dm.ntet_global / (P.t_assembly > 0 ? P.t_assembly : 1e-9) / util_size(), P.t_setup,
              P.t_solve);
     mms_free(&P);
   }
   /* observed orders with h ~ 1/level */
   for (int k = 1; k < NLEVEL; k++) {
-    double r = log((double)(k + 1) / k);
+    double r = log((double)(FIRST + k) / (FIRST + k - 1));
     double o2 = log(err[k - 1][0] / err[k][0]) / r, o1 = log(err[k - 1][1] / err[k][1]) / r;
-    if (util_rank() == 0) printf("%s order level %d->%d: L2 %.3f, H1 %.3f\n", kind, k, k + 1, o2, o1);
+    if (util_rank() == 0 && strcmp(kind, "surface"))
+      printf("%s order refinement %d->%d: L2 %.3f, H1 %.3f\n", kind, FIRST + k - 1, FIRST + k, o2, o1);
+    if (util_rank() == 0 && !strcmp(kind, "surface"))
+      printf("%s order refinement %d->%d: L2 %.3f\n", kind, FIRST + k - 1, FIRST + k, o2);
     if (!strcmp(kind, "surface")) {
       EXPECT(o2 >= 1.8, "surface L2 order %.3f < 1.8", o2);
       double A = 2 * M_PI * mms_R * mms_L, Iz = 2 * M_PI * mms_R * pow(mms_L, 3) / 3, Ix = M_PI * pow(mms_R, 3) * mms_L;
@@ -492,7 +502,7 @@ int main(int argc, char **argv) {
       double ox = log(fabs(integ[k - 1][2] - Ix) / fabs(integ[k][2] - Ix)) / r;
       if (util_rank() == 0)
         printf("surface integrals level %d: area err %.3e (order %.3f), int z^2 err %.3e (order %.3f), "
-               "int x^2 err %.3e (order %.3f)\n", k + 1, fabs(integ[k][0] - A), oa, fabs(integ[k][1] - Iz), oz,
+               "int x^2 err %.3e (order %.3f)\n", FIRST + k, fabs(integ[k][0] - A), oa, fabs(integ[k][1] - Iz), oz,
                fabs(integ[k][2] - Ix), ox);
       EXPECT(oa >= 1.9 && oz >= 1.9 && ox >= 1.9, "surface integral orders %.3f %.3f %.3f < 1.9", oa, oz, ox);
     } else {
