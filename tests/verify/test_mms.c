@@ -135,6 +135,7 @@ typedef struct {
   int64_t ndof;
   double t_assembly, t_setup, t_solve;
   int iters;
+  int64_t nassembled; /* elements assembled, summed over ranks */
 } mms_problem;
 
 static void tube_params(int level, mesh_tube_params *p) {
@@ -267,6 +268,7 @@ static int mms_assemble(mms_problem *P, int nc) {
     dof_field_tet_gids(&P->f, &P->dm, t, g);
     UTIL_CHECK(la_mat_sum_block(P->A, n, g, n, g, Ke));
     UTIL_CHECK(la_vec_sum_values(P->b, n, g, Fe));
+    P->nassembled++;
   }
   for (int e = 0; is_surface && e < P->dm.niface; e++) {
     double xv[3][3], K[18][18], F[18];
@@ -277,6 +279,7 @@ static int mms_assemble(mms_problem *P, int nc) {
       for (int c = 0; c < 3; c++) g[3 * a + c] = dof_field_gid(&P->f, P->dm.iface_lnode[6 * e + a], c);
     UTIL_CHECK(la_mat_sum_block(P->A, 18, g, 18, g, &K[0][0]));
     UTIL_CHECK(la_vec_sum_values(P->b, 18, g, F));
+    P->nassembled++;
   }
   free(Ke), free(Fe);
   UTIL_CHECK(la_mat_assemble(P->A));
@@ -300,6 +303,8 @@ static int mms_assemble(mms_problem *P, int nc) {
   UTIL_CHECK(la_mat_set_rows_identity(P->A, nrows, rows));
   free(rows);
   P->t_assembly = util_wtime() - t0;
+  UTIL_CHECK(util_allreduce_max_double(&P->t_assembly, 1));
+  UTIL_CHECK(util_allreduce_sum_int64(&P->nassembled, 1));
   return 0;
 }
 
@@ -479,10 +484,11 @@ int main(int argc, char **argv) {
     mms_problem P;
     CHECK(mms_level(kind, FIRST + k, err[k], integ[k], &ndof[k], &P));
     if (util_rank() == 0)
-      printf("%s ranks %d refinement %d: %lld DoFs, L2 %.6e, H1 %.6e, GMRES %d it, assembly %.3f s (%.0f el/s), "
+      printf("%s ranks %d refinement %d: %lld DoFs, L2 %.6e, H1 %.6e, GMRES %d it, assembly %.3f s "
+             "(%lld elements, %.0f el/s over all ranks), "
              "ML setup %.3f s, solve %.3f s\n",
              kind, util_size(), FIRST + k, (long long)ndof[k], err[k][0], err[k][1], P.iters, P.t_assembly,
-             (double)P.dm.ntet_global / (P.t_assembly > 0 ? P.t_assembly : 1e-9) / util_size(), P.t_setup,
+             (long long)P.nassembled, (double)P.nassembled / (P.t_assembly > 0 ? P.t_assembly : 1e-9), P.t_setup,
              P.t_solve);
     mms_free(&P);
   }
