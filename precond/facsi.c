@@ -37,7 +37,7 @@ struct facsi {
   la_graph up_graph;
   la_mat Aup;
   la_direct up_direct;
-  la_vec up_b, up_x;
+  la_vec up_b, up_x, up_r, up_d;
   facsi_stats st;
 };
 
@@ -166,6 +166,8 @@ void facsi_destroy(facsi **pfc) {
   if (fc->up_graph) la_graph_destroy(&fc->up_graph);
   if (fc->up_b) la_vec_destroy(&fc->up_b);
   if (fc->up_x) la_vec_destroy(&fc->up_x);
+  if (fc->up_r) la_vec_destroy(&fc->up_r);
+  if (fc->up_d) la_vec_destroy(&fc->up_d);
   if (fc->up_map) la_map_destroy(&fc->up_map);
   free(fc->cpl_u_lid), free(fc->cpl_u_gid);
   free(fc);
@@ -226,6 +228,8 @@ static int up_update(facsi *fc) {
     UTIL_CHECK(la_mat_create(fc->up_graph, &fc->Aup));
     UTIL_CHECK(la_vec_create(fc->up_map, &fc->up_b));
     UTIL_CHECK(la_vec_create(fc->up_map, &fc->up_x));
+    UTIL_CHECK(la_vec_create(fc->up_map, &fc->up_r));
+    UTIL_CHECK(la_vec_create(fc->up_map, &fc->up_d));
   }
   UTIL_CHECK(la_mat_zero(fc->Aup));
   UTIL_CHECK(up_block(fc, fc->Fh, FSI_U, FSI_U, 0));
@@ -234,6 +238,20 @@ static int up_update(facsi *fc) {
   UTIL_CHECK(la_mat_assemble(fc->Aup));
   if (!fc->up_direct) UTIL_CHECK(la_direct_create(fc->Aup, fc->kind, &fc->up_direct));
   else UTIL_CHECK(la_direct_refactor(fc->up_direct));
+  return UTIL_OK;
+}
+
+/* up_x = Aup^-1 up_b with FACSI_UP_REFINE steps of iterative refinement x += A^-1 (b - A x): the
+ * saddle point is badly scaled (F ~ rho/dt, B ~ 1) and KLU's pivoting loses digits without it. */
+enum { FACSI_UP_REFINE = 2 };
+static int up_solve(facsi *fc) {
+  UTIL_CHECK(la_direct_solve(fc->up_direct, fc->up_b, fc->up_x));
+  for (int k = 0; k < FACSI_UP_REFINE; k++) {
+    UTIL_CHECK(la_mat_apply(fc->Aup, fc->up_x, fc->up_r));
+    UTIL_CHECK(la_vec_axpby(fc->up_r, 1.0, fc->up_b, -1.0));
+    UTIL_CHECK(la_direct_solve(fc->up_direct, fc->up_r, fc->up_d));
+    UTIL_CHECK(la_vec_axpby(fc->up_x, 1.0, fc->up_d, 1.0));
+  }
   return UTIL_OK;
 }
 
@@ -296,7 +314,7 @@ static int fluid_lambda(facsi *fc, la_vec zu, la_vec zp, la_vec zl, la_vec yu, l
     double *b = la_vec_data(fc->up_b);
     memcpy(b, wd, sizeof(double) * (size_t)nu);
     memcpy(b + nu, la_vec_data(zp), sizeof(double) * (size_t)np);
-    UTIL_CHECK(la_direct_solve(fc->up_direct, fc->up_b, fc->up_x));
+    UTIL_CHECK(up_solve(fc));
     const double *xd = la_vec_data(fc->up_x);
     memcpy(la_vec_data(yu), xd, sizeof(double) * (size_t)nu);
     memcpy(la_vec_data(yp), xd + nu, sizeof(double) * (size_t)np);

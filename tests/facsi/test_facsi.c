@@ -1,0 +1,255 @@
+/* FaCSI tests (docs/facsi.md):
+ *   1. exactness: exact S, G and fluid saddle-point sub-solves -> J P^-1 x = x on every block row but the
+ *      wall row (whose residual is the dropped C1s_t y_lambda, printed);
+ *   2. facsi_block_apply equals the monolithic P->J (fsi_jacobian_monolithic) times x;
+ *   3. GMRES + FaCSI (ML blocks) on the first time step J dX = -R of a small tube, compared with the
+ *      direct solve of P->J; GMRES iterations written to a file, compared between 1 and 2 ranks by the
+ *      `compare` mode (within +-2).
+ * Usage: test_facsi run <iterations-file> | test_facsi compare <file1> <file2> */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "facsi.h"
+#include "util/util.h"
+
+static int failures = 0;
+#define EXPECT(cond, ...)                                                              \
+  do {                                                                                 \
+    if (!(cond)) {                                                                     \
+      failures++;                                                                      \
+      if (util_rank() == 0) {                                                          \
+        fprintf(stderr, "FAIL %s:%d: %s: ", __FILE__, __LINE__, #cond);                \
+        fprintf(stderr, __VA_ARGS__);                                                  \
+        fprintf(stderr, "\n");                                                         \
+      }                                                                                \
+    }                                                                                  \
+  } while (0)
+#define CHECK(call)                                                                    \
+  do {                                                                                 \
+    int s_ = (call);                                                                   \
+    if (s_) {                                                                          \
+      util_report_failure(s_);                                                         \
+      util_finalize();                                                                 \
+      exit(1);                                                                         \
+    }                                                                                  \
+  } while (0)
+
+static const char *FIELD[FSI_NFIELDS] = {"u", "p", "d_s", "lambda", "d_f"};
+
+/* Deterministic pseudo-random value in [-1, 1] of a global index (rank-count independent). */
+static double hash01(uint64_t g, uint64_t seed) {
+  uint64_t z = g * 0x9E3779B97F4A7C15ull + seed;
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  z ^= z >> 31;
+  return 2.0 * (double)(z >> 11) / 9007199254740992.0 - 1.0;
+}
+
+/* X with per-field scales (indexed by field gid, so identical on any rank count). */
+static void fill_random(const fsi_problem *P, la_vec X, const double scale[FSI_NFIELDS], uint64_t seed) {
+  double *x = la_vec_data(X);
+  for (int f = 0; f < FSI_NFIELDS; f++) {
+    int64_t first = la_map_min_gid(P->field[f].owned);
+    for (int i = 0; i < P->field[f].nowned; i++)
+      x[P->mono.offset[f] + i] = scale[f] * hash01((uint64_t)(first + i) * 8 + (uint64_t)f, seed);
+  }
+}
+
+/* Per-field 2-norms of a monolithic vector (collective). */
+static void field_norms(const fsi_problem *P, la_vec X, double n[FSI_NFIELDS]) {
+  const double *x = la_vec_data(X);
+  for (int f = 0; f < FSI_NFIELDS; f++) {
+    n[f] = 0;
+    for (int i = 0; i < P->field[f].nowned; i++) n[f] += x[P->mono.offset[f] + i] * x[P->mono.offset[f] + i];
+  }
+  util_allreduce_sum_double(n, FSI_NFIELDS);
+  for (int f = 0; f < FSI_NFIELDS; f++) n[f] = sqrt(n[f]);
+}
+
+static double rel_diff(la_vec a, la_vec b, la_vec tmp) {
+  double nd, nb;
+  la_vec_copy(tmp, a);
+  la_vec_axpby(tmp, -1.0, b, 1.0);
+  la_vec_norm2(tmp, &nd);
+  la_vec_norm2(b, &nb);
+  return nd / (nb > 0 ? nb : 1.0);
+}
+
+/* 1. Exactness of FaCSI with exact sub-solves. */
+static void test_exactness(fsi_problem *P, la_vec x, la_vec y, la_vec r) {
+  facsi_params prm;
+  facsi_params_default(&prm);
+  prm.structure.solver = prm.geometry.solver = FACSI_SOLVER_EXACT;
+  prm.fluid = FACSI_FLUID_EXACT;
+  facsi *fc;
+  CHECK(facsi_create(P, &prm, &fc));
+  CHECK(facsi_update(fc));
+  const double one[FSI_NFIELDS] = {1, 1, 1, 1, 1};
+  fill_random(P, x, one, 7);
+  CHECK(facsi_apply(fc, x, y));
+  CHECK(facsi_block_apply(fc, y, r));
+  CHECK(la_vec_axpby(r, -1.0, x, 1.0)); /* r = J P^-1 x - x */
+  double nr[FSI_NFIELDS], nx;
+  field_norms(P, r, nr);
+  la_vec_norm2(x, &nx);
+  for (int f = 0; f < FSI_NFIELDS; f++) {
+    util_log(UTIL_LOG_INFO, "exactness: |r_%s| / |x| = %.3e%s", FIELD[f], nr[f] / nx,
+             f == FSI_DS ? "  (wall row: the dropped C1s_t block)" : "");
+    if (f != FSI_DS) EXPECT(nr[f] / nx <= 1e-10, "row %s: %.3e", FIELD[f], nr[f] / nx);
+  }
+  EXPECT(nr[FSI_DS] / nx > 1e-8, "wall row residual %.3e should be the non-zero C1s_t y_lambda", nr[FSI_DS] / nx);
+  /* the wall residual is exactly C1s_t y_lambda */
+  facsi_stats s;
+  facsi_get_stats(fc, &s);
+  util_log(UTIL_LOG_INFO, "exact set-up: structure %.3f s, geometry %.3f s, fluid saddle point %.3f s",
+           s.setup_structure, s.setup_geometry, s.setup_fluid);
+  facsi_destroy(&fc);
+}
+
+/* 2. Block operator equals the monolithic matrix. */
+static void test_block_apply(fsi_problem *P, la_vec x, la_vec y, la_vec r) {
+  facsi_params prm;
+  facsi_params_default(&prm);
+  facsi *fc;
+  CHECK(facsi_create(P, &prm, &fc));
+  const double sc[FSI_NFIELDS] = {1, 100, 1e-2, 10, 1e-2};
+  fill_random(P, x, sc, 11);
+  CHECK(facsi_block_apply(fc, x, y));
+  CHECK(fsi_jacobian_monolithic(P));
+  CHECK(la_mat_apply(P->J, x, r));
+  la_vec t;
+  CHECK(la_vec_create(P->mono.map, &t));
+  double d = rel_diff(y, r, t);
+  util_log(UTIL_LOG_INFO, "block apply vs monolithic J: relative difference %.3e", d);
+  EXPECT(d <= 1e-12, "block apply differs from J x: %.3e", d);
+  la_vec_destroy(&t);
+  facsi_destroy(&fc);
+}
+
+/* 3. GMRES + FaCSI (ML) on the first time step vs the direct solve. Returns the FaCSI iterations. */
+static int test_gmres(fsi_problem *P, la_vec R, la_vec dx, la_vec ref) {
+  CHECK(la_vec_set(P->X, 0.0));
+  P->time = P->cfg.time.dt;
+  CHECK(fsi_problem_update_history(P));
+  CHECK(fsi_assemble(P, P->X, R, 1));
+  CHECK(la_vec_scale(R, -1.0));
+  double nR;
+  la_vec_norminf(R, &nR);
+  EXPECT(nR > 0, "first-step residual is zero");
+  /* reference: direct solve of the monolithic J */
+  double ta = util_wtime();
+  CHECK(fsi_jacobian_monolithic(P));
+  double tb = util_wtime();
+  la_direct ds;
+  CHECK(la_direct_create(P->J, util_size() == 1 ? "UMFPACK" : "MUMPS", &ds));
+  CHECK(la_direct_solve(ds, R, ref));
+  la_direct_destroy(&ds);
+  util_log(UTIL_LOG_INFO, "first step: assembly + monolithic J %.2f s, direct reference %.2f s", tb - ta,
+           util_wtime() - tb);
+  la_gmres_params gp;
+  la_gmres_params_default(&gp);
+  gp.rtol = 1e-8;
+  gp.krylov = 200;
+  gp.max_iters = 400;
+  const char *names[] = {"FaCSI SIMPLE", "FaCSI SIMPLEC", "block Jacobi", "block Gauss-Seidel"};
+  int iters = -1;
+  la_vec t;
+  CHECK(la_vec_create(P->mono.map, &t));
+  for (int v = 0; v < (util_size() == 1 ? 4 : 1); v++) { /* variants: 1 rank only (time) */
+    facsi_params prm;
+    facsi_params_default(&prm);
+    if (v == 1) prm.fluid = FACSI_FLUID_SIMPLEC;
+    if (v == 2) prm.variant = FACSI_VARIANT_BLOCK_JACOBI;
+    if (v == 3) prm.variant = FACSI_VARIANT_BLOCK_GAUSS_SEIDEL;
+    facsi *fc;
+    CHECK(facsi_create(P, &prm, &fc));
+    CHECK(facsi_update(fc));
+    CHECK(la_vec_set(dx, 0.0));
+    la_gmres_result res;
+    CHECK(facsi_solve(fc, R, dx, &gp, &res));
+    double d = rel_diff(dx, ref, t);
+    facsi_stats s;
+    facsi_get_stats(fc, &s);
+    util_log(UTIL_LOG_INFO,
+             "%-20s GMRES %3d iterations (converged %d, residual %.2e), |dx - dx_direct|/|dx_direct| = %.2e; "
+             "set-up S %.3f s G %.3f s fluid %.3f s; %ld applies %.3f s (%.2f ms each); GMRES %.3f s",
+             names[v], res.iterations, res.converged, res.residual, d, s.setup_structure, s.setup_geometry,
+             s.setup_fluid, s.applies, s.apply_seconds, 1e3 * s.apply_seconds / (s.applies ? s.applies : 1),
+             res.seconds);
+    if (v == 0) {
+      EXPECT(res.converged, "FaCSI GMRES did not converge (%d iterations, residual %.2e)", res.iterations,
+             res.residual);
+      EXPECT(d <= 1e-6, "FaCSI GMRES solution differs from the direct solve: %.3e", d);
+      EXPECT(s.applies >= res.iterations, "apply count %ld < iterations %d", s.applies, res.iterations);
+      iters = res.iterations;
+    }
+    facsi_destroy(&fc);
+  }
+  la_vec_destroy(&t);
+  return iters;
+}
+
+static int run(const char *out) {
+  const char *sets[] = {"mesh.n_circ=8", "mesh.n_axial=3", "mesh.n_radial_lumen=1", "mesh.n_radial_layer=1",
+                        "mesh.length=1.5", "time.scheme=bdf1", "output.log_level=warn"};
+  double tstart = util_wtime();
+  config c;
+  CHECK(config_init(NULL, (int)(sizeof sets / sizeof sets[0]), sets, &c));
+  fsi_problem P;
+  CHECK(fsi_problem_create(&c, &P));
+  util_log(UTIL_LOG_INFO, "tube: %lld u, %lld p, %lld d_s, %lld lambda, %lld d_f DoFs on %d rank(s)",
+           (long long)fsi_problem_ndof(&P, FSI_U), (long long)fsi_problem_ndof(&P, FSI_P),
+           (long long)fsi_problem_ndof(&P, FSI_DS), (long long)fsi_problem_ndof(&P, FSI_LAM),
+           (long long)fsi_problem_ndof(&P, FSI_DF), util_size());
+  /* a non-zero state: moderate velocities, pressures, displacements (small enough to keep J > 0) */
+  P.time = c.time.dt;
+  CHECK(fsi_problem_update_history(&P));
+  const double sc[FSI_NFIELDS] = {5.0, 200.0, 2e-3, 50.0, 2e-3};
+  fill_random(&P, P.X, sc, 3);
+  la_vec R, x, y, r;
+  CHECK(la_vec_create(P.mono.map, &R));
+  CHECK(la_vec_create(P.mono.map, &x));
+  CHECK(la_vec_create(P.mono.map, &y));
+  CHECK(la_vec_create(P.mono.map, &r));
+  CHECK(fsi_assemble(&P, P.X, NULL, 1));
+  double t0 = util_wtime();
+  test_exactness(&P, x, y, r);
+  double t1 = util_wtime();
+  test_block_apply(&P, x, y, r);
+  double t2 = util_wtime();
+  int it = test_gmres(&P, R, x, y);
+  util_log(UTIL_LOG_INFO, "test seconds: set-up %.2f, exactness %.2f, block apply %.2f, GMRES %.2f", t0 - tstart,
+           t1 - t0, t2 - t1, util_wtime() - t2);
+  if (util_rank() == 0 && out) {
+    FILE *f = fopen(out, "w");
+    if (f) fprintf(f, "%d", it), fclose(f);
+    else EXPECT(0, "cannot write %s", out);
+  }
+  la_vec_destroy(&R), la_vec_destroy(&x), la_vec_destroy(&y), la_vec_destroy(&r);
+  fsi_problem_free(&P);
+  return 0;
+}
+
+static int compare(const char *a, const char *b) {
+  FILE *fa = fopen(a, "r"), *fb = fopen(b, "r");
+  int ia = -1, ib = -1;
+  if (fa) { if (fscanf(fa, "%d", &ia) != 1) ia = -1; fclose(fa); }
+  if (fb) { if (fscanf(fb, "%d", &ib) != 1) ib = -1; fclose(fb); }
+  EXPECT(ia > 0 && ib > 0, "iteration files %s (%d) and %s (%d) unreadable", a, ia, b, ib);
+  printf("GMRES + FaCSI iterations: %s %d, %s %d", a, ia, b, ib);
+  EXPECT(abs(ia - ib) <= 2, "iterations differ by more than 2: %d vs %d", ia, ib);
+  return 0;
+}
+
+int main(int argc, char **argv) {
+  CHECK(util_init(&argc, &argv));
+  util_log_set_level(UTIL_LOG_INFO);
+  if (argc >= 4 && !strcmp(argv[1], "compare")) compare(argv[2], argv[3]);
+  else run(argc >= 3 ? argv[2] : NULL);
+  int nf = failures;
+  if (util_rank() == 0) printf("%s: %d failure(s)", nf ? "FAILED" : "OK", nf);
+  util_finalize();
+  return nf ? 1 : 0;
+}
