@@ -100,7 +100,17 @@ static void test_exactness(fsi_problem *P, la_vec x, la_vec y, la_vec r) {
     if (f != FSI_DS) EXPECT(nr[f] / nx <= 1e-10, "row %s: %.3e", FIELD[f], nr[f] / nx);
   }
   EXPECT(nr[FSI_DS] / nx > 1e-8, "wall row residual %.3e should be the non-zero C1s_t y_lambda", nr[FSI_DS] / nx);
-  /* the wall residual is exactly C1s_t y_lambda */
+  /* the wall residual is exactly the dropped block times the multiplier: r_s = C1s_t y_lambda */
+  CHECK(fsi_mono_get(P, y, FSI_LAM, P->tmp[FSI_LAM]));
+  CHECK(la_mat_apply(P->blk[FSI_BLK_C1ST].mat, P->tmp[FSI_LAM], P->tmp[FSI_DS]));
+  CHECK(fsi_mono_get(P, r, FSI_DS, P->res[FSI_DS]));
+  double nc;
+  CHECK(la_vec_norm2(P->tmp[FSI_DS], &nc));
+  CHECK(la_vec_axpby(P->res[FSI_DS], -1.0, P->tmp[FSI_DS], 1.0));
+  double nd;
+  CHECK(la_vec_norm2(P->res[FSI_DS], &nd));
+  util_log(UTIL_LOG_INFO, "exactness: |r_d_s - C1s_t y_lambda| / |C1s_t y_lambda| = %.3e", nd / nc);
+  EXPECT(nd <= 1e-10 * nc, "wall row residual is not C1s_t y_lambda: %.3e", nd / nc);
   facsi_stats s;
   facsi_get_stats(fc, &s);
   util_log(UTIL_LOG_INFO, "exact set-up: structure %.3f s, geometry %.3f s, fluid saddle point %.3f s",
@@ -153,16 +163,19 @@ static int test_gmres(fsi_problem *P, la_vec R, la_vec dx, la_vec ref) {
   gp.rtol = 1e-8;
   gp.krylov = 200;
   gp.max_iters = 400;
-  const char *names[] = {"FaCSI SIMPLE", "FaCSI SIMPLEC", "block Jacobi", "block Gauss-Seidel"};
+  const char *names[] = {"FaCSI SIMPLE", "FaCSI SIMPLEC", "block Jacobi", "block Gauss-Seidel",
+                         "FaCSI SIMPLE exact"};
   int iters = -1;
   la_vec t;
   CHECK(la_vec_create(P->mono.map, &t));
-  for (int v = 0; v < (util_size() == 1 ? 4 : 1); v++) { /* variants: 1 rank only (time) */
+  for (int v = 0; v < (util_size() == 1 ? 5 : 1); v++) { /* variants: 1 rank only (time) */
     facsi_params prm;
     facsi_params_default(&prm);
     if (v == 1) prm.fluid = FACSI_FLUID_SIMPLEC;
     if (v == 2) prm.variant = FACSI_VARIANT_BLOCK_JACOBI;
     if (v == 3) prm.variant = FACSI_VARIANT_BLOCK_GAUSS_SEIDEL;
+    if (v == 4) /* SIMPLE with exact S, G, F^ and S_p: only the SIMPLE error remains */
+      prm.structure.solver = prm.geometry.solver = prm.momentum.solver = prm.schur.solver = FACSI_SOLVER_EXACT;
     facsi *fc;
     CHECK(facsi_create(P, &prm, &fc));
     CHECK(facsi_update(fc));
