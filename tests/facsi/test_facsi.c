@@ -38,7 +38,7 @@ static int failures = 0;
 
 static const char *FIELD[FSI_NFIELDS] = {"u", "p", "d_s", "lambda", "d_f"};
 
-/* Deterministic pseudo-random value in [-1, 1] of a global index (rank-count independent). */
+/* Deterministic pseudo-random value in [-1, 1] of a global index. */
 static double hash01(uint64_t g, uint64_t seed) {
   uint64_t z = g * 0x9E3779B97F4A7C15ull + seed;
   z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
@@ -47,7 +47,8 @@ static double hash01(uint64_t g, uint64_t seed) {
   return 2.0 * (double)(z >> 11) / 9007199254740992.0 - 1.0;
 }
 
-/* X with per-field scales (indexed by field gid, so identical on any rank count). */
+/* X with per-field scales, indexed by field gid (deterministic; the field numbering, hence the data,
+ * depends on the partition). */
 static void fill_random(const fsi_problem *P, la_vec X, const double scale[FSI_NFIELDS], uint64_t seed) {
   double *x = la_vec_data(X);
   for (int f = 0; f < FSI_NFIELDS; f++) {
