@@ -10,6 +10,7 @@
 
 #include "apps/lamina_cmd.h"
 #include "dof/dof.h"
+#include "fsi/fsi.h"
 #include "io/xdmf.h"
 #include "mesh/mesh.h"
 #include "partition/partition.h"
@@ -57,28 +58,6 @@ int lamina_cmd_load_config(int argc, char **argv, config *c) {
   free(sets);
   if (!st) util_log_set_level(c->output.log_level);
   return st ? util_error_trace(st, __func__, __FILE__, __LINE__) : UTIL_OK;
-}
-
-/* Rank 0: the case's global mesh from [mesh]. */
-static int lamina_build_mesh(const config *c, mesh *m) {
-  memset(m, 0, sizeof *m);
-  if (c->mesh.type == CONFIG_MESH_GMSH) {
-    UTIL_CHECK(mesh_read_msh(c->mesh.file, m));
-    return UTIL_OK;
-  }
-  mesh_tube_params p;
-  mesh_tube_params_default(&p);
-  p.radius = c->mesh.radius;
-  p.length = c->mesh.length;
-  p.nlayers = c->mesh.n_wall_layers;
-  for (int k = 0; k < p.nlayers; k++) p.thickness[k] = c->mesh.wall_thickness[k];
-  p.n_circ = c->mesh.n_circ;
-  p.n_axial = c->mesh.n_axial;
-  p.n_radial_lumen = c->mesh.n_radial_lumen;
-  p.n_radial_layer = c->mesh.n_radial_layer;
-  p.refinement = c->mesh.refinement;
-  UTIL_CHECK(mesh_tube_create(&p, m));
-  return UTIL_OK;
 }
 
 /* The volume block: every local tet as Tetrahedron_10 over a P2 scalar numbering of all nodes. */
@@ -177,7 +156,7 @@ int lamina_cmd_mesh(int argc, char **argv) {
   double t0 = util_wtime();
   mesh m;
   memset(&m, 0, sizeof m);
-  int st = util_rank() == 0 ? lamina_build_mesh(&c, &m) : UTIL_OK;
+  int st = util_rank() == 0 ? fsi_case_build_mesh(&c, &m) : UTIL_OK;
   if (!st && util_rank() == 0) st = mesh_check(&m);
   st = util_agree(st);
   if (!st && util_rank() == 0) {

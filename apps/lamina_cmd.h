@@ -16,4 +16,8 @@ int lamina_cmd_load_config(int argc, char **argv, config *c);
 int lamina_cmd_mesh(int argc, char **argv);
 void lamina_cmd_mesh_usage(FILE *f);
 
+/* lamina run CASE.ini [-s ...] */
+int lamina_cmd_run(int argc, char **argv);
+void lamina_cmd_run_usage(FILE *f);
+
 #endif

@@ -1,0 +1,384 @@
+/* fsi assembly: the monolithic residual and the fluid Jacobian blocks through the element kernels,
+ * and the constant blocks S (wall + membrane + Robin) and G (extension) (fsi.h, DESIGN.md section 3). */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "fluid.h"
+#include "fsi.h"
+#include "geometry.h"
+#include "util/util.h"
+
+static void tet_xv(const dof_mesh *dm, int t, double xv[4][3]) {
+  for (int a = 0; a < 4; a++)
+    for (int c = 0; c < 3; c++) xv[a][c] = dm->node_xyz[3 * dm->tet_lnode[10 * t + a] + c];
+}
+static void tri_xv(const dof_mesh *dm, const int *lnode, double xv[3][3]) {
+  for (int a = 0; a < 3; a++)
+    for (int c = 0; c < 3; c++) xv[a][c] = dm->node_xyz[3 * lnode[a] + c];
+}
+
+/* out[a*nc + c] = overlap values of field f at the nn local nodes lnode[0..nn). */
+static void gather(const dof_field *f, const int *lnode, int nn, const double *ovl, double *out) {
+  int nc = f->ncomp;
+  for (int a = 0; a < nn; a++)
+    for (int c = 0; c < nc; c++) {
+      int lid = dof_field_lid(f, lnode[a], c);
+      out[a * nc + c] = lid >= 0 ? ovl[lid] : 0.0;
+    }
+}
+static void node_gids(const dof_field *f, const int *lnode, int nn, int64_t *g) {
+  for (int a = 0; a < nn; a++)
+    for (int c = 0; c < f->ncomp; c++) g[a * f->ncomp + c] = dof_field_gid(f, lnode[a], c);
+}
+
+int fsi_mono_get(const fsi_problem *P, la_vec X, int f, la_vec xf) {
+  const double *x = la_vec_data(X);
+  memcpy(la_vec_data(xf), x + P->mono.offset[f], sizeof(double) * (size_t)P->field[f].nowned);
+  return UTIL_OK;
+}
+int fsi_mono_set(const fsi_problem *P, la_vec X, int f, la_vec xf) {
+  double *x = la_vec_data(X);
+  memcpy(x + P->mono.offset[f], la_vec_data(xf), sizeof(double) * (size_t)P->field[f].nowned);
+  return UTIL_OK;
+}
+
+static int scatter_state(fsi_problem *P, la_vec X) {
+  for (int f = 0; f < FSI_NFIELDS; f++) {
+    UTIL_CHECK(fsi_mono_get(P, X, f, P->own[f]));
+    UTIL_CHECK(la_vec_import(P->ovl[f], P->own[f], P->field[f].import));
+  }
+  return UTIL_OK;
+}
+
+/* ---- fluid: residual, Jacobian blocks, Neumann loads ----------------------------------------- */
+static int assemble_fluid(fsi_problem *P, int jac) {
+  const dof_mesh *dm = &P->dm;
+  fluid_params prm = {P->cfg.fluid.density, P->cfg.fluid.viscosity, P->bdf.a[0], P->bdf.dt};
+  fe_quad q;
+  UTIL_CHECK(fluid_quadrature(&q));
+  static fe_tet_p2_table T;
+  static fluid_elem_jac E;
+  const double *uo = la_vec_data(P->ovl[FSI_U]), *po = la_vec_data(P->ovl[FSI_P]);
+  const double *dfo = la_vec_data(P->ovl[FSI_DF]), *uh = la_vec_data(P->uhist_o), *dh = la_vec_data(P->dhist_o);
+  for (int t = 0; t < dm->ntet; t++) {
+    if (dm->tet_kind[t] != MESH_KIND_FLUID) continue;
+    double xv[4][3], u[10][3], p[4], df[10][3], uhist[10][3], dhist[10][3], Ru[30], Rp[4];
+    const int *ln = &dm->tet_lnode[10 * t];
+    tet_xv(dm, t, xv);
+    UTIL_CHECK(fe_tet_p2_eval(xv, &q, &T));
+    gather(&P->field[FSI_U], ln, 10, uo, &u[0][0]);
+    gather(&P->field[FSI_P], ln, 4, po, p);
+    gather(&P->field[FSI_DF], ln, 10, dfo, &df[0][0]);
+    gather(&P->field[FSI_U], ln, 10, uh, &uhist[0][0]);
+    gather(&P->field[FSI_DF], ln, 10, dh, &dhist[0][0]);
+    int st = fluid_element(&prm, &T, u, p, df, uhist, dhist, Ru, Rp, jac ? &E : NULL, P->shape_derivatives);
+    if (st) return util_error_trace(st, __func__, __FILE__, __LINE__); /* names J <= 0 */
+    int64_t gu[30], gp[4], gd[30];
+    node_gids(&P->field[FSI_U], ln, 10, gu);
+    node_gids(&P->field[FSI_P], ln, 4, gp);
+    node_gids(&P->field[FSI_DF], ln, 10, gd);
+    UTIL_CHECK(la_vec_sum_values(P->res[FSI_U], 30, gu, Ru));
+    UTIL_CHECK(la_vec_sum_values(P->res[FSI_P], 4, gp, Rp));
+    if (!jac) continue;
+    UTIL_CHECK(la_mat_sum_block(P->blk[FSI_BLK_F].mat, 30, gu, 30, gu, &E.F[0][0]));
+    UTIL_CHECK(la_mat_sum_block(P->blk[FSI_BLK_BT].mat, 30, gu, 4, gp, &E.Bt[0][0]));
+    UTIL_CHECK(la_mat_sum_block(P->blk[FSI_BLK_B].mat, 4, gp, 30, gu, &E.B[0][0]));
+    if (P->shape_derivatives) {
+      UTIL_CHECK(la_mat_sum_block(P->blk[FSI_BLK_SDU].mat, 30, gu, 30, gd, &E.SDu[0][0]));
+      UTIL_CHECK(la_mat_sum_block(P->blk[FSI_BLK_SDP].mat, 4, gp, 30, gd, &E.SDp[0][0]));
+    }
+  }
+  /* inlet/outlet normal stress sigma n = -p n: + int p n.v on the fluid momentum rows */
+  fe_quad q2;
+  UTIL_CHECK(fe_quad_tri(4, &q2));
+  static fe_tri_p2_table S;
+  double pin = fsi_case_inlet_pressure(&P->inlet, P->time), pout = P->cfg.outlet.pressure;
+  for (int f = 0; f < dm->nface; f++) {
+    int tag = dm->face_tag[f];
+    if (tag != MESH_FACE_INLET && tag != MESH_FACE_OUTLET) continue;
+    double pv = tag == MESH_FACE_INLET ? pin : pout, xv[3][3], Rf[18];
+    if (pv == 0.0) continue;
+    tri_xv(dm, &dm->face_lnode[6 * f], xv);
+    UTIL_CHECK(fe_tri_p2_eval(xv, &q2, &S));
+    fluid_neumann_face(&S, pv, Rf);
+    int64_t g[18];
+    node_gids(&P->field[FSI_U], &dm->face_lnode[6 * f], 6, g);
+    UTIL_CHECK(la_vec_sum_values(P->res[FSI_U], 18, g, Rf));
+  }
+  return UTIL_OK;
+}
+
+/* ---- wall, membrane and Robin residuals (their Jacobian is the constant S) ---------------------- */
+static int assemble_wall(fsi_problem *P) {
+  const dof_mesh *dm = &P->dm;
+  const dof_field *fs = &P->field[FSI_DS];
+  double c_a = timeint_accel_coeff(&P->bdf), c_v = timeint_velocity_coeff(&P->bdf);
+  const double *d = la_vec_data(P->ovl[FSI_DS]), *ah = la_vec_data(P->ahist_o), *vh = la_vec_data(P->vhist_o);
+  fe_quad q, q2;
+  UTIL_CHECK(wall_quadrature(&q));
+  UTIL_CHECK(membrane_quadrature(&q2));
+  static fe_tet_p2_table T;
+  static fe_tri_p2_table S;
+  for (int t = 0; t < dm->ntet; t++) {
+    if (dm->tet_kind[t] != MESH_KIND_SOLID) continue;
+    const int *ln = &dm->tet_lnode[10 * t];
+    double xv[4][3], de[30], ae[30], R[30];
+    wall_material mat;
+    UTIL_CHECK(fsi_case_wall_material(&P->cfg, dm->tet_region[t], &mat));
+    tet_xv(dm, t, xv);
+    UTIL_CHECK(fe_tet_p2_eval(xv, &q, &T));
+    gather(fs, ln, 10, d, de);
+    gather(fs, ln, 10, ah, ae);
+    wall_residual(&T, &mat, c_a, de, ae, R);
+    int64_t g[30];
+    node_gids(fs, ln, 10, g);
+    UTIL_CHECK(la_vec_sum_values(P->res[FSI_DS], 30, g, R));
+  }
+  for (int e = 0; P->membrane.h > 0 && e < dm->niface; e++) {
+    const int *ln = &dm->iface_lnode[6 * e];
+    double xv[3][3], de[18], ae[18], R[18];
+    tri_xv(dm, ln, xv);
+    UTIL_CHECK(fe_tri_p2_eval(xv, &q2, &S));
+    gather(fs, ln, 6, d, de);
+    gather(fs, ln, 6, ah, ae);
+    membrane_residual(&S, &P->membrane, c_a, de, ae, R);
+    int64_t g[18];
+    node_gids(fs, ln, 6, g);
+    UTIL_CHECK(la_vec_sum_values(P->res[FSI_DS], 18, g, R));
+  }
+  double ks = P->cfg.wall.robin_stiffness, cs = P->cfg.wall.robin_damping;
+  for (int f = 0; (ks > 0 || cs > 0) && f < dm->nface; f++) {
+    if (dm->face_tag[f] != MESH_FACE_OUTER) continue;
+    const int *ln = &dm->face_lnode[6 * f];
+    double xv[3][3], de[18], ve[18], R[18];
+    tri_xv(dm, ln, xv);
+    UTIL_CHECK(fe_tri_p2_eval(xv, &q2, &S));
+    gather(fs, ln, 6, d, de);
+    gather(fs, ln, 6, vh, ve);
+    wall_robin_residual(&S, ks, cs, c_v, de, ve, R);
+    int64_t g[18];
+    node_gids(fs, ln, 6, g);
+    UTIL_CHECK(la_vec_sum_values(P->res[FSI_DS], 18, g, R));
+  }
+  return UTIL_OK;
+}
+
+/* y += A x (A a block, x and y field owned vectors; tmp of y's field as scratch). */
+static int add_apply(fsi_problem *P, int b, la_vec x, la_vec y) {
+  la_vec t = P->tmp[P->blk[b].row];
+  UTIL_CHECK(la_mat_apply(P->blk[b].mat, x, t));
+  UTIL_CHECK(la_vec_axpby(y, 1.0, t, 1.0));
+  return UTIL_OK;
+}
+
+/* The linear rows and terms: C1t lambda, -lambda on the wall, the kinematic row and the geometry row. */
+static int assemble_linear(fsi_problem *P) {
+  double *ru = la_vec_data(P->res[FSI_U]), *rs = la_vec_data(P->res[FSI_DS]);
+  const double *u = la_vec_data(P->own[FSI_U]), *d = la_vec_data(P->own[FSI_DS]);
+  for (int i = 0; i < P->n_dir_u; i++) ru[P->dir_u_lid[i]] = u[P->dir_u_lid[i]];
+  for (int i = 0; i < P->n_dir_s; i++) rs[P->dir_s_lid[i]] = d[P->dir_s_lid[i]];
+  UTIL_CHECK(add_apply(P, FSI_BLK_C1T, P->own[FSI_LAM], P->res[FSI_U]));
+  UTIL_CHECK(add_apply(P, FSI_BLK_C1ST, P->own[FSI_LAM], P->res[FSI_DS]));
+  /* lambda row: u - (c_v d_s + v_hist) */
+  UTIL_CHECK(la_vec_set(P->res[FSI_LAM], 0.0));
+  UTIL_CHECK(add_apply(P, FSI_BLK_C1, P->own[FSI_U], P->res[FSI_LAM]));
+  UTIL_CHECK(add_apply(P, FSI_BLK_C2, P->own[FSI_DS], P->res[FSI_LAM]));
+  const dof_field *lam = &P->field[FSI_LAM];
+  double *rl = la_vec_data(P->res[FSI_LAM]);
+  const double *vh = la_vec_data(P->vhist_o);
+  for (int i = 0; i < lam->nowned_nodes; i++)
+    for (int c = 0; c < 3; c++) rl[3 * i + c] -= vh[dof_field_lid(&P->field[FSI_DS], lam->owned_lnode[i], c)];
+  /* geometry row: G d_f + C3 d_s */
+  UTIL_CHECK(la_mat_apply(P->blk[FSI_BLK_G].mat, P->own[FSI_DF], P->res[FSI_DF]));
+  UTIL_CHECK(add_apply(P, FSI_BLK_C3, P->own[FSI_DS], P->res[FSI_DF]));
+  return UTIL_OK;
+}
+
+int fsi_assemble(fsi_problem *P, la_vec X, la_vec R, int jac) {
+  UTIL_CHECK(scatter_state(P, X));
+  for (int f = 0; f < FSI_NFIELDS; f++) UTIL_CHECK(la_vec_set(P->res[f], 0.0));
+  const int fluid_blocks[] = {FSI_BLK_F, FSI_BLK_BT, FSI_BLK_B, FSI_BLK_SDU, FSI_BLK_SDP};
+  if (jac)
+    for (int k = 0; k < 5; k++) UTIL_CHECK(la_mat_zero(P->blk[fluid_blocks[k]].mat));
+  UTIL_CHECK(util_agree(assemble_fluid(P, jac)));
+  UTIL_CHECK(assemble_wall(P));
+  for (int f = 0; f < FSI_NFIELDS; f++) UTIL_CHECK(la_vec_assemble(P->res[f]));
+  if (jac) {
+    for (int k = 0; k < 5; k++) UTIL_CHECK(la_mat_assemble(P->blk[fluid_blocks[k]].mat));
+    UTIL_CHECK(la_mat_set_rows_identity(P->blk[FSI_BLK_F].mat, P->n_dir_u, P->dir_u_gid));
+    UTIL_CHECK(la_mat_set_rows_zero(P->blk[FSI_BLK_BT].mat, P->n_dir_u, P->dir_u_gid));
+    UTIL_CHECK(la_mat_set_rows_zero(P->blk[FSI_BLK_SDU].mat, P->n_dir_u, P->dir_u_gid));
+  }
+  UTIL_CHECK(assemble_linear(P));
+  if (R)
+    for (int f = 0; f < FSI_NFIELDS; f++) UTIL_CHECK(fsi_mono_set(P, R, f, P->res[f]));
+  return UTIL_OK;
+}
+
+/* ---- constant blocks ------------------------------------------------------------------------------ */
+int fsi_assemble_structure(fsi_problem *P) {
+  const dof_mesh *dm = &P->dm;
+  const dof_field *fs = &P->field[FSI_DS];
+  la_mat S = P->blk[FSI_BLK_S].mat;
+  double c_a = timeint_accel_coeff(&P->bdf), c_v = timeint_velocity_coeff(&P->bdf);
+  UTIL_CHECK(la_mat_zero(S));
+  fe_quad q, q2;
+  UTIL_CHECK(wall_quadrature(&q));
+  UTIL_CHECK(membrane_quadrature(&q2));
+  static fe_tet_p2_table T;
+  static fe_tri_p2_table F;
+  static double A[30][30], A2[18][18];
+  for (int t = 0; t < dm->ntet; t++) {
+    if (dm->tet_kind[t] != MESH_KIND_SOLID) continue;
+    double xv[4][3];
+    wall_material mat;
+    UTIL_CHECK(fsi_case_wall_material(&P->cfg, dm->tet_region[t], &mat));
+    tet_xv(dm, t, xv);
+    UTIL_CHECK(fe_tet_p2_eval(xv, &q, &T));
+    wall_jacobian(&T, &mat, c_a, A);
+    int64_t g[30];
+    node_gids(fs, &dm->tet_lnode[10 * t], 10, g);
+    UTIL_CHECK(la_mat_sum_block(S, 30, g, 30, g, &A[0][0]));
+  }
+  for (int e = 0; P->membrane.h > 0 && e < dm->niface; e++) {
+    double xv[3][3];
+    tri_xv(dm, &dm->iface_lnode[6 * e], xv);
+    UTIL_CHECK(fe_tri_p2_eval(xv, &q2, &F));
+    membrane_jacobian(&F, &P->membrane, c_a, A2);
+    int64_t g[18];
+    node_gids(fs, &dm->iface_lnode[6 * e], 6, g);
+    UTIL_CHECK(la_mat_sum_block(S, 18, g, 18, g, &A2[0][0]));
+  }
+  double ks = P->cfg.wall.robin_stiffness, cs = P->cfg.wall.robin_damping;
+  for (int f = 0; (ks > 0 || cs > 0) && f < dm->nface; f++) {
+    if (dm->face_tag[f] != MESH_FACE_OUTER) continue;
+    double xv[3][3];
+    tri_xv(dm, &dm->face_lnode[6 * f], xv);
+    UTIL_CHECK(fe_tri_p2_eval(xv, &q2, &F));
+    wall_robin_jacobian(&F, ks, cs, c_v, A2);
+    int64_t g[18];
+    node_gids(fs, &dm->face_lnode[6 * f], 6, g);
+    UTIL_CHECK(la_mat_sum_block(S, 18, g, 18, g, &A2[0][0]));
+  }
+  UTIL_CHECK(la_mat_assemble(S));
+  UTIL_CHECK(la_mat_set_rows_identity(S, P->n_dir_s, P->dir_s_gid));
+  UTIL_CHECK(la_mat_set_rows_zero(P->blk[FSI_BLK_C1ST].mat, P->n_dir_s, P->dir_s_gid));
+  return UTIL_OK;
+}
+
+int fsi_assemble_geometry(fsi_problem *P) {
+  const dof_mesh *dm = &P->dm;
+  const dof_field *fd = &P->field[FSI_DF];
+  la_mat G = P->blk[FSI_BLK_G].mat;
+  /* V_0 = mean fluid tet volume */
+  double vol[2] = {0, 0};
+  for (int t = 0; t < dm->ntet; t++)
+    if (dm->tet_kind[t] == MESH_KIND_FLUID) {
+      double xv[4][3];
+      tet_xv(dm, t, xv);
+      fe_tet_geom g;
+      UTIL_CHECK(fe_tet_geometry(xv, &g));
+      vol[0] += g.detJ / 6, vol[1] += 1;
+    }
+  UTIL_CHECK(util_allreduce_sum_double(vol, 2));
+  geometry_params gp;
+  int kind = P->cfg.geometry.extension == CONFIG_EXTENSION_ELASTIC ? GEOMETRY_ELASTIC : GEOMETRY_HARMONIC;
+  UTIL_CHECK(geometry_params_init(kind, 1.0, P->cfg.geometry.poisson, P->cfg.geometry.chi,
+                                  vol[1] > 0 ? vol[0] / vol[1] : 1.0, &gp));
+  UTIL_CHECK(la_mat_zero(G));
+  fe_quad q;
+  UTIL_CHECK(geometry_quadrature(&q));
+  static fe_tet_p2_table T;
+  static double A[30][30];
+  for (int t = 0; t < dm->ntet; t++) {
+    if (dm->tet_kind[t] != MESH_KIND_FLUID) continue;
+    double xv[4][3];
+    tet_xv(dm, t, xv);
+    UTIL_CHECK(fe_tet_p2_eval(xv, &q, &T));
+    geometry_matrix(&T, &gp, A);
+    int64_t g[30];
+    node_gids(fd, &dm->tet_lnode[10 * t], 10, g);
+    UTIL_CHECK(la_mat_sum_block(G, 30, g, 30, g, &A[0][0]));
+  }
+  UTIL_CHECK(la_mat_assemble(G));
+  /* identity rows on Gamma (coupled and rings) and on the inlet/outlet sections */
+  int n = 0;
+  int64_t *gid;
+  int *lid;
+  int mask = DOF_NODE_FACE(MESH_FACE_INTERFACE) | DOF_NODE_FACE(MESH_FACE_INLET) | DOF_NODE_FACE(MESH_FACE_OUTLET);
+  UTIL_ALLOC(gid, fd->nowned + 1);
+  UTIL_ALLOC(lid, fd->nowned + 1);
+  for (int i = 0; i < fd->nowned_nodes; i++) {
+    int l = fd->owned_lnode[i];
+    if (P->dm.node_flags[l] & mask)
+      for (int c = 0; c < 3; c++) gid[n++] = dof_field_gid(fd, l, c);
+  }
+  int st = la_mat_set_rows_identity(G, n, gid);
+  free(gid), free(lid);
+  UTIL_CHECK(st);
+  return UTIL_OK;
+}
+
+/* ---- energy (eq. 25) ------------------------------------------------------------------------------ */
+static int owned_to_overlap(fsi_problem *P, int f, const double *y, la_vec out) {
+  memcpy(la_vec_data(P->tmp[f]), y, sizeof(double) * (size_t)P->field[f].nowned);
+  UTIL_CHECK(la_vec_import(out, P->tmp[f], P->field[f].import));
+  return UTIL_OK;
+}
+
+int fsi_energy(fsi_problem *P, double e[5]) {
+  const dof_mesh *dm = &P->dm;
+  la_vec uo = P->ovl[FSI_U], dfo = P->ovl[FSI_DF], dso = P->ovl[FSI_DS], vso;
+  UTIL_CHECK(la_vec_create(P->field[FSI_DS].overlap, &vso));
+  UTIL_CHECK(owned_to_overlap(P, FSI_U, P->u_n, uo));
+  UTIL_CHECK(owned_to_overlap(P, FSI_DF, P->df_n, dfo));
+  UTIL_CHECK(owned_to_overlap(P, FSI_DS, P->ds_n, dso));
+  UTIL_CHECK(owned_to_overlap(P, FSI_DS, P->vs_n, vso));
+  fluid_params prm = {P->cfg.fluid.density, P->cfg.fluid.viscosity, 1.0, 1.0};
+  fe_quad qf, qw, qm;
+  UTIL_CHECK(fluid_quadrature(&qf));
+  UTIL_CHECK(wall_quadrature(&qw));
+  UTIL_CHECK(membrane_quadrature(&qm));
+  static fe_tet_p2_table T;
+  static fe_tri_p2_table S;
+  for (int k = 0; k < 5; k++) e[k] = 0;
+  const double *u = la_vec_data(uo), *df = la_vec_data(dfo), *d = la_vec_data(dso), *v = la_vec_data(vso);
+  int st = UTIL_OK;
+  for (int t = 0; t < dm->ntet && !st; t++) {
+    const int *ln = &dm->tet_lnode[10 * t];
+    double xv[4][3];
+    tet_xv(dm, t, xv);
+    if (dm->tet_kind[t] == MESH_KIND_FLUID) {
+      double ue[10][3], de[10][3], kin, dis;
+      st = fe_tet_p2_eval(xv, &qf, &T);
+      gather(&P->field[FSI_U], ln, 10, u, &ue[0][0]);
+      gather(&P->field[FSI_DF], ln, 10, df, &de[0][0]);
+      if (!st) st = fluid_element_energy(&prm, &T, ue, de, &kin, &dis);
+      e[0] += kin;
+    } else {
+      double de[30], ve[30];
+      wall_material mat;
+      st = fsi_case_wall_material(&P->cfg, dm->tet_region[t], &mat);
+      if (!st) st = fe_tet_p2_eval(xv, &qw, &T);
+      gather(&P->field[FSI_DS], ln, 10, d, de);
+      gather(&P->field[FSI_DS], ln, 10, v, ve);
+      e[1] += wall_kinetic_energy(&T, mat.rho, ve);
+      e[2] += wall_elastic_energy(&T, &mat, de);
+    }
+  }
+  for (int f = 0; !st && P->membrane.h > 0 && f < dm->niface; f++) {
+    const int *ln = &dm->iface_lnode[6 * f];
+    double xv[3][3], de[18], ve[18];
+    tri_xv(dm, ln, xv);
+    st = fe_tri_p2_eval(xv, &qm, &S);
+    gather(&P->field[FSI_DS], ln, 6, d, de);
+    gather(&P->field[FSI_DS], ln, 6, v, ve);
+    e[3] += membrane_elastic_energy(&S, &P->membrane, de) + membrane_kinetic_energy(&S, &P->membrane, ve);
+  }
+  la_vec_destroy(&vso);
+  UTIL_CHECK(util_agree(st));
+  UTIL_CHECK(util_allreduce_sum_double(e, 4));
+  e[4] = e[0] + e[1] + e[2] + e[3];
+  return UTIL_OK;
+}

@@ -1,0 +1,152 @@
+/* fsi: the monolithic FSI problem (DESIGN.md sections 1-3, paper eqs. 24-28; docs/running.md).
+ *
+ * Unknowns, in the monolithic order u | p | d_s | lambda | d_f (dof_mono over the five fields):
+ *   u   P2 3-comp on fluid tets        p  P1 on fluid tets         d_s P2 3-comp on solid tets
+ *   lambda 3-comp on DOF_NODE_COUPLED nodes (Gamma without the rings)   d_f P2 3-comp on fluid tets
+ * The Jacobian is kept as named blocks (each an la_mat on its own graph, built once):
+ *        u      p      d_s      lambda  d_f
+ *   u   [ F      Bt     .       C1t     SDu ]
+ *   p   [ B      .      .       .       SDp ]
+ *   d_s [ .      .      S       C1s_t   .   ]   C1s_t = -1 (the wall <- lambda block)
+ *   lam [ C1     .      C2      .       .   ]   C1 = +1, C2 = -a0/dt
+ *   d_f [ .      .      C3      .       G   ]   C3 = -1 on coupled Gamma rows
+ * Residual rows (DESIGN.md section 3):
+ *   R_u = fluid(u, p, d_f) + C1t lambda + inlet/outlet Neumann loads      (ring rows: R = u)
+ *   R_p = -(q, div u) on the current configuration
+ *   R_s = rho M (c_a d + a_hist) + K d + membrane + Robin - lambda          (clamped rows: R = d_s)
+ *   R_lambda = u - (c_v d_s + v_hist) on coupled nodes
+ *   R_df = G d_f (interior), d_f - d_s (coupled Gamma), d_f (inlet/outlet sections and rings)
+ * S, G, C1.., C3 are constant (S and C2 are rebuilt when the BDF order changes); F, Bt, B, SDu, SDp are
+ * re-summed at every Newton iteration. */
+#ifndef LAMINA_FSI_H
+#define LAMINA_FSI_H
+
+#include <stdint.h>
+
+#include "dof/dof.h"
+#include "membrane.h"
+#include "timeint.h"
+#include "wall.h"
+#include "io/config.h"
+#include "la/la.h"
+#include "mesh/mesh.h"
+
+enum { FSI_U = 0, FSI_P = 1, FSI_DS = 2, FSI_LAM = 3, FSI_DF = 4, FSI_NFIELDS = 5 };
+enum {
+  FSI_BLK_F = 0, FSI_BLK_BT, FSI_BLK_B, FSI_BLK_SDU, FSI_BLK_SDP, FSI_BLK_S, FSI_BLK_G,
+  FSI_BLK_C1, FSI_BLK_C1T, FSI_BLK_C2, FSI_BLK_C1ST, FSI_BLK_C3, FSI_NBLOCKS
+};
+
+typedef struct fsi_block {
+  const char *name;
+  int row, col;     /* FSI_U .. FSI_DF */
+  la_graph graph;
+  la_mat mat;
+} fsi_block;
+
+/* Inlet pressure p_in(t): pulse or tabulated (CSV). */
+typedef struct fsi_inlet {
+  int type;
+  double amplitude, duration;
+  int n;
+  double *t, *p;
+  int periodic;
+} fsi_inlet;
+
+typedef struct fsi_problem {
+  config cfg;
+  dof_mesh dm;
+  dof_field field[FSI_NFIELDS];
+  dof_mono mono;
+  fsi_block blk[FSI_NBLOCKS];
+  fsi_inlet inlet;
+  membrane_material membrane;
+  int shape_derivatives;
+  /* time integration */
+  timeint_bdf bdf;
+  double time;               /* t^{n+1} of the step being solved */
+  /* state: monolithic owned vector and per-field owned/overlap views */
+  la_vec X;
+  la_vec own[FSI_NFIELDS], ovl[FSI_NFIELDS], res[FSI_NFIELDS], tmp[FSI_NFIELDS];
+  /* history (owned field arrays) */
+  double *u_n, *u_nm1, *df_n, *df_nm1, *ds_n, *ds_nm1, *vs_n, *vs_nm1;
+  la_vec uhist_o, dhist_o, ahist_o, vhist_o; /* overlap: fluid a1 u^n + a2 u^{n-1}, d_f likewise,
+                                                wall a_hist and v_hist (timeint.h) */
+  /* Dirichlet rows (owned gids in field numbering, and owned lids) */
+  int n_dir_u, n_dir_s;
+  int64_t *dir_u_gid, *dir_s_gid;
+  int *dir_u_lid, *dir_s_lid;
+  /* monolithic Jacobian for the direct solver */
+  la_graph mono_graph;
+  la_mat J;
+  la_direct direct;
+  char direct_kind[16];
+  double t_assembly, t_solve; /* accumulated seconds */
+} fsi_problem;
+
+/* ---- case set-up (case.c) ----------------------------------------------------------------------- */
+/* Rank 0: the case's global mesh from [mesh] (tube generator or Gmsh file). */
+int fsi_case_build_mesh(const config *c, mesh *m);
+/* Wall material of a solid region tag (all solid regions use [wall] today). */
+int fsi_case_wall_material(const config *c, int region, wall_material *m);
+/* Inlet pressure function from [inlet]; p_in(t); free. */
+int fsi_case_inlet_init(const config *c, fsi_inlet *in);
+double fsi_case_inlet_pressure(const fsi_inlet *in, double t);
+void fsi_case_inlet_free(fsi_inlet *in);
+
+/* ---- problem (problem.c) [collective] ------------------------------------------------------------ */
+/* Build mesh (rank 0), distribute, fields, monolithic map, block graphs and matrices, Dirichlet sets,
+ * constant blocks (G, C1, C1t, C1s_t, C3) and state vectors (zero). */
+int fsi_problem_create(const config *c, fsi_problem *P);
+void fsi_problem_free(fsi_problem *P);
+/* Set the BDF order (1 or 2) and step: rebuild S and C2 if the coefficients changed. */
+int fsi_problem_set_bdf(fsi_problem *P, int order);
+/* Recompute the history terms (u_hist, d_hist, a_hist, v_hist overlaps) from the stored history. */
+int fsi_problem_update_history(fsi_problem *P);
+/* Number of global DoFs of field f. */
+int64_t fsi_problem_ndof(const fsi_problem *P, int f);
+
+/* ---- coupling (coupling.c) ----------------------------------------------------------------------- */
+/* Graphs and values of C1, C1t, C1s_t, C3 (constant) and C2 = -c_v at coupled nodes. */
+int fsi_coupling_create(fsi_problem *P);
+int fsi_coupling_set_c2(fsi_problem *P, double c_v);
+
+/* ---- assembly (assemble.c) ----------------------------------------------------------------------- */
+/* Residual R(X) (R on the monolithic map, may be NULL) and, if jac != 0, the fluid blocks F, Bt, B,
+ * SDu, SDp at X. X is the monolithic state; its field views are refreshed. */
+int fsi_assemble(fsi_problem *P, la_vec X, la_vec R, int jac);
+/* S (wall + membrane + Robin, with clamped identity rows) and G (extension, identity rows). */
+int fsi_assemble_structure(fsi_problem *P);
+int fsi_assemble_geometry(fsi_problem *P);
+/* Copy field f's slice of a monolithic vector into / from a field owned vector. */
+int fsi_mono_get(const fsi_problem *P, la_vec X, int f, la_vec xf);
+int fsi_mono_set(const fsi_problem *P, la_vec X, int f, la_vec xf);
+/* Energy (eq. 25): fluid kinetic, wall kinetic + elastic, membrane kinetic + elastic, of the stored
+ * history level n (u_n, df_n, ds_n, vs_n). e[0] fluid kinetic, e[1] wall kinetic, e[2] wall elastic,
+ * e[3] membrane (kinetic + elastic), e[4] total. Collective. */
+int fsi_energy(fsi_problem *P, double e[5]);
+
+/* ---- Newton (newton.c) --------------------------------------------------------------------------- */
+/* Build (once) the monolithic Jacobian graph from the blocks, and fill J from the blocks. */
+int fsi_jacobian_monolithic(fsi_problem *P);
+typedef struct fsi_newton_result {
+  int iterations;
+  double r0, rfinal;
+  double hist[64];          /* |R_k|inf, k = 0..iterations */
+  double assembly_seconds, solve_seconds;
+} fsi_newton_result;
+/* Newton on P->X for the current step (history and time set). UTIL_ERR_SOLVER on non-convergence. */
+int fsi_newton_solve(fsi_problem *P, fsi_newton_result *res);
+
+/* ---- time loop (run.c) --------------------------------------------------------------------------- */
+typedef struct fsi_run_options {
+  int quiet;            /* no progress lines */
+  int write_xdmf;       /* 1 = XDMF output every output.every steps */
+  int max_steps;        /* > 0: stop after this many steps (tests) */
+} fsi_run_options;
+/* The whole run: time loop, Newton per step, steps.csv, probes, XDMF. */
+int fsi_run(fsi_problem *P, const fsi_run_options *opt);
+/* Advance the history after a converged step (d_s velocity, shifts). */
+int fsi_advance_history(fsi_problem *P);
+
+#endif
