@@ -37,6 +37,12 @@ int fsi_jacobian_monolithic(fsi_problem *P) {
     for (int b = 0; b < FSI_NBLOCKS; b++) UTIL_CHECK(block_to_mono(P, b, 1));
     UTIL_CHECK(la_graph_finalize(P->mono_graph, P->mono.map, P->mono.map));
     UTIL_CHECK(la_mat_create(P->mono_graph, &P->J));
+    int64_t nnz[FSI_NBLOCKS + 1];
+    for (int b = 0; b < FSI_NBLOCKS; b++) nnz[b] = la_mat_num_global_nonzeros(P->blk[b].mat);
+    nnz[FSI_NBLOCKS] = la_mat_num_global_nonzeros(P->J);
+    util_log(UTIL_LOG_DEBUG, "Jacobian nonzeros: F %lld Bt %lld B %lld SDu %lld SDp %lld S %lld G %lld, monolithic %lld",
+             (long long)nnz[0], (long long)nnz[1], (long long)nnz[2], (long long)nnz[3], (long long)nnz[4],
+             (long long)nnz[5], (long long)nnz[6], (long long)nnz[FSI_NBLOCKS]);
   }
   UTIL_CHECK(la_mat_zero(P->J));
   for (int b = 0; b < FSI_NBLOCKS; b++) UTIL_CHECK(block_to_mono(P, b, 0));
@@ -61,8 +67,10 @@ static int newton_linear_solve(fsi_problem *P, la_vec R, la_vec dX) {
   } else {
     UTIL_CHECK(la_direct_refactor(P->direct));
   }
+  double t0 = util_wtime();
   UTIL_CHECK(la_vec_scale(R, -1.0));
   UTIL_CHECK(la_direct_solve(P->direct, R, dX));
+  util_log(UTIL_LOG_DEBUG, "direct solve (%s): %.3f s after the factorisation", P->direct_kind, util_wtime() - t0);
   return UTIL_OK;
 }
 

@@ -1,0 +1,13 @@
+# fsi: the monolithic problem (fsi/fsi.h): Jacobian vs finite differences, Newton convergence,
+# 1 vs 2 ranks, energy after the inlet pulse.
+if(TARGET lamina_fsi AND EXISTS ${CMAKE_SOURCE_DIR}/fsi/fsi.h)
+  lamina_test(NAME fsi_jacobian_fd EXE test_fsi SOURCES fsi/test_fsi.c LIBS lamina_fsi RANKS 1 ARGS fd)
+  lamina_test(NAME fsi_jacobian_fd_2ranks EXE test_fsi RANKS 2 ARGS fd)
+  lamina_test(NAME fsi_newton EXE test_fsi RANKS 1 ARGS newton)
+  lamina_test(NAME fsi_energy EXE test_fsi RANKS 1 ARGS energy)
+  lamina_test(NAME fsi_norms_1 EXE test_fsi RANKS 1 ARGS norms fsi_norms_1.txt)
+  lamina_test(NAME fsi_norms_2 EXE test_fsi RANKS 2 ARGS norms fsi_norms_2.txt)
+  lamina_test(NAME fsi_ranks_compare EXE test_fsi ARGS compare fsi_norms_1.txt fsi_norms_2.txt)
+  set_tests_properties(fsi_norms_1 fsi_norms_2 PROPERTIES FIXTURES_SETUP fsi_norms)
+  set_tests_properties(fsi_ranks_compare PROPERTIES FIXTURES_REQUIRED fsi_norms)
+endif()
