@@ -8,4 +8,4 @@ bash "$src/scripts/build.sh"
 export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_rmaps_base_oversubscribe=1
 ranks="${LAMINA_RANKS:-2}"
 cd "$src"
-mpiexec -n "$ranks" "$src/build/apps/lamina" ${LAMINA_COMMAND:-mesh} data/tube.ini "$@"
+mpiexec -n "$ranks" "$src/build/apps/lamina" ${LAMINA_COMMAND:-run} data/tube.ini "$@"
