@@ -1,0 +1,255 @@
+/* Independent verification of the wall kernels (fsi/wall.h): the thick-walled cylinder under internal
+ * pressure (Lame, plane strain), solved with this program's own assembly loop on the solid region of the
+ * tube mesh (docs/verification-physics.md).
+ *
+ *   test_wall_lame OUT
+ *
+ * Wall R = 0.5, H = 0.2, L = 1, E = 3, nu = 0.3 (scaled units: the test measures relative errors).
+ * Load: internal pressure P on Gamma. The fluid pushes the wall outward: the traction on the wall is
+ * sigma_f n_s = -P n_s = +P n_iface, with n_s the solid's outward normal (pointing into the fluid) and
+ * n_iface the interface normal from fluid into solid (dof_mesh iface arrays); the load vector is
+ * b[3a+c] += int_Gamma P n_iface,c phi_a dA (and the test checks that n_iface points radially outward).
+ * Ends: sliding (u_z = 0 on both end annuli, u_r free); rigid motions in the plane are removed by the
+ * symmetry conditions u_x = 0 on nodes of the plane x = 0 and u_y = 0 on nodes of y = 0, both exactly
+ * satisfied by the radial field. Outer wall traction-free. The exact solution is plane-strain Lame:
+ *   u_r = A r + B/r, A = P R^2 (1+nu)(1-2nu) / (E ((R+H)^2 - R^2)), B = P R^2 (R+H)^2 (1+nu) / (E ((R+H)^2 - R^2)),
+ *   u_theta = u_z = 0.
+ * Solver: GMRES + ML (SA, 3 PDE equations, rigid-body null space from the coordinates).
+ * Asserts at refinements 2, 3, 4: the relative L2 error of u_r decreases, order >= 1.5 (the polygonal
+ * boundary limits it to 2), <= 1% at the finest level; ||u_theta||/||u_r|| and ||u_z||/||u_r|| <= 1%
+ * and decreasing. Writes the numbers to OUT. */
+#define _POSIX_C_SOURCE 200809L
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "dof/dof.h"
+#include "fe/fe.h"
+#include "la/la.h"
+#include "mesh/mesh.h"
+#include "util/util.h"
+#include "wall.h"
+
+static const double wl_R = 0.5, wl_H = 0.2, wl_L = 1.0, wl_E = 3.0, wl_nu = 0.3, wl_P = 0.01;
+static const int FIRST = 2;
+
+static int fails = 0;
+#define EXPECT(c, ...)                                                     \
+  do {                                                                     \
+    if (!(c)) {                                                            \
+      if (util_rank() == 0) {                                              \
+        fprintf(stderr, "FAIL %s:%d: %s: ", __FILE__, __LINE__, #c);       \
+        fprintf(stderr, __VA_ARGS__);                                      \
+        fputc('\n', stderr);                                               \
+      }                                                                    \
+      fails++;                                                             \
+    }                                                                      \
+  } while (0)
+#define CHECK(call)                                                                      \
+  do {                                                                                   \
+    int st_ = util_agree(call);                                                          \
+    if (st_) {                                                                           \
+      if (util_rank() == 0) fprintf(stderr, "error: %s\n", util_error_message());       \
+      util_finalize();                                                                   \
+      exit(1);                                                                           \
+    }                                                                                    \
+  } while (0)
+
+/* Lame plane-strain radial displacement u_r(r) = A r + B / r. */
+static double lame_ur(double r) {
+  double b2 = (wl_R + wl_H) * (wl_R + wl_H), a2 = wl_R * wl_R, den = wl_E * (b2 - a2);
+  double A = wl_P * a2 * (1 + wl_nu) * (1 - 2 * wl_nu) / den, B = wl_P * a2 * b2 * (1 + wl_nu) / den;
+  return A * r + B / r;
+}
+
+typedef struct {
+  double err_r, rel_theta, rel_z, min_normal; /* relative errors; min of n_iface . e_r over Gamma points */
+  int64_t ndof;
+  int iters;
+} wl_result;
+
+static int wl_level(int level, wl_result *res) {
+  mesh m;
+  memset(&m, 0, sizeof m);
+  int st = 0;
+  if (util_rank() == 0) {
+    mesh_tube_params p;
+    mesh_tube_params_default(&p);
+    p.radius = wl_R, p.length = wl_L, p.nlayers = 1, p.thickness[0] = wl_H;
+    p.n_circ = 8, p.n_axial = 1, p.n_radial_lumen = 1, p.n_radial_layer = 1, p.refinement = level;
+    st = mesh_tube_create(&p, &m);
+  }
+  UTIL_CHECK(util_agree(st));
+  dof_mesh dm;
+  UTIL_CHECK(dof_mesh_build(util_rank() == 0 ? &m : NULL, "metis", 1.05, &dm));
+  mesh_free(&m);
+  dof_field f;
+  UTIL_CHECK(dof_field_create(&dm, "d", 2, 3, DOF_KIND_SOLID, &f));
+  la_graph G;
+  la_mat A;
+  la_vec b, x, xo;
+  UTIL_CHECK(dof_graph_tets(&dm, &f, &f, DOF_KIND_SOLID, &G));
+  UTIL_CHECK(la_mat_create(G, &A));
+  UTIL_CHECK(la_vec_create(f.owned, &b));
+  UTIL_CHECK(la_vec_create(f.owned, &x));
+  UTIL_CHECK(la_vec_create(f.overlap, &xo));
+  wall_material mat;
+  UTIL_CHECK(wall_material_init(wl_E, wl_nu, 1.0, &mat));
+  fe_quad q, qf, qe;
+  UTIL_CHECK(wall_quadrature(&q));
+  UTIL_CHECK(fe_quad_tri(4, &qf));
+  UTIL_CHECK(fe_quad_tet(6, &qe));
+  static fe_tet_p2_table T;
+  static fe_tri_p2_table S;
+  static double K[WALL_NDOF][WALL_NDOF];
+  int64_t g[30];
+  /* stiffness (wall kernel) */
+  for (int t = 0; t < dm.ntet; t++) {
+    if (dm.tet_kind[t] != MESH_KIND_SOLID) continue;
+    double xv[4][3];
+    for (int a = 0; a < 4; a++)
+      for (int c = 0; c < 3; c++) xv[a][c] = dm.node_xyz[3 * dm.tet_lnode[10 * t + a] + c];
+    UTIL_CHECK(fe_tet_p2_eval(xv, &q, &T));
+    wall_stiffness(&T, &mat, K);
+    dof_field_tet_gids(&f, &dm, t, g);
+    UTIL_CHECK(la_mat_sum_block(A, 30, g, 30, g, &K[0][0]));
+  }
+  /* pressure load on Gamma: +P n_iface */
+  double nmin = 1.0;
+  for (int e = 0; e < dm.niface; e++) {
+    double xv[3][3], F[18];
+    for (int a = 0; a < 3; a++)
+      for (int c = 0; c < 3; c++) xv[a][c] = dm.node_xyz[3 * dm.iface_lnode[6 * e + a] + c];
+    UTIL_CHECK(fe_tri_p2_eval(xv, &qf, &S));
+    memset(F, 0, sizeof F);
+    for (int k = 0; k < S.npts; k++) {
+      double r = hypot(S.x[k][0], S.x[k][1]);
+      double nr = (S.geom.n[0] * S.x[k][0] + S.geom.n[1] * S.x[k][1]) / r;
+      if (nr < nmin) nmin = nr;
+      for (int a = 0; a < 6; a++)
+        for (int c = 0; c < 3; c++) F[3 * a + c] += S.wda[k] * wl_P * S.geom.n[c] * S.phi2[k][a];
+    }
+    for (int a = 0; a < 6; a++)
+      for (int c = 0; c < 3; c++) g[3 * a + c] = dof_field_gid(&f, dm.iface_lnode[6 * e + a], c);
+    UTIL_CHECK(la_vec_sum_values(b, 18, g, F));
+  }
+  double nm[1] = {-nmin};
+  UTIL_CHECK(util_allreduce_max_double(nm, 1));
+  res->min_normal = -nm[0];
+  UTIL_CHECK(la_mat_assemble(A));
+  UTIL_CHECK(la_vec_assemble(b));
+  /* constraints: u_z = 0 on the end annuli, u_x = 0 on x = 0, u_y = 0 on y = 0 (all exact for Lame) */
+  int64_t *rows;
+  UTIL_CALLOC(rows, (size_t)f.nowned + 1);
+  int nrows = 0;
+  double *bv = la_vec_data(b), tol = 1e-9;
+  for (int i = 0; i < f.nowned_nodes; i++) {
+    int l = f.owned_lnode[i], fl = dm.node_flags[l];
+    const double *xn = &dm.node_xyz[3 * l];
+    int fix[3] = {fabs(xn[0]) < tol, fabs(xn[1]) < tol,
+                  (fl & (DOF_NODE_FACE(MESH_FACE_WALL_INLET) | DOF_NODE_FACE(MESH_FACE_WALL_OUTLET))) != 0};
+    for (int c = 0; c < 3; c++)
+      if (fix[c]) {
+        rows[nrows++] = dof_field_gid(&f, l, c);
+        bv[3 * i + c] = 0.0;
+      }
+  }
+  UTIL_CHECK(la_mat_set_rows_identity(A, nrows, rows));
+  free(rows);
+  /* GMRES + ML (SA, 3 equations, rigid-body modes) */
+  la_ml_params mp;
+  la_ml_params_default(&mp);
+  mp.pde_equations = 3;
+  la_prec M = NULL;
+  UTIL_CHECK(la_prec_ml_create(A, &mp, dof_field_owned_xyz(&f), &M));
+  la_gmres_params gp;
+  la_gmres_params_default(&gp);
+  gp.rtol = 1e-11;
+  gp.max_iters = 1000;
+  la_gmres_result gr;
+  UTIL_CHECK(la_vec_set(x, 0.0));
+  UTIL_CHECK(la_gmres_solve(A, NULL, NULL, f.owned, M, NULL, NULL, b, x, &gp, &gr));
+  la_prec_destroy(&M);
+  if (!gr.converged)
+    return UTIL_ERROR(UTIL_ERR_SOLVER, "Lame: GMRES did not converge (%d iterations, residual %g)", gr.iterations,
+                      gr.residual);
+  res->iters = gr.iterations;
+  UTIL_CHECK(la_vec_import(xo, x, f.import));
+  /* errors: s = { int (u_r,h - u_r)^2, int u_r^2, int u_theta,h^2, int u_z,h^2 } over the wall */
+  const double *xv_o = la_vec_data(xo);
+  double s[4] = {0, 0, 0, 0};
+  for (int t = 0; t < dm.ntet; t++) {
+    if (dm.tet_kind[t] != MESH_KIND_SOLID) continue;
+    double xv[4][3], d[10][3];
+    for (int a = 0; a < 4; a++)
+      for (int c = 0; c < 3; c++) xv[a][c] = dm.node_xyz[3 * dm.tet_lnode[10 * t + a] + c];
+    for (int a = 0; a < 10; a++)
+      for (int c = 0; c < 3; c++) d[a][c] = xv_o[dof_field_lid(&f, dm.tet_lnode[10 * t + a], c)];
+    UTIL_CHECK(fe_tet_p2_eval(xv, &qe, &T));
+    for (int k = 0; k < T.npts; k++) {
+      double u[3] = {0, 0, 0};
+      for (int a = 0; a < 10; a++)
+        for (int c = 0; c < 3; c++) u[c] += T.phi2[k][a] * d[a][c];
+      double r = hypot(T.x[k][0], T.x[k][1]), er[2] = {T.x[k][0] / r, T.x[k][1] / r};
+      double ur = u[0] * er[0] + u[1] * er[1], ut = -u[0] * er[1] + u[1] * er[0], ue = lame_ur(r);
+      s[0] += T.wdx[k] * (ur - ue) * (ur - ue);
+      s[1] += T.wdx[k] * ue * ue;
+      s[2] += T.wdx[k] * ut * ut;
+      s[3] += T.wdx[k] * u[2] * u[2];
+    }
+  }
+  UTIL_CHECK(util_allreduce_sum_double(s, 4));
+  res->err_r = sqrt(s[0] / s[1]);
+  res->rel_theta = sqrt(s[2] / s[1]);
+  res->rel_z = sqrt(s[3] / s[1]);
+  res->ndof = f.nglobal;
+  la_vec_destroy(&b), la_vec_destroy(&x), la_vec_destroy(&xo);
+  la_mat_destroy(&A);
+  la_graph_destroy(&G);
+  dof_field_free(&f);
+  dof_mesh_free(&dm);
+  return 0;
+}
+
+int main(int argc, char **argv) {
+  if (argc != 2) {
+    fprintf(stderr, "usage: test_wall_lame OUT\n");
+    return 2;
+  }
+  CHECK(util_init(&argc, &argv));
+  setvbuf(stdout, NULL, _IOLBF, 0);
+  wl_result r[3];
+  for (int k = 0; k < 3; k++) {
+    double t0 = util_wtime();
+    CHECK(wl_level(FIRST + k, &r[k]));
+    if (util_rank() == 0)
+      printf("Lame refinement %d: %lld DoFs, GMRES %d it, |u_r - u_r,h|/|u_r| %.4e, |u_theta,h|/|u_r| %.4e, "
+             "|u_z,h|/|u_r| %.4e, min n_iface.e_r %.4f (%.2f s)\n",
+             FIRST + k, (long long)r[k].ndof, r[k].iters, r[k].err_r, r[k].rel_theta, r[k].rel_z, r[k].min_normal,
+             util_wtime() - t0);
+    EXPECT(r[k].min_normal > 0.9, "interface normal not radially outward (min n.e_r = %g)", r[k].min_normal);
+    EXPECT(r[k].rel_theta <= 1e-2, "u_theta/u_r = %.3e > 1%%", r[k].rel_theta);
+    EXPECT(r[k].rel_z <= 1e-2, "u_z/u_r = %.3e > 1%%", r[k].rel_z);
+  }
+  for (int k = 1; k < 3; k++) {
+    double o = log(r[k - 1].err_r / r[k].err_r) / log((double)(FIRST + k) / (FIRST + k - 1));
+    if (util_rank() == 0) printf("Lame order refinement %d->%d: u_r L2 %.3f\n", FIRST + k - 1, FIRST + k, o);
+    EXPECT(o >= 1.5, "u_r error order %.3f < 1.5", o);
+    EXPECT(r[k].rel_theta < r[k - 1].rel_theta, "u_theta does not decrease (%.3e -> %.3e)", r[k - 1].rel_theta,
+           r[k].rel_theta);
+    EXPECT(r[k].rel_z < r[k - 1].rel_z, "u_z does not decrease (%.3e -> %.3e)", r[k - 1].rel_z, r[k].rel_z);
+  }
+  EXPECT(r[2].err_r <= 1e-2, "finest relative u_r error %.3e > 1%%", r[2].err_r);
+  if (util_rank() == 0) {
+    FILE *fo = fopen(argv[1], "w");
+    EXPECT(fo != NULL, "cannot write %s", argv[1]);
+    for (int k = 0; fo && k < 3; k++)
+      fprintf(fo, "%.17g %.17g %.17g\n", r[k].err_r, r[k].rel_theta, r[k].rel_z);
+    if (fo) fclose(fo);
+  }
+  int total = fails;
+  util_finalize();
+  if (total == 0) printf("test_wall_lame: passed\n");
+  return total ? 1 : 0;
+}
