@@ -2,10 +2,11 @@
  * (docs/verification-physics.md). This program has its OWN small assembly loop (it does not use the
  * monolithic FSI assembly): fluid tets of the tube mesh, P2-P1 Taylor-Hood, the saddle-point Jacobian
  * [F Bt; B 0] assembled into one Epetra matrix over the monolithic map (u | p per rank, dof_mono),
- * Newton with a direct solver (UMFPACK on 1 rank, KLU on more).
+ * Newton with a direct solver (UMFPACK on 1 rank, MUMPS on more).
  *
  *   test_fluid_mms fixed  OUT   steady Navier-Stokes on the fixed lumen (d_f = 0, a0 = 0), refinements 2,3,4:
- *                               asserts velocity L2 order >= 2.8, H1 >= 1.8, pressure L2 >= 1.8
+ *                               asserts least-squares orders velocity L2 >= 2.8, H1 >= 1.8, pressure L2 >= 1.8
+ *                               (and looser bounds on each consecutive pair)
  *   test_fluid_mms moving OUT   the same on the lumen deformed by a prescribed smooth d_f (|grad d_f| ~ 0.1):
  *                               exact solution defined on the DEFORMED domain x = x^ + d_f(x^)
  *   test_fluid_mms time   OUT   BDF1 / BDF2 on a moving domain (d_f(t), w from the BDF formula), fixed coarse
