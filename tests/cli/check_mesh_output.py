@@ -1,17 +1,23 @@
 #!/usr/bin/python3
-"""Independent check of `lamina mesh` output (meshio + numpy): DIR NRANKS.
+"""Independent check of `lamina mesh` output (meshio + numpy): DIR NRANKS CASE.ini.
 
 Reads DIR/mesh.xdmf and DIR/boundary.xdmf and checks, from the coordinates alone: every tet has positive
 volume; the Tetrahedron_10 mid-edge nodes are the midpoints of the edges (0,1),(1,2),(0,2),(0,3),(1,3),(2,3);
-the fluid and wall volumes of the default tube (R = 0.5, L = 5, wall 0.1) equal those of the inscribed
-16-gon prisms; region tags are {1 (fluid), 10 (wall0)}; partition ids cover 0..NRANKS-1; the boundary carries
-every face tag 1..6 and the interface (tag 6) area equals that of the 16-gon cylinder."""
+the fluid and wall volumes of the tube of CASE.ini (radius, length, one wall layer, n_circ cells around) equal
+those of the inscribed n_circ-gon prisms; region tags are {1 (fluid), 10 (wall0)}; partition ids cover 0..NRANKS-1; the boundary carries
+every face tag 1..6 and the interface (tag 6) area equals that of the n_circ-gon cylinder."""
+import configparser
 import sys
 import numpy as np
 import meshio
 
 d, nranks = sys.argv[1], int(sys.argv[2])
-R, L, H, NC = 0.5, 5.0, 0.1, 16  # data/tube.ini: n_circ = 16 cells around
+case = configparser.ConfigParser(inline_comment_prefixes=(";", "#"))
+case.read(sys.argv[3])
+mesh_keys = case["mesh"]
+R, L = float(mesh_keys["radius"]), float(mesh_keys["length"])
+H = float(mesh_keys["wall_thickness"])  # one wall layer
+NC = int(mesh_keys["n_circ"]) * int(mesh_keys.get("refinement", "1"))
 fails = []
 
 
@@ -42,7 +48,7 @@ check(set(np.unique(region)) == {1, 10}, f"regions {np.unique(region)}")
 check(set(np.unique(part)) == set(range(nranks)), f"partitions {np.unique(part)}")
 vf, vw = vol[region == 1].sum(), vol[region == 10].sum()
 # the generator puts the NC boundary vertices of every circle exactly on it: the exact volumes are
-# those of the inscribed NC-gon prisms (the curved cylinder is 2.5% larger at NC = 16)
+# those of the inscribed NC-gon prisms (the curved cylinder is larger: 2.5% at NC = 16)
 poly = 0.5 * NC * np.sin(2 * np.pi / NC)
 ef, ew = poly * R * R * L, poly * ((R + H) ** 2 - R * R) * L
 check(abs(vf - ef) / ef < 1e-9, f"fluid volume {vf} vs {ef}")
