@@ -36,6 +36,6 @@ foreach(np 1 2)
     -s output.directory=cli_mesh_np${np} -s mesh.stats=true)
   set_tests_properties(cli_mesh_np${np} PROPERTIES FIXTURES_SETUP cli_mesh_np${np})
   lamina_cli_test(cli_mesh_np${np}_read /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/cli/check_mesh_output.py
-    cli_mesh_np${np} ${np})
+    cli_mesh_np${np} ${np} ${LAMINA_TUBE})
   set_tests_properties(cli_mesh_np${np}_read PROPERTIES FIXTURES_REQUIRED cli_mesh_np${np})
 endforeach()
