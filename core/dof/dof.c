@@ -51,45 +51,6 @@ static void face_p2(const int64_t *tet_p2, int f, int64_t out[6]) {
 
 /* ============================== rank-0 global preprocessing ============================== */
 
-/* LSD radix sort of (key, val) pairs by key, stable, 16-bit digits (passes whose digit is the same
- * for every key are skipped): O(n) per pass, the rank-0 preprocessing hot spot. */
-static int sort_kv(uint64_t *key, int64_t *val, size_t n) {
-  uint64_t *k2 = util_malloc(n + 1, sizeof *k2);
-  int64_t *v2 = util_malloc(n + 1, sizeof *v2);
-  size_t *cnt = util_malloc(65536, sizeof *cnt);
-  if (!k2 || !v2 || !cnt) {
-    free(k2), free(v2), free(cnt);
-    return util_error_trace(UTIL_ERR_MEMORY, __func__, __FILE__, __LINE__);
-  }
-  uint64_t *ka = key, *kb = k2;
-  int64_t *va = val, *vb = v2;
-  for (int shift = 0; shift < 64; shift += 16) {
-    memset(cnt, 0, 65536 * sizeof *cnt);
-    for (size_t i = 0; i < n; i++) cnt[(ka[i] >> shift) & 0xffff]++;
-    if (n == 0 || cnt[(ka[0] >> shift) & 0xffff] == n) continue;
-    for (size_t d = 0, sum = 0; d < 65536; d++) {
-      size_t c = cnt[d];
-      cnt[d] = sum, sum += c;
-    }
-    for (size_t i = 0; i < n; i++) {
-      size_t j = cnt[(ka[i] >> shift) & 0xffff]++;
-      kb[j] = ka[i], vb[j] = va[i];
-    }
-    uint64_t *tk = ka; ka = kb, kb = tk;
-    int64_t *tv = va; va = vb, vb = tv;
-  }
-  if (ka != key) memcpy(key, ka, n * sizeof *key), memcpy(val, va, n * sizeof *val);
-  free(k2), free(v2), free(cnt);
-  return 0;
-}
-
-static void sort3(int64_t *v) {
-  int64_t t;
-  if (v[0] > v[1]) t = v[0], v[0] = v[1], v[1] = t;
-  if (v[1] > v[2]) t = v[1], v[1] = v[2], v[2] = t;
-  if (v[0] > v[1]) t = v[0], v[0] = v[1], v[1] = t;
-}
-
 /* key of the vertex pair a < b (vertex ids < 2^31) */
 static uint64_t pair_key(int64_t a, int64_t b) {
   return a < b ? (uint64_t)a << 32 | (uint64_t)b : (uint64_t)b << 32 | (uint64_t)a;
@@ -139,7 +100,7 @@ static int glob_edges(const mesh *m, dof_glob *g) {
     for (int k = 0; k < 6; k++)
       key[6 * t + k] = pair_key(v[dof_tet_edge[k][0]], v[dof_tet_edge[k][1]]), slot[6 * t + k] = 10 * t + 4 + k;
   }
-  int st = sort_kv(key, slot, (size_t)n);
+  int st = util_sort_kv_uint64(key, slot, (size_t)n);
   int64_t ne = 0;
   for (int64_t i = 0; i < n && !st; i++) ne += (i == 0 || key[i] != key[i - 1]);
   g->ne = ne;
@@ -174,7 +135,7 @@ static int64_t glob_edge_id(const dof_glob *g, int64_t a, int64_t b) {
  * the edge determines the two vertices); -1 if that pair is not an edge. */
 static int64_t glob_face_key(const dof_glob *g, const int64_t *v3) {
   int64_t v[3] = {v3[0], v3[1], v3[2]};
-  sort3(v);
+  util_sort3_int64(v);
   int64_t e = glob_edge_id(g, v[1], v[2]);
   return e < 0 ? -1 : (int64_t)((uint64_t)v[0] << 32 | (uint64_t)e);
 }
@@ -218,7 +179,7 @@ static int glob_faces(const mesh *m, dof_glob *g) {
       for (int j = 0; j < 3; j++) v[j] = m->tet[4 * t + dof_tet_face[i][j]];
       key[4 * t + i] = (uint64_t)glob_face_key(g, v), tf[4 * t + i] = 4 * t + i;
     }
-  int st = sort_kv(key, tf, (size_t)n);
+  int st = util_sort_kv_uint64(key, tf, (size_t)n);
   int64_t ni = 0;
   for (int64_t i = 0; i + 1 < n && !st; i++)
     ni += key[i] == key[i + 1] && g->kind[tf[i] / 4] != g->kind[tf[i + 1] / 4];

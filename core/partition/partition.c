@@ -45,44 +45,6 @@ static int part_face_cmp(const void *pa, const void *pb) {
   return (a->tet > b->tet) - (a->tet < b->tet);
 }
 
-static void sort3(int64_t *v) {
-  int64_t t;
-  if (v[0] > v[1]) t = v[0], v[0] = v[1], v[1] = t;
-  if (v[1] > v[2]) t = v[1], v[1] = v[2], v[2] = t;
-  if (v[0] > v[1]) t = v[0], v[0] = v[1], v[1] = t;
-}
-
-/* LSD radix sort of (key, val) by key, stable, 16-bit digits, constant digits skipped. */
-static int sort_kv(uint64_t *key, int64_t *val, size_t n) {
-  uint64_t *k2 = util_malloc(n + 1, sizeof *k2);
-  int64_t *v2 = util_malloc(n + 1, sizeof *v2);
-  size_t *cnt = util_malloc(65536, sizeof *cnt);
-  if (!k2 || !v2 || !cnt) {
-    free(k2), free(v2), free(cnt);
-    return util_error_trace(UTIL_ERR_MEMORY, __func__, __FILE__, __LINE__);
-  }
-  uint64_t *ka = key, *kb = k2;
-  int64_t *va = val, *vb = v2;
-  for (int shift = 0; shift < 64; shift += 16) {
-    memset(cnt, 0, 65536 * sizeof *cnt);
-    for (size_t i = 0; i < n; i++) cnt[(ka[i] >> shift) & 0xffff]++;
-    if (n == 0 || cnt[(ka[0] >> shift) & 0xffff] == n) continue;
-    for (size_t d = 0, sum = 0; d < 65536; d++) {
-      size_t c = cnt[d];
-      cnt[d] = sum, sum += c;
-    }
-    for (size_t i = 0; i < n; i++) {
-      size_t j = cnt[(ka[i] >> shift) & 0xffff]++;
-      kb[j] = ka[i], vb[j] = va[i];
-    }
-    uint64_t *tk = ka; ka = kb, kb = tk;
-    int64_t *tv = va; va = vb, vb = tv;
-  }
-  if (ka != key) memcpy(key, ka, n * sizeof *key), memcpy(val, va, n * sizeof *val);
-  free(k2), free(v2), free(cnt);
-  return 0;
-}
-
 /* Sort the 4 ntet tet faces; on return key[i] identifies a face (equal keys = same face) and tet[i]
  * its tet. Meshes with < 2^21 vertices pack the sorted triple in one 63-bit key and radix sort;
  * larger ones sort (triple, tet) records with qsort and number the distinct triples. O(n log n). */
@@ -100,11 +62,11 @@ static int sorted_faces(const mesh *m, uint64_t **key_out, int64_t **tet_out) {
         int64_t v[3];
         for (int j = 0, k = 0; j < 4; j++)
           if (j != i) v[k++] = m->tet[4 * t + j];
-        sort3(v);
+        util_sort3_int64(v);
         key[4 * t + i] = (uint64_t)v[0] << 42 | (uint64_t)v[1] << 21 | (uint64_t)v[2];
         tet[4 * t + i] = t;
       }
-    st = sort_kv(key, tet, (size_t)nf);
+    st = util_sort_kv_uint64(key, tet, (size_t)nf);
   } else {
     part_face *f = util_malloc((size_t)nf + 1, sizeof *f);
     if (!f) st = util_error_trace(UTIL_ERR_MEMORY, __func__, __FILE__, __LINE__);
@@ -113,7 +75,7 @@ static int sorted_faces(const mesh *m, uint64_t **key_out, int64_t **tet_out) {
         part_face *x = &f[4 * t + i];
         for (int j = 0, k = 0; j < 4; j++)
           if (j != i) x->v[k++] = m->tet[4 * t + j];
-        sort3(x->v);
+        util_sort3_int64(x->v);
         x->tet = t;
       }
     if (!st) qsort(f, (size_t)nf, sizeof *f, part_face_cmp);

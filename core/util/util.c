@@ -287,6 +287,45 @@ ptrdiff_t util_search_int64(const int64_t *a, size_t n, int64_t key) {
   return (lo < n && a[lo] == key) ? (ptrdiff_t)lo : -1;
 }
 
+/* LSD radix sort of (key, val) pairs by key, stable, 16-bit digits (passes whose digit is the same
+ * for every key are skipped): O(n) per pass, the rank-0 preprocessing hot spot. */
+int util_sort_kv_uint64(uint64_t *key, int64_t *val, size_t n) {
+  uint64_t *k2 = util_malloc(n + 1, sizeof *k2);
+  int64_t *v2 = util_malloc(n + 1, sizeof *v2);
+  size_t *cnt = util_malloc(65536, sizeof *cnt);
+  if (!k2 || !v2 || !cnt) {
+    free(k2), free(v2), free(cnt);
+    return util_error_trace(UTIL_ERR_MEMORY, __func__, __FILE__, __LINE__);
+  }
+  uint64_t *ka = key, *kb = k2;
+  int64_t *va = val, *vb = v2;
+  for (int shift = 0; shift < 64; shift += 16) {
+    memset(cnt, 0, 65536 * sizeof *cnt);
+    for (size_t i = 0; i < n; i++) cnt[(ka[i] >> shift) & 0xffff]++;
+    if (n == 0 || cnt[(ka[0] >> shift) & 0xffff] == n) continue;
+    for (size_t d = 0, sum = 0; d < 65536; d++) {
+      size_t c = cnt[d];
+      cnt[d] = sum, sum += c;
+    }
+    for (size_t i = 0; i < n; i++) {
+      size_t j = cnt[(ka[i] >> shift) & 0xffff]++;
+      kb[j] = ka[i], vb[j] = va[i];
+    }
+    uint64_t *tk = ka; ka = kb, kb = tk;
+    int64_t *tv = va; va = vb, vb = tv;
+  }
+  if (ka != key) memcpy(key, ka, n * sizeof *key), memcpy(val, va, n * sizeof *val);
+  free(k2), free(v2), free(cnt);
+  return 0;
+}
+
+void util_sort3_int64(int64_t *v) {
+  int64_t t;
+  if (v[0] > v[1]) t = v[0], v[0] = v[1], v[1] = t;
+  if (v[1] > v[2]) t = v[1], v[1] = v[2], v[2] = t;
+  if (v[0] > v[1]) t = v[0], v[0] = v[1], v[1] = t;
+}
+
 int util_mkdir_p(const char *path) {
   char buf[4096];
   if (snprintf(buf, sizeof buf, "%s", path) >= (int)sizeof buf)

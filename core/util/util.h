@@ -110,6 +110,11 @@ void util_timer_report(void); /* collective */
 void util_sort_int64(int64_t *a, size_t n);
 /* Binary search in a sorted array; index or -1. */
 ptrdiff_t util_search_int64(const int64_t *a, size_t n, int64_t key);
+/* Stable LSD radix sort of (key, val) pairs by key, 16-bit digits, digits equal for all keys skipped:
+ * O(n) per pass (the rank-0 mesh preprocessing hot spot). UTIL_ERR_MEMORY if scratch cannot be had. */
+int util_sort_kv_uint64(uint64_t *key, int64_t *val, size_t n);
+/* Sort three int64 values ascending in place. */
+void util_sort3_int64(int64_t *v);
 /* Make a directory and its parents (like mkdir -p); ok if it exists. */
 int util_mkdir_p(const char *path);
 
