@@ -4,6 +4,7 @@
 # AddressSanitizer + UBSan by scripts/test.sh (target lamina_serial_tests).
 # registers an executable and a ctest run; RANKS > 0 runs it under mpiexec with that many ranks.
 set(LAMINA_MPIEXEC ${MPIEXEC_EXECUTABLE} --oversubscribe)
+include_directories(${CMAKE_CURRENT_SOURCE_DIR}) # tests/lamina_test.h
 function(lamina_add_exe name)
   cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
   if(NOT TARGET ${name})

@@ -31,6 +31,7 @@
 #include "la/la.h"
 #include "mesh/mesh.h"
 #include "util/util.h"
+#include "lamina_test.h"
 
 #ifndef M_PI
 #define M_PI 3.14159265358979323846
@@ -42,27 +43,6 @@ static const double fm_eps = 0.03;   /* amplitude of the mesh displacement */
 static const double fm_omega = 2.0 * M_PI;
 
 static int FIRST = 2; /* refinement of the coarsest level (FM_FIRST overrides, for studies) */
-static int fails = 0;
-#define EXPECT(c, ...)                                                     \
-  do {                                                                     \
-    if (!(c)) {                                                            \
-      if (util_rank() == 0) {                                              \
-        fprintf(stderr, "FAIL %s:%d: %s: ", __FILE__, __LINE__, #c);       \
-        fprintf(stderr, __VA_ARGS__);                                      \
-        fputc('\n', stderr);                                               \
-      }                                                                    \
-      fails++;                                                             \
-    }                                                                      \
-  } while (0)
-#define CHECK(call)                                                                      \
-  do {                                                                                   \
-    int st_ = util_agree(call);                                                          \
-    if (st_) {                                                                           \
-      if (util_rank() == 0) fprintf(stderr, "error: %s\n", util_error_message());       \
-      util_finalize();                                                                   \
-      exit(1);                                                                           \
-    }                                                                                    \
-  } while (0)
 
 /* ---- exact solution ------------------------------------------------------------------------------
  * u(x,t) = g(t) sum_j a_j sin(k_j.x + phi_j) with a_j perpendicular to k_j, so div u = 0 exactly;

@@ -27,6 +27,7 @@
 #include "la/la.h"
 #include "mesh/mesh.h"
 #include "util/util.h"
+#include "lamina_test.h"
 
 #define NLEVEL_MAX 8
 #ifndef M_PI
@@ -37,27 +38,6 @@ static const int FIRST = 3; /* refinement of the coarsest level */
 static const double mms_R = 0.5, mms_L = 1.0, mms_H = 0.2;
 static const double mms_E = 3.0e6 * 1e-6, mms_nu = 0.3; /* scaled E: errors are relative anyway */
 
-static int fails = 0;
-#define EXPECT(c, ...)                                                     \
-  do {                                                                     \
-    if (!(c)) {                                                            \
-      if (util_rank() == 0) {                                              \
-        fprintf(stderr, "FAIL %s:%d: %s: ", __FILE__, __LINE__, #c);       \
-        fprintf(stderr, __VA_ARGS__);                                      \
-        fputc('\n', stderr);                                               \
-      }                                                                    \
-      fails++;                                                             \
-    }                                                                      \
-  } while (0)
-#define CHECK(call)                                                                      \
-  do {                                                                                   \
-    int st_ = util_agree(call);                                                          \
-    if (st_) {                                                                           \
-      if (util_rank() == 0) fprintf(stderr, "error: %s\n", util_error_message());       \
-      util_finalize();                                                                   \
-      exit(1);                                                                           \
-    }                                                                                    \
-  } while (0)
 
 /* ---- manufactured solutions ----------------------------------------------------------------------- */
 /* Poisson: u = sin(a x) cos(b y) exp(z), -Laplace u = (a^2 + b^2 - 1) u. */

@@ -29,32 +29,12 @@
 #include "la/la.h"
 #include "mesh/mesh.h"
 #include "util/util.h"
+#include "lamina_test.h"
 #include "wall.h"
 
 static const double wl_R = 0.5, wl_H = 0.2, wl_L = 1.0, wl_E = 3.0, wl_nu = 0.3, wl_P = 0.01;
 static const int FIRST = 2;
 
-static int fails = 0;
-#define EXPECT(c, ...)                                                     \
-  do {                                                                     \
-    if (!(c)) {                                                            \
-      if (util_rank() == 0) {                                              \
-        fprintf(stderr, "FAIL %s:%d: %s: ", __FILE__, __LINE__, #c);       \
-        fprintf(stderr, __VA_ARGS__);                                      \
-        fputc('\n', stderr);                                               \
-      }                                                                    \
-      fails++;                                                             \
-    }                                                                      \
-  } while (0)
-#define CHECK(call)                                                                      \
-  do {                                                                                   \
-    int st_ = util_agree(call);                                                          \
-    if (st_) {                                                                           \
-      if (util_rank() == 0) fprintf(stderr, "error: %s\n", util_error_message());       \
-      util_finalize();                                                                   \
-      exit(1);                                                                           \
-    }                                                                                    \
-  } while (0)
 
 /* Lame plane-strain radial displacement u_r(r) = A r + B / r. */
 static double lame_ur(double r) {
