@@ -3,6 +3,7 @@
 markdown table.
 
 usage: run_cases.py NAME CASE.ini --ranks 1,2 --set KEY=VALUE ... --vary KEY=V1,V2,... [--steps N]
+       [--zip KEY=V1,V2,... --zip KEY2=W1,W2,...]   (zipped keys vary together: (V1,W1), (V2,W2), ...)
 
 Every combination of --ranks and the --vary values is run (the --set overrides apply to all) with
 `mpiexec -n R build/apps/lamina run CASE.ini -s ...`, for the first N time steps (time.end = N dt).
@@ -91,15 +92,23 @@ def main():
     ap.add_argument("--ranks", default="1")
     ap.add_argument("--set", action="append", default=[])
     ap.add_argument("--vary", action="append", default=[])
+    ap.add_argument("--zip", action="append", default=[])
     ap.add_argument("--steps", type=int, default=3)
     a = ap.parse_args()
     vary = [(kv.split("=", 1)[0], kv.split("=", 1)[1].split(",")) for kv in a.vary]
+    if a.zip:
+        zipped = [(kv.split("=", 1)[0], kv.split("=", 1)[1].split(",")) for kv in a.zip]
+        if len({len(v) for _, v in zipped}) != 1:
+            sys.exit("run_cases.py: --zip lists must have the same length")
+        vary.append(("+".join(k for k, _ in zipped), ["+".join(t) for t in zip(*[v for _, v in zipped])]))
     keys = [k for k, _ in vary]
     results = []
     os.makedirs(os.path.join(SRC, "bench", "results"), exist_ok=True)
     for ranks in [int(r) for r in a.ranks.split(",")]:
         for combo in itertools.product(*[v for _, v in vary]) if vary else [()]:
-            sets = a.set + [f"{k}={v}" for k, v in zip(keys, combo)]
+            sets = list(a.set)
+            for k, v in zip(keys, combo):  # a zipped key "k1+k2" carries values "v1+v2"
+                sets += [f"{kk}={vv}" for kk, vv in zip(k.split("+"), v.split("+"))]
             outdir = f"/tmp/lamina-bench/{a.name}/" + "_".join([f"np{ranks}"] + [v for v in combo])
             os.makedirs(outdir, exist_ok=True)
             r = run_one(a.case, ranks, sets, a.steps, outdir)
