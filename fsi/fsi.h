@@ -60,7 +60,9 @@ typedef struct fsi_problem {
   dof_mono mono;
   fsi_block blk[FSI_NBLOCKS];
   fsi_inlet inlet;
-  membrane_material membrane;
+  membrane_material membrane;          /* the uniform [membrane] material */
+  membrane_material *membrane_tri;     /* per local interface triangle (dm.niface): filled at set-up
+                                          (uniform from [membrane] today), used by assembly and energy */
   int shape_derivatives;
   /* time integration */
   timeint_bdf bdf;
@@ -82,14 +84,20 @@ typedef struct fsi_problem {
   la_direct direct;
   char direct_kind[16];
   double t_assembly, t_solve; /* accumulated seconds */
+  /* iterative linear solver (solver.type = facsi; newton.c): a facsi* (precond/facsi.h), created at the
+   * first Newton solve, freed by fsi_newton_free; the BDF order/dt its structure block was built for */
+  void *facsi;
+  int facsi_bdf_order;
+  double facsi_bdf_dt;
 } fsi_problem;
 
 /* ---- case set-up (case.c) ----------------------------------------------------------------------- */
 /* Rank 0: the case's global mesh from [mesh] (tube generator or Gmsh file). */
 int fsi_case_build_mesh(const config *c, mesh *m);
-/* Wall material of a solid region tag (all solid regions use [wall] today). */
+/* Wall material of a solid region tag: MESH_REGION_WALL + k takes item k of the [wall] lists (or the
+ * single value), MESH_REGION_ATHEROMA takes [atheroma]. */
 int fsi_case_wall_material(const config *c, int region, wall_material *m);
-/* Inlet pressure function from [inlet]; p_in(t); free. */
+/* Inlet pressure function from [inlet] (pulse, csv, sine2); p_in(t); free. */
 int fsi_case_inlet_init(const config *c, fsi_inlet *in);
 double fsi_case_inlet_pressure(const fsi_inlet *in, double t);
 void fsi_case_inlet_free(fsi_inlet *in);
@@ -134,9 +142,19 @@ typedef struct fsi_newton_result {
   double r0, rfinal;
   double hist[64];          /* |R_k|inf, k = 0..iterations */
   double assembly_seconds, solve_seconds;
+  /* solver.type = facsi (zero for direct): per Newton correction k = 0..iterations-1 (k < 64) */
+  int gmres_its[64];        /* GMRES iterations */
+  double gmres_res[64];     /* achieved relative GMRES residual */
+  double gmres_rtol[64];    /* tolerance used (solver.rtol or the Eisenstat-Walker forcing term) */
+  double prec_setup[64];    /* facsi_update seconds */
+  double gmres_sec[64];     /* facsi_solve seconds */
+  int linear_iterations;    /* sum of gmres_its */
+  double prec_setup_seconds, gmres_seconds; /* sums */
 } fsi_newton_result;
 /* Newton on P->X for the current step (history and time set). UTIL_ERR_SOLVER on non-convergence. */
 int fsi_newton_solve(fsi_problem *P, fsi_newton_result *res);
+/* Free the iterative linear solver state (P->facsi); safe to call twice or with solver.type = direct. */
+void fsi_newton_free(fsi_problem *P);
 
 /* ---- time loop (run.c) --------------------------------------------------------------------------- */
 typedef struct fsi_run_options {

@@ -219,7 +219,26 @@ static void log_dofs(const fsi_problem *P) {
            (long long)P->field[FSI_DF].nglobal, (long long)P->mono.nglobal, util_size());
 }
 
-static int run_loop(fsi_problem *P, const fsi_run_options *opt, io_csv *steps, probe *pr, int npr, xdmf_out *xo) {
+/* newton.csv: one row per Newton correction (solver.type = facsi). */
+static int newton_rows(io_csv *f, int n, const fsi_newton_result *nr) {
+  for (int k = 0; k < nr->iterations && k < 64; k++) {
+    double row[9] = {n, k, nr->hist[k], nr->gmres_its[k], nr->gmres_res[k], nr->gmres_rtol[k], nr->prec_setup[k],
+                     nr->gmres_sec[k], 0};
+    UTIL_CHECK(io_csv_row(f, 8, row));
+  }
+  return UTIL_OK;
+}
+
+/* "12;11;9": GMRES iterations of each Newton correction (progress line). */
+static void gmres_list(const fsi_newton_result *nr, char *buf, size_t n) {
+  size_t len = 0;
+  buf[0] = '\0';
+  for (int k = 0; k < nr->iterations && k < 64 && len < n; k++)
+    len += (size_t)snprintf(buf + len, n - len, "%s%d", k ? ";" : "", nr->gmres_its[k]);
+}
+
+static int run_loop(fsi_problem *P, const fsi_run_options *opt, io_csv *steps, io_csv *newton, probe *pr, int npr,
+                    xdmf_out *xo) {
   const config *c = &P->cfg;
   int nsteps = (int)floor(c->time.end / c->time.dt + 1e-9);
   if (opt->max_steps > 0 && opt->max_steps < nsteps) nsteps = opt->max_steps;
@@ -250,15 +269,24 @@ static int run_loop(fsi_problem *P, const fsi_run_options *opt, io_csv *steps, p
     if (!st) st = fsi_energy(P, e);
     double wall = util_wtime() - t0, elapsed = util_wtime() - t_start;
     if (!st) {
-      double row[12] = {n, P->time, nr.iterations, 0, nr.r0, nr.rfinal, wall, nr.assembly_seconds,
-                        nr.solve_seconds, e[4], fsi_case_inlet_pressure(&P->inlet, P->time), 0};
-      st = io_csv_row(steps, 11, row);
+      double mean = nr.iterations > 0 ? (double)nr.linear_iterations / nr.iterations : 0;
+      double row[15] = {n, P->time, nr.iterations, nr.linear_iterations, nr.r0, nr.rfinal, wall,
+                        nr.assembly_seconds, nr.solve_seconds, e[4], fsi_case_inlet_pressure(&P->inlet, P->time),
+                        mean, nr.prec_setup_seconds, nr.gmres_seconds, 0};
+      st = io_csv_row(steps, 14, row);
+    }
+    if (!st && newton) st = newton_rows(newton, n, &nr);
+    char gl[256] = "";
+    if (P->cfg.solver.type == CONFIG_SOLVER_FACSI) {
+      char its[200];
+      gmres_list(&nr, its, sizeof its);
+      snprintf(gl, sizeof gl, ", GMRES %s it", its);
     }
     if (!st && !opt->quiet)
       util_log(UTIL_LOG_INFO,
-               "step %d/%d t = %.4e s: Newton %d it, |R| %.3e -> %.3e, %.2f s (assembly %.2f, solve %.2f), "
+               "step %d/%d t = %.4e s: Newton %d it%s, |R| %.3e -> %.3e, %.2f s (assembly %.2f, solve %.2f), "
                "elapsed %.1f s, remaining ~%.1f s",
-               n, nsteps, P->time, nr.iterations, nr.r0, nr.rfinal, wall, nr.assembly_seconds, nr.solve_seconds,
+               n, nsteps, P->time, nr.iterations, gl, nr.r0, nr.rfinal, wall, nr.assembly_seconds, nr.solve_seconds,
                elapsed, elapsed / n * (nsteps - n));
     if (!st && (n % c->output.every == 0 || n == nsteps)) {
       for (int k = 0; k < npr && !st; k++) st = probe_write(P, &pr[k]);
@@ -271,9 +299,7 @@ static int run_loop(fsi_problem *P, const fsi_run_options *opt, io_csv *steps, p
 
 int fsi_run(fsi_problem *P, const fsi_run_options *opt) {
   const config *c = &P->cfg;
-  if (c->solver.type != CONFIG_SOLVER_DIRECT)
-    return UTIL_ERROR(UTIL_ERR_INPUT, "[solver] type = facsi is not available yet; use type = direct");
-  if (c->solver.direct == CONFIG_DIRECT_UMFPACK && util_size() > 1)
+  if (c->solver.type == CONFIG_SOLVER_DIRECT && c->solver.direct == CONFIG_DIRECT_UMFPACK && util_size() > 1)
     return UTIL_ERROR(UTIL_ERR_INPUT, "[solver] direct = umfpack runs on 1 rank only (%d ranks); use mumps or klu",
                       util_size());
   log_dofs(P);
@@ -281,8 +307,20 @@ int fsi_run(fsi_problem *P, const fsi_run_options *opt) {
   snprintf(path, sizeof path, "%s/steps.csv", c->output.directory);
   io_csv *steps = NULL;
   UTIL_CHECK(io_csv_open(path, "step,time,newton_iterations,linear_iterations,residual_initial,residual_final,"
-                               "wall_seconds,assembly_seconds,solve_seconds,energy,inlet_pressure",
+                               "wall_seconds,assembly_seconds,solve_seconds,energy,inlet_pressure,"
+                               "gmres_per_newton,prec_setup_seconds,gmres_seconds",
                          0, &steps));
+  io_csv *newton = NULL;
+  if (c->solver.type == CONFIG_SOLVER_FACSI) {
+    snprintf(path, sizeof path, "%s/newton.csv", c->output.directory);
+    int s0 = io_csv_open(path, "step,newton_iteration,residual,gmres_iterations,gmres_residual,gmres_rtol,"
+                               "prec_setup_seconds,gmres_seconds",
+                         0, &newton);
+    if (s0) {
+      io_csv_close(&steps);
+      return util_error_trace(s0, __func__, __FILE__, __LINE__);
+    }
+  }
   probe pr[CONFIG_MAX_PROBES];
   int npr = 0, st = UTIL_OK;
   for (int k = 0; k < c->probe.n_angles && !st; k++) {
@@ -292,10 +330,12 @@ int fsi_run(fsi_problem *P, const fsi_run_options *opt) {
   xdmf_out xo;
   memset(&xo, 0, sizeof xo);
   if (!st && opt->write_xdmf) st = xdmf_setup(P, &xo);
-  if (!st) st = run_loop(P, opt, steps, pr, npr, &xo);
+  if (!st) st = run_loop(P, opt, steps, newton, pr, npr, &xo);
+  fsi_newton_free(P);
   xdmf_free(&xo);
   for (int k = 0; k < npr; k++) io_csv_close(&pr[k].csv), free(pr[k].node);
   io_csv_close(&steps);
+  if (newton) io_csv_close(&newton);
   if (!st)
     util_log(UTIL_LOG_INFO, "done: assembly %.2f s, solve %.2f s (rank 0); results in %s/", P->t_assembly, P->t_solve,
              c->output.directory);

@@ -63,10 +63,18 @@ typedef struct section_entry {
 static const char *const MESH_TYPES[] = {"tube", "gmsh", NULL};
 static const char *const PARTITION_METHODS[] = {"metis", "block", NULL};
 static const char *const TIME_SCHEMES[] = {"bdf2", "bdf1", NULL};
-static const char *const INLET_TYPES[] = {"pulse", "csv", NULL};
+static const char *const INLET_TYPES[] = {"pulse", "csv", "sine2", NULL};
+static const char *const BC_KINDS[] = {"normal_stress", "total_pressure", NULL};
 static const char *const SOLVER_TYPES[] = {"direct", "facsi", NULL};
 static const char *const DIRECT_KINDS[] = {"auto", "umfpack", "mumps", "klu", NULL};
 static const char *const EXTENSIONS[] = {"harmonic", "elastic", NULL};
+static const char *const ON_FAILURE[] = {"error", "continue", NULL};
+static const char *const FACSI_VARIANTS[] = {"facsi", "block_jacobi", "block_gauss_seidel", NULL};
+static const char *const FACSI_FLUIDS[] = {"simple", "simplec", "exact", NULL};
+static const char *const BLOCK_SOLVERS[] = {"ml", "exact", NULL};
+static const char *const ML_TYPES[] = {"sa", "nssa", NULL};
+static const char *const ML_SMOOTHERS[] = {"symmetric_gauss_seidel", "gauss_seidel", "jacobi", "chebyshev", "ilu", NULL};
+static const char *const ML_AGGREGATIONS[] = {"uncoupled", "mis", "uncoupled_mis", NULL};
 static const char *const LOG_LEVELS[] = {"error", "warn", "info", "debug", NULL}; /* = UTIL_LOG_* */
 _Static_assert(UTIL_LOG_ERROR == 0 && UTIL_LOG_WARN == 1 && UTIL_LOG_INFO == 2 && UTIL_LOG_DEBUG == 3,
                "LOG_LEVELS must list the names in the order of the UTIL_LOG_* values");
@@ -79,12 +87,16 @@ static const section_entry SECTIONS[] = {
     {"wall", "Thick arterial wall: compressible elastic solid, optionally supported on its outer "
              "surface by a Robin (spring and dashpot) condition."},
     {"membrane", "Thin membrane on the fluid-wall interface (e.g. the intima); thickness 0 disables it."},
+    {"atheroma", "Material of the atheroma solid region (Gmsh physical group `atheroma`; paper Table 4)."},
     {"time", "Time integration."},
     {"output", "Results and logging."},
     {"inlet", "Inlet boundary data: normal stress sigma n = -p_in(t) n on the fluid inlet section."},
     {"outlet", "Outlet boundary data: normal stress sigma n = -p_out n on the fluid outlet section."},
     {"newton", "Newton iterations on the monolithic residual (one Newton solve per time step)."},
     {"solver", "Linear solver of each Newton step."},
+    {"facsi", "FaCSI block preconditioner of GMRES (solver.type = facsi; docs/facsi.md): variant, fluid "
+              "approximation and one sub-solver per block (structure S, geometry G, fluid momentum F, "
+              "pressure Schur complement S_p), each an ML V-cycle or an exact factorisation."},
     {"probe", "Probe lines on the interface Gamma (lines of constant angle theta along the axis)."},
     {"geometry", "Extension of the interface displacement into the fluid domain (the ALE map)."},
 };
@@ -133,13 +145,17 @@ static const key_entry KEYS[] = {
     {.section = "fluid", .key = "viscosity", .type = K_DOUBLE, .unit = "g/(cm s)", .def = "0.03",
      .flags = GT, .offset = OFF(fluid.viscosity), .doc = "Dynamic viscosity (poise)."},
     /* [wall] */
-    {.section = "wall", .key = "density", .type = K_DOUBLE, .unit = "g/cm^3", .def = "1.2", .flags = GT,
-     .offset = OFF(wall.density), .doc = "Wall density."},
-    {.section = "wall", .key = "young", .type = K_DOUBLE, .unit = "dyne/cm^2", .def = "3e6", .flags = GT,
-     .offset = OFF(wall.young), .doc = "Young's modulus of the wall."},
-    {.section = "wall", .key = "poisson", .type = K_DOUBLE, .unit = "", .def = "0.3", .flags = GE | LT,
-     .min = 0, .max = 0.5, .offset = OFF(wall.poisson), .note = NU_NOTE,
-     .doc = "Poisson ratio of the wall (compressible: strictly below 0.5)."},
+    {.section = "wall", .key = "density", .type = K_DLIST, .unit = "g/cm^3", .def = "1.2", .flags = GT,
+     .offset = OFF(wall.density_layer), .size = NITEMS(wall.density_layer), .count_offset = OFF(wall.n_density),
+     .doc = "Wall density: one value for all layers, or one per wall layer (inner to outer; regions wall0, "
+            "wall1, ...)."},
+    {.section = "wall", .key = "young", .type = K_DLIST, .unit = "dyne/cm^2", .def = "3e6", .flags = GT,
+     .offset = OFF(wall.young_layer), .size = NITEMS(wall.young_layer), .count_offset = OFF(wall.n_young),
+     .doc = "Young's modulus of the wall: one value for all layers, or one per wall layer."},
+    {.section = "wall", .key = "poisson", .type = K_DLIST, .unit = "", .def = "0.3", .flags = GE | LT,
+     .min = 0, .max = 0.5, .offset = OFF(wall.poisson_layer), .size = NITEMS(wall.poisson_layer),
+     .count_offset = OFF(wall.n_poisson), .note = NU_NOTE,
+     .doc = "Poisson ratio of the wall (compressible: strictly below 0.5): one value, or one per wall layer."},
     {.section = "wall", .key = "robin_stiffness", .type = K_DOUBLE, .unit = "dyne/cm^3", .def = "0",
      .flags = GE, .offset = OFF(wall.robin_stiffness),
      .doc = "Elastic support of the outer wall surface (traction = -stiffness * displacement)."},
@@ -156,6 +172,14 @@ static const key_entry KEYS[] = {
     {.section = "membrane", .key = "poisson", .type = K_DOUBLE, .unit = "", .def = "0.3", .flags = GE | LT,
      .min = 0, .max = 0.5, .offset = OFF(membrane.poisson), .note = NU_NOTE,
      .doc = "Poisson ratio of the membrane."},
+    /* [atheroma] */
+    {.section = "atheroma", .key = "density", .type = K_DOUBLE, .unit = "g/cm^3", .def = "1.2", .flags = GT,
+     .offset = OFF(atheroma.density), .doc = "Atheroma density."},
+    {.section = "atheroma", .key = "young", .type = K_DOUBLE, .unit = "dyne/cm^2", .def = "5.02e6",
+     .flags = GT, .offset = OFF(atheroma.young), .doc = "Young's modulus of the atheroma (paper Table 4)."},
+    {.section = "atheroma", .key = "poisson", .type = K_DOUBLE, .unit = "", .def = "0.3", .flags = GE | LT,
+     .min = 0, .max = 0.5, .offset = OFF(atheroma.poisson), .note = NU_NOTE,
+     .doc = "Poisson ratio of the atheroma."},
     /* [time] */
     {.section = "time", .key = "dt", .type = K_DOUBLE, .unit = "s", .def = "0.001", .flags = GT,
      .offset = OFF(time.dt), .doc = "Time step."},
@@ -175,7 +199,8 @@ static const key_entry KEYS[] = {
     /* [inlet] */
     {.section = "inlet", .key = "type", .type = K_ENUM, .unit = "", .def = "pulse", .choices = INLET_TYPES,
      .offset = OFF(inlet.type),
-     .doc = "`pulse`: p_in = amplitude for t < duration, then 0; `csv`: p_in(t) interpolated linearly from `file`."},
+     .doc = "`pulse`: p_in = amplitude for t < duration, then 0; `csv`: p_in(t) interpolated linearly from `file`; "
+            "`sine2`: the smooth pulse p_in = amplitude sin^2(pi t / duration) for t < duration, then 0."},
     {.section = "inlet", .key = "amplitude", .type = K_DOUBLE, .unit = "dyne/cm^2", .def = "1.33e4",
      .offset = OFF(inlet.amplitude), .doc = "Pulse inlet pressure (paper 4.1: 1.33e4 = 10 mmHg)."},
     {.section = "inlet", .key = "duration", .type = K_DOUBLE, .unit = "s", .def = "0.003", .flags = GE,
@@ -186,9 +211,15 @@ static const key_entry KEYS[] = {
     {.section = "inlet", .key = "periodic", .type = K_BOOL, .unit = "", .def = "false",
      .offset = OFF(inlet.periodic),
      .doc = "Repeat the CSV waveform with period (last time - first time); else hold the end values."},
+    {.section = "inlet", .key = "kind", .type = K_ENUM, .unit = "", .def = "normal_stress", .choices = BC_KINDS,
+     .offset = OFF(inlet.kind),
+     .doc = "`normal_stress`: sigma n = -p_in n; `total_pressure`: the paper's eq. 24 load "
+            "-int (p_in - rho/2 |u|^2) v.n (dynamic pressure, exact Jacobian)."},
     /* [outlet] */
     {.section = "outlet", .key = "pressure", .type = K_DOUBLE, .unit = "dyne/cm^2", .def = "0",
      .offset = OFF(outlet.pressure), .doc = "Constant outlet pressure p_out."},
+    {.section = "outlet", .key = "kind", .type = K_ENUM, .unit = "", .def = "normal_stress", .choices = BC_KINDS,
+     .offset = OFF(outlet.kind), .doc = "As [inlet] kind, with p_out."},
     /* [newton] */
     {.section = "newton", .key = "abstol", .type = K_DOUBLE, .unit = "", .def = "0", .flags = GE,
      .offset = OFF(newton.abstol),
@@ -206,13 +237,62 @@ static const key_entry KEYS[] = {
     {.section = "newton", .key = "extrapolate", .type = K_BOOL, .unit = "", .def = "false",
      .offset = OFF(newton.extrapolate), .doc = "Initial guess 2 X^n - X^(n-1) instead of X^n."},
     /* [solver] */
-    {.section = "solver", .key = "type", .type = K_ENUM, .unit = "", .def = "direct", .choices = SOLVER_TYPES,
+    {.section = "solver", .key = "type", .type = K_ENUM, .unit = "", .def = "facsi", .choices = SOLVER_TYPES,
      .offset = OFF(solver.type), .doc = "`direct`: factorise the whole monolithic Jacobian (reference solver); `facsi`: the FaCSI "
-            "preconditioned GMRES (not available yet: an error at start-up)."},
+            "preconditioned GMRES (keys below and [facsi])."},
     {.section = "solver", .key = "direct", .type = K_ENUM, .unit = "", .def = "auto", .choices = DIRECT_KINDS,
      .offset = OFF(solver.direct),
      .doc = "Direct solver: `umfpack` (1 rank only), `mumps` or `klu` (Amesos, any number of ranks); "
             "`auto` = umfpack on 1 rank, mumps on more."},
+    {.section = "solver", .key = "rtol", .type = K_DOUBLE, .unit = "", .def = "1e-6", .flags = GT | LT,
+     .min = 0, .max = 1, .offset = OFF(solver.rtol),
+     .doc = "facsi: GMRES relative residual tolerance |r|/|r0| of each Newton correction (with "
+            "eisenstat_walker: the lower bound of the forcing term)."},
+    {.section = "solver", .key = "krylov", .type = K_INT, .unit = "", .def = "200", .flags = GE, .min = 1,
+     .offset = OFF(solver.krylov), .doc = "facsi: GMRES restart length (Krylov subspace size)."},
+    {.section = "solver", .key = "max_iterations", .type = K_INT, .unit = "", .def = "500", .flags = GE,
+     .min = 1, .offset = OFF(solver.max_iterations), .doc = "facsi: GMRES iterations per Newton correction."},
+    {.section = "solver", .key = "eisenstat_walker", .type = K_BOOL, .unit = "", .def = "false",
+     .offset = OFF(solver.eisenstat_walker),
+     .doc = "facsi: adaptive GMRES tolerance eta_k = 0.9 (|R_k|/|R_k-1|)^2, safeguarded and limited to "
+            "[rtol, 0.1] (Eisenstat and Walker 1996, choice 2)."},
+    {.section = "solver", .key = "on_failure", .type = K_ENUM, .unit = "", .def = "error", .choices = ON_FAILURE,
+     .offset = OFF(solver.on_failure),
+     .doc = "facsi: GMRES not reaching its tolerance: `error` stops the run (all ranks), `continue` logs a "
+            "warning and Newton goes on with the inexact correction."},
+    /* [facsi] */
+    {.section = "facsi", .key = "variant", .type = K_ENUM, .unit = "", .def = "facsi", .choices = FACSI_VARIANTS,
+     .offset = OFF(facsi.variant),
+     .doc = "`facsi` (structure -> geometry -> fluid, C1s_t dropped), `block_jacobi` (all coupling blocks "
+            "dropped) or `block_gauss_seidel` (fluid -> structure -> geometry)."},
+    {.section = "facsi", .key = "fluid", .type = K_ENUM, .unit = "", .def = "simple", .choices = FACSI_FLUIDS,
+     .offset = OFF(facsi.fluid),
+     .doc = "Fluid saddle-point approximation: `simple` (D = diag F), `simplec` (D = abs row sums of F), "
+            "`exact` (factorised [F Bt; B 0], research option)."},
+    {.section = "facsi", .key = "shape_derivatives", .type = K_BOOL, .unit = "", .def = "true",
+     .offset = OFF(facsi.shape_derivatives),
+     .doc = "Keep the shape-derivative blocks in the preconditioner (FaCSI step 4; only with "
+            "newton.shape_derivatives = true)."},
+#define FACSI_BLOCK_KEYS(B, NAME, TYPE, CYCLES, SWEEPS)                                                        \
+  {.section = "facsi", .key = #B "_solver", .type = K_ENUM, .unit = "", .def = "ml", .choices = BLOCK_SOLVERS, \
+   .offset = OFF(facsi.B.solver), .doc = NAME " sub-solver: `ml` (algebraic multigrid) or `exact` (direct)."}, \
+  {.section = "facsi", .key = #B "_type", .type = K_ENUM, .unit = "", .def = TYPE, .choices = ML_TYPES,        \
+   .offset = OFF(facsi.B.type), .doc = NAME " ML: `sa` (smoothed aggregation) or `nssa` (non-symmetric SA)."}, \
+  {.section = "facsi", .key = #B "_cycles", .type = K_INT, .unit = "", .def = CYCLES, .flags = GE | LE,        \
+   .min = 1, .max = 20, .offset = OFF(facsi.B.cycles), .doc = NAME " ML: V-cycles per application."},         \
+  {.section = "facsi", .key = #B "_sweeps", .type = K_INT, .unit = "", .def = SWEEPS, .flags = GE | LE,        \
+   .min = 1, .max = 20, .offset = OFF(facsi.B.sweeps), .doc = NAME " ML: smoother sweeps per level."},        \
+  {.section = "facsi", .key = #B "_smoother", .type = K_ENUM, .unit = "", .def = "symmetric_gauss_seidel",     \
+   .choices = ML_SMOOTHERS, .offset = OFF(facsi.B.smoother), .doc = NAME " ML: smoother."},                  \
+  {.section = "facsi", .key = #B "_max_levels", .type = K_INT, .unit = "", .def = "10", .flags = GE | LE,      \
+   .min = 1, .max = 20, .offset = OFF(facsi.B.max_levels), .doc = NAME " ML: maximum number of levels."},     \
+  {.section = "facsi", .key = #B "_aggregation", .type = K_ENUM, .unit = "", .def = "uncoupled",               \
+   .choices = ML_AGGREGATIONS, .offset = OFF(facsi.B.aggregation), .doc = NAME " ML: aggregation scheme."}
+    FACSI_BLOCK_KEYS(structure, "Structure block S", "sa", "1", "2"),
+    FACSI_BLOCK_KEYS(geometry, "Geometry block G", "sa", "1", "2"),
+    FACSI_BLOCK_KEYS(momentum, "Fluid momentum block F", "nssa", "1", "2"),
+    FACSI_BLOCK_KEYS(schur, "Pressure Schur complement S_p", "sa", "1", "2"),
+#undef FACSI_BLOCK_KEYS
     /* [probe] */
     {.section = "probe", .key = "angles", .type = K_DLIST, .unit = "degree", .def = "0", .flags = GE | LE,
      .min = -360, .max = 360, .offset = OFF(probe.angles), .size = NITEMS(probe.angles),
@@ -341,7 +421,7 @@ static void describe_allowed(const key_entry *e, char *buf, size_t n) {
     break;
   }
   case K_DLIST:
-    snprintf(buf, n, "comma-separated list of 1 to %zu values, each %s", e->size, b);
+    snprintf(buf, n, "%s, or a comma-separated list of 1 to %zu values, each %s", b, e->size, b);
     break;
   }
 }
@@ -475,7 +555,8 @@ static int parse_dlist(const key_entry *e, const char *s, value *v, char *cause,
     }
     double x;
     if (parse_real(buf, &x, sub, sizeof sub) || check_bounds(e, x, sub, sizeof sub)) {
-      snprintf(cause, n, "item %d (%s): %s", v->count + 1, buf, sub);
+      if (!comma && v->count == 0) snprintf(cause, n, "%s", sub); /* a single value: as for a scalar key */
+      else snprintf(cause, n, "item %d (%s): %s", v->count + 1, buf, sub);
       return 1;
     }
     v->list[v->count++] = x;
@@ -892,6 +973,14 @@ int config_validate(const config *c) {
                       "(at least one time step)",
                       a, b);
   }
+  const int nw[3] = {c->wall.n_density, c->wall.n_young, c->wall.n_poisson};
+  const char *const wk[3] = {"density", "young", "poisson"};
+  for (int k = 0; k < 3; k++)
+    if (c->mesh.type == CONFIG_MESH_TUBE && nw[k] != 1 && nw[k] != c->mesh.n_wall_layers)
+      return UTIL_ERROR(UTIL_ERR_INPUT,
+                        "invalid configuration: [wall] %s has %d values but [mesh] wall_thickness has %d layers; "
+                        "allowed: one value (all layers) or one per layer",
+                        wk[k], nw[k], c->mesh.n_wall_layers);
   if (c->inlet.type == CONFIG_INLET_CSV && !c->inlet.file[0])
     return UTIL_ERROR(UTIL_ERR_INPUT,
                       "invalid configuration: [inlet] type = csv but [inlet] file is empty; allowed: give the "

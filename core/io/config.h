@@ -30,10 +30,20 @@
 enum { CONFIG_MESH_TUBE = 0, CONFIG_MESH_GMSH = 1 };
 enum { CONFIG_PARTITION_METIS = 0, CONFIG_PARTITION_BLOCK = 1 };
 enum { CONFIG_TIME_BDF2 = 0, CONFIG_TIME_BDF1 = 1 };
-enum { CONFIG_INLET_PULSE = 0, CONFIG_INLET_CSV = 1 };
+enum { CONFIG_INLET_PULSE = 0, CONFIG_INLET_CSV = 1, CONFIG_INLET_SINE2 = 2 };
+/* [inlet]/[outlet] kind: sigma n = -p n, or the total-pressure condition -(p - rho/2 |u|^2) n (eq. 24). */
+enum { CONFIG_BC_NORMAL_STRESS = 0, CONFIG_BC_TOTAL_PRESSURE = 1 };
 enum { CONFIG_SOLVER_DIRECT = 0, CONFIG_SOLVER_FACSI = 1 };
 enum { CONFIG_DIRECT_AUTO = 0, CONFIG_DIRECT_UMFPACK = 1, CONFIG_DIRECT_MUMPS = 2, CONFIG_DIRECT_KLU = 3 };
 enum { CONFIG_EXTENSION_HARMONIC = 0, CONFIG_EXTENSION_ELASTIC = 1 };
+enum { CONFIG_ON_FAILURE_ERROR = 0, CONFIG_ON_FAILURE_CONTINUE = 1 };
+enum { CONFIG_FACSI_FACSI = 0, CONFIG_FACSI_BLOCK_JACOBI = 1, CONFIG_FACSI_BLOCK_GAUSS_SEIDEL = 2 }; /* = FACSI_VARIANT_* */
+enum { CONFIG_FACSI_SIMPLE = 0, CONFIG_FACSI_SIMPLEC = 1, CONFIG_FACSI_EXACT_FLUID = 2 };           /* = FACSI_FLUID_* */
+enum { CONFIG_BLOCK_ML = 0, CONFIG_BLOCK_EXACT = 1 };                                              /* = FACSI_SOLVER_* */
+enum { CONFIG_ML_SA = 0, CONFIG_ML_NSSA = 1 };
+enum { CONFIG_SMOOTHER_SGS = 0, CONFIG_SMOOTHER_GS = 1, CONFIG_SMOOTHER_JACOBI = 2, CONFIG_SMOOTHER_CHEBYSHEV = 3,
+       CONFIG_SMOOTHER_ILU = 4 };
+enum { CONFIG_AGGREGATION_UNCOUPLED = 0, CONFIG_AGGREGATION_MIS = 1, CONFIG_AGGREGATION_UNCOUPLED_MIS = 2 };
 #define CONFIG_MAX_PROBES 16      /* maximum entries of probe.angles */
 /* output.log_level stores UTIL_LOG_ERROR/WARN/INFO/DEBUG (0..3) from util/util.h. */
 
@@ -62,10 +72,13 @@ typedef struct config_fluid {
   double viscosity;                /* mu [g/(cm s)] (poise) */
 } config_fluid;
 
+/* density/young/poisson: one value for every wall layer or one per layer (regions wall0, wall1, ...);
+ * the scalar name is item 0 of the list (anonymous unions), n_* the number of items given. */
 typedef struct config_wall {
-  double density;                  /* rho_s [g/cm^3] */
-  double young;                    /* E [dyne/cm^2] */
-  double poisson;                  /* nu, [0, 0.5) */
+  union { double density; double density_layer[CONFIG_MAX_WALL_LAYERS]; };  /* rho_s [g/cm^3] */
+  union { double young; double young_layer[CONFIG_MAX_WALL_LAYERS]; };      /* E [dyne/cm^2] */
+  union { double poisson; double poisson_layer[CONFIG_MAX_WALL_LAYERS]; };  /* nu, [0, 0.5) */
+  int n_density, n_young, n_poisson;
   double robin_stiffness;          /* elastic support of the outer surface [dyne/cm^3] */
   double robin_damping;            /* viscous support of the outer surface [dyne s/cm^3] */
 } config_wall;
@@ -76,6 +89,12 @@ typedef struct config_membrane {
   double young;                    /* [dyne/cm^2] */
   double poisson;                  /* [0, 0.5) */
 } config_membrane;
+
+typedef struct config_atheroma {   /* material of the MESH_REGION_ATHEROMA solid region */
+  double density;                  /* [g/cm^3] */
+  double young;                    /* [dyne/cm^2] */
+  double poisson;                  /* [0, 0.5) */
+} config_atheroma;
 
 typedef struct config_time {
   double dt;                       /* time step [s] */
@@ -95,10 +114,12 @@ typedef struct config_inlet {
   double duration;                 /* pulse length [s] */
   char file[CONFIG_PATH_MAX];      /* csv: columns time,pressure (resolved against the data file) */
   bool periodic;                   /* csv: repeat the waveform with its period (last time - first time) */
+  int kind;                        /* CONFIG_BC_NORMAL_STRESS | CONFIG_BC_TOTAL_PRESSURE */
 } config_inlet;
 
 typedef struct config_outlet {
   double pressure;                 /* constant outlet normal stress p_out [dyne/cm^2] */
+  int kind;                        /* CONFIG_BC_NORMAL_STRESS | CONFIG_BC_TOTAL_PRESSURE */
 } config_outlet;
 
 typedef struct config_newton {
@@ -111,7 +132,30 @@ typedef struct config_newton {
 typedef struct config_solver {
   int type;                        /* CONFIG_SOLVER_DIRECT | CONFIG_SOLVER_FACSI */
   int direct;                      /* CONFIG_DIRECT_AUTO | UMFPACK | MUMPS | KLU */
+  double rtol;                     /* facsi: GMRES relative tolerance (and the Eisenstat-Walker floor) */
+  int krylov;                      /* facsi: GMRES restart length */
+  int max_iterations;              /* facsi: GMRES iterations per Newton step */
+  bool eisenstat_walker;           /* facsi: adaptive forcing term (Eisenstat-Walker 1996, choice 2) */
+  int on_failure;                  /* CONFIG_ON_FAILURE_ERROR | CONTINUE (GMRES not converged) */
 } config_solver;
+
+/* One FaCSI block sub-solver (docs/facsi.md). */
+typedef struct config_facsi_block {
+  int solver;                      /* CONFIG_BLOCK_ML | CONFIG_BLOCK_EXACT */
+  int type;                        /* CONFIG_ML_SA | CONFIG_ML_NSSA */
+  int cycles;                      /* V-cycles per application */
+  int sweeps;                      /* smoother sweeps */
+  int smoother;                    /* CONFIG_SMOOTHER_* */
+  int max_levels;
+  int aggregation;                 /* CONFIG_AGGREGATION_* */
+} config_facsi_block;
+
+typedef struct config_facsi {
+  int variant;                     /* CONFIG_FACSI_* (= FACSI_VARIANT_*) */
+  int fluid;                       /* CONFIG_FACSI_SIMPLE | SIMPLEC | EXACT_FLUID */
+  bool shape_derivatives;          /* step 4 of FaCSI (only with newton.shape_derivatives) */
+  config_facsi_block structure, geometry, momentum, schur;
+} config_facsi;
 
 typedef struct config_probe {
   int n_angles;
@@ -130,12 +174,14 @@ typedef struct config {
   config_fluid fluid;
   config_wall wall;
   config_membrane membrane;
+  config_atheroma atheroma;
   config_time time;
   config_output output;
   config_inlet inlet;
   config_outlet outlet;
   config_newton newton;
   config_solver solver;
+  config_facsi facsi;
   config_probe probe;
   config_geometry geometry;
   char source_file[CONFIG_PATH_MAX]; /* data file as given to config_load ("" if none) */
