@@ -52,6 +52,7 @@ static int scatter_state(fsi_problem *P, la_vec X) {
 }
 
 /* ---- fluid: residual, Jacobian blocks, Neumann loads ----------------------------------------- */
+static int assemble_sections(fsi_problem *P, int jac);
 static int assemble_fluid(fsi_problem *P, int jac) {
   const dof_mesh *dm = &P->dm;
   fluid_params prm = {P->cfg.fluid.density, P->cfg.fluid.viscosity, P->bdf.a[0], P->bdf.dt};
@@ -89,21 +90,53 @@ static int assemble_fluid(fsi_problem *P, int jac) {
       UTIL_CHECK(la_mat_sum_block(P->blk[FSI_BLK_SDP].mat, 4, gp, 30, gd, &E.SDp[0][0]));
     }
   }
-  /* inlet/outlet normal stress sigma n = -p n: + int p n.v on the fluid momentum rows */
+  UTIL_CHECK(assemble_sections(P, jac));
+  return UTIL_OK;
+}
+
+/* Inlet/outlet loads on the fluid momentum rows (d_f = 0 on the sections: reference geometry):
+ *   kind = normal_stress   sigma n = -p n:            R_u += int p n.v
+ *   kind = total_pressure  paper eq. 24:             R_u += int (p - rho/2 |u|^2) n.v,
+ *     with its Jacobian dR[a,c]/du[b,j] = -rho int u_j phi_b n_c phi_a added to F. */
+static int assemble_sections(fsi_problem *P, int jac) {
+  const dof_mesh *dm = &P->dm;
   fe_quad q2;
   UTIL_CHECK(fe_quad_tri(4, &q2));
   static fe_tri_p2_table S;
   double pin = fsi_case_inlet_pressure(&P->inlet, P->time), pout = P->cfg.outlet.pressure;
+  const double rho = P->cfg.fluid.density, *uo = la_vec_data(P->ovl[FSI_U]);
   for (int f = 0; f < dm->nface; f++) {
     int tag = dm->face_tag[f];
     if (tag != MESH_FACE_INLET && tag != MESH_FACE_OUTLET) continue;
+    int total = (tag == MESH_FACE_INLET ? P->cfg.inlet.kind : P->cfg.outlet.kind) == CONFIG_BC_TOTAL_PRESSURE;
     double pv = tag == MESH_FACE_INLET ? pin : pout, xv[3][3], Rf[18];
-    if (pv == 0.0) continue;
-    tri_xv(dm, &dm->face_lnode[6 * f], xv);
+    if (pv == 0.0 && !total) continue;
+    const int *ln = &dm->face_lnode[6 * f];
+    tri_xv(dm, ln, xv);
     UTIL_CHECK(fe_tri_p2_eval(xv, &q2, &S));
     fluid_neumann_face(&S, pv, Rf);
     int64_t g[18];
-    node_gids(&P->field[FSI_U], &dm->face_lnode[6 * f], 6, g);
+    node_gids(&P->field[FSI_U], ln, 6, g);
+    if (total) {
+      static double A[18][18];
+      double ue[6][3];
+      gather(&P->field[FSI_U], ln, 6, uo, &ue[0][0]);
+      memset(A, 0, sizeof A);
+      const double *n = S.geom.n;
+      for (int qp = 0; qp < S.npts; qp++) {
+        double uq[3] = {0, 0, 0};
+        for (int b = 0; b < 6; b++)
+          for (int j = 0; j < 3; j++) uq[j] += S.phi2[qp][b] * ue[b][j];
+        double w = S.wda[qp], u2 = uq[0] * uq[0] + uq[1] * uq[1] + uq[2] * uq[2];
+        for (int a = 0; a < 6; a++)
+          for (int c = 0; c < 3; c++) {
+            Rf[3 * a + c] -= w * 0.5 * rho * u2 * n[c] * S.phi2[qp][a];
+            for (int b = 0; jac && b < 6; b++)
+              for (int j = 0; j < 3; j++) A[3 * a + c][3 * b + j] -= w * rho * uq[j] * S.phi2[qp][b] * n[c] * S.phi2[qp][a];
+          }
+      }
+      if (jac) UTIL_CHECK(la_mat_sum_block(P->blk[FSI_BLK_F].mat, 18, g, 18, g, &A[0][0]));
+    }
     UTIL_CHECK(la_vec_sum_values(P->res[FSI_U], 18, g, Rf));
   }
   return UTIL_OK;
@@ -135,14 +168,15 @@ static int assemble_wall(fsi_problem *P) {
     node_gids(fs, ln, 10, g);
     UTIL_CHECK(la_vec_sum_values(P->res[FSI_DS], 30, g, R));
   }
-  for (int e = 0; P->membrane.h > 0 && e < dm->niface; e++) {
+  for (int e = 0; e < dm->niface; e++) {
+    if (!(P->membrane_tri[e].h > 0)) continue;
     const int *ln = &dm->iface_lnode[6 * e];
     double xv[3][3], de[18], ae[18], R[18];
     tri_xv(dm, ln, xv);
     UTIL_CHECK(fe_tri_p2_eval(xv, &q2, &S));
     gather(fs, ln, 6, d, de);
     gather(fs, ln, 6, ah, ae);
-    membrane_residual(&S, &P->membrane, c_a, de, ae, R);
+    membrane_residual(&S, &P->membrane_tri[e], c_a, de, ae, R);
     int64_t g[18];
     node_gids(fs, ln, 6, g);
     UTIL_CHECK(la_vec_sum_values(P->res[FSI_DS], 18, g, R));
@@ -241,11 +275,12 @@ int fsi_assemble_structure(fsi_problem *P) {
     node_gids(fs, &dm->tet_lnode[10 * t], 10, g);
     UTIL_CHECK(la_mat_sum_block(S, 30, g, 30, g, &A[0][0]));
   }
-  for (int e = 0; P->membrane.h > 0 && e < dm->niface; e++) {
+  for (int e = 0; e < dm->niface; e++) {
+    if (!(P->membrane_tri[e].h > 0)) continue;
     double xv[3][3];
     tri_xv(dm, &dm->iface_lnode[6 * e], xv);
     UTIL_CHECK(fe_tri_p2_eval(xv, &q2, &F));
-    membrane_jacobian(&F, &P->membrane, c_a, A2);
+    membrane_jacobian(&F, &P->membrane_tri[e], c_a, A2);
     int64_t g[18];
     node_gids(fs, &dm->iface_lnode[6 * e], 6, g);
     UTIL_CHECK(la_mat_sum_block(S, 18, g, 18, g, &A2[0][0]));
@@ -367,14 +402,16 @@ int fsi_energy(fsi_problem *P, double e[5]) {
       e[2] += wall_elastic_energy(&T, &mat, de);
     }
   }
-  for (int f = 0; !st && P->membrane.h > 0 && f < dm->niface; f++) {
+  for (int f = 0; !st && f < dm->niface; f++) {
+    const membrane_material *mm = &P->membrane_tri[f];
+    if (!(mm->h > 0)) continue;
     const int *ln = &dm->iface_lnode[6 * f];
     double xv[3][3], de[18], ve[18];
     tri_xv(dm, ln, xv);
     st = fe_tri_p2_eval(xv, &qm, &S);
     gather(&P->field[FSI_DS], ln, 6, d, de);
     gather(&P->field[FSI_DS], ln, 6, v, ve);
-    e[3] += membrane_elastic_energy(&S, &P->membrane, de) + membrane_kinetic_energy(&S, &P->membrane, ve);
+    e[3] += membrane_elastic_energy(&S, mm, de) + membrane_kinetic_energy(&S, mm, ve);
   }
   la_vec_destroy(&vso);
   UTIL_CHECK(util_agree(st));

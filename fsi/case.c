@@ -9,6 +9,10 @@
 #include "fsi.h"
 #include "util/util.h"
 
+#ifndef M_PI
+#define M_PI 3.14159265358979323846
+#endif
+
 int fsi_case_build_mesh(const config *c, mesh *m) {
   memset(m, 0, sizeof *m);
   if (c->mesh.type == CONFIG_MESH_GMSH) {
@@ -30,10 +34,28 @@ int fsi_case_build_mesh(const config *c, mesh *m) {
   return UTIL_OK;
 }
 
-/* Every solid region (wall layers, atheroma) takes the [wall] material today. */
+/* Solid region tag -> (E, nu, rho): MESH_REGION_WALL + k takes item k of the [wall] lists (or their
+ * single value), MESH_REGION_ATHEROMA takes [atheroma] (docs/running.md "Materials"). */
+static double wall_item(const double *v, int n, int k) { return n == 1 ? v[0] : v[k]; }
+
 int fsi_case_wall_material(const config *c, int region, wall_material *m) {
-  (void)region;
-  UTIL_CHECK(wall_material_init(c->wall.young, c->wall.poisson, c->wall.density, m));
+  if (region == MESH_REGION_ATHEROMA) {
+    UTIL_CHECK(wall_material_init(c->atheroma.young, c->atheroma.poisson, c->atheroma.density, m));
+    return UTIL_OK;
+  }
+  int k = region - MESH_REGION_WALL;
+  if (k < 0 || k >= CONFIG_MAX_WALL_LAYERS)
+    return UTIL_ERROR(UTIL_ERR_INPUT, "solid region tag %d is neither a wall layer (%d + k) nor atheroma (%d)", region,
+                      MESH_REGION_WALL, MESH_REGION_ATHEROMA);
+  const config_wall *w = &c->wall;
+  const int n[3] = {w->n_young, w->n_poisson, w->n_density};
+  const char *const key[3] = {"young", "poisson", "density"};
+  for (int i = 0; i < 3; i++)
+    if (n[i] != 1 && k >= n[i])
+      return UTIL_ERROR(UTIL_ERR_INPUT, "wall layer %d (region wall%d) has no [wall] %s value (%d given)", k, k,
+                        key[i], n[i]);
+  UTIL_CHECK(wall_material_init(wall_item(w->young_layer, w->n_young, k), wall_item(w->poisson_layer, w->n_poisson, k),
+                                wall_item(w->density_layer, w->n_density, k), m));
   return UTIL_OK;
 }
 
@@ -85,10 +107,16 @@ int fsi_case_inlet_init(const config *c, fsi_inlet *in) {
   return UTIL_OK;
 }
 
-/* pulse: amplitude while t < duration (a relative tolerance of 1e-9 keeps t = n dt = duration off),
+/* sine2: amplitude sin^2(pi t/duration) on (0, duration), else 0;
+ * pulse: amplitude while t < duration (a relative tolerance of 1e-9 keeps t = n dt = duration off),
  * csv: piecewise linear, periodic or held constant outside the table. */
 double fsi_case_inlet_pressure(const fsi_inlet *in, double t) {
   if (in->type == CONFIG_INLET_PULSE) return t < in->duration * (1 - 1e-9) ? in->amplitude : 0.0;
+  if (in->type == CONFIG_INLET_SINE2) { /* smooth (C1) pulse A sin^2(pi t / T0) on [0, T0] */
+    if (t <= 0 || t >= in->duration) return 0.0;
+    double s = sin(M_PI * t / in->duration);
+    return in->amplitude * s * s;
+  }
   double t0 = in->t[0], t1 = in->t[in->n - 1];
   if (in->periodic) t = t0 + fmod(fmod(t - t0, t1 - t0) + (t1 - t0), t1 - t0);
   if (t <= t0) return in->p[0];

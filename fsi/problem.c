@@ -113,6 +113,8 @@ int fsi_problem_create(const config *c, fsi_problem *P) {
   UTIL_CHECK(problem_vectors(P));
   UTIL_CHECK(membrane_material_init(c->membrane.young, c->membrane.poisson, c->membrane.density,
                                     c->membrane.thickness, MEMBRANE_PAPER, &P->membrane));
+  UTIL_ALLOC(P->membrane_tri, P->dm.niface + 1); /* one material per local Gamma triangle: uniform today */
+  for (int e = 0; e < P->dm.niface; e++) P->membrane_tri[e] = P->membrane;
   UTIL_CHECK(util_agree(fsi_case_inlet_init(c, &P->inlet)));
   UTIL_CHECK(problem_dirichlet(P, FSI_U, DOF_NODE_RING, &P->n_dir_u, &P->dir_u_gid, &P->dir_u_lid));
   UTIL_CHECK(problem_dirichlet(P, FSI_DS, DOF_NODE_FACE(MESH_FACE_WALL_INLET) | DOF_NODE_FACE(MESH_FACE_WALL_OUTLET),
@@ -175,6 +177,7 @@ void fsi_problem_free(fsi_problem *P) {
   free(P->u_n), free(P->u_nm1), free(P->df_n), free(P->df_nm1);
   free(P->ds_n), free(P->ds_nm1), free(P->vs_n), free(P->vs_nm1);
   free(P->dir_u_gid), free(P->dir_u_lid), free(P->dir_s_gid), free(P->dir_s_lid);
+  free(P->membrane_tri);
   fsi_case_inlet_free(&P->inlet);
   dof_mono_free(&P->mono);
   for (int i = 0; i < FSI_NFIELDS; i++) dof_field_free(&P->field[i]);
