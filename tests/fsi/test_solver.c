@@ -1,0 +1,182 @@
+/* Linear solver of the Newton loop (tests/solver.cmake): FaCSI-GMRES against the direct solver.
+ *   test_solver same        one step of data/tube.ini (shortened): FaCSI-GMRES at rtol 1e-10 gives the
+ *                           direct solver's Newton iterates (residual norms) and solution to 1e-6 relative
+ *   test_solver run OUT     3 steps with FaCSI; per step and Newton iteration: GMRES iterations, and per
+ *                           step the field norms of X, written to OUT
+ *   test_solver compare A B 1 vs 2 ranks: same Newton counts, GMRES counts within +-2, norms to 1e-6 */
+#define _POSIX_C_SOURCE 200809L
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "fsi.h"
+#include "util/util.h"
+
+static int fails = 0;
+#define EXPECT(c, ...)                                                                 \
+  do {                                                                                 \
+    if (!(c)) {                                                                        \
+      if (util_rank() == 0) {                                                          \
+        fprintf(stderr, "FAIL %s:%d: %s: ", __FILE__, __LINE__, #c);                   \
+        fprintf(stderr, __VA_ARGS__);                                                  \
+        fputc('\n', stderr);                                                           \
+      }                                                                                \
+      fails++;                                                                         \
+    }                                                                                  \
+  } while (0)
+#define CHECK(call)                                                                    \
+  do {                                                                                 \
+    int st_ = util_agree(call);                                                        \
+    if (st_) {                                                                         \
+      if (util_rank() == 0) fprintf(stderr, "error: %s\n", util_error_message());      \
+      util_finalize();                                                                 \
+      exit(1);                                                                         \
+    }                                                                                  \
+  } while (0)
+
+/* data/tube.ini shortened to 2 cm (4 axial cells) so the direct reference stays quick. */
+static void tube_config(config *c, const char *solver, const char *rtol, const char *newton_reltol) {
+  const char *src = getenv("LAMINA_SOURCE_DIR");
+  char path[4096];
+  snprintf(path, sizeof path, "%s/data/tube.ini", src ? src : "..");
+  char s0[64], s1[64], s2[64];
+  snprintf(s0, sizeof s0, "solver.type=%s", solver);
+  snprintf(s1, sizeof s1, "solver.rtol=%s", rtol);
+  snprintf(s2, sizeof s2, "newton.reltol=%s", newton_reltol);
+  const char *sets[] = {"mesh.length=2", "mesh.n_axial=4", "output.directory=out_solver", "output.log_level=warn",
+                        s0, s1, s2};
+  CHECK(config_init(path, 7, sets, c));
+}
+
+static void step(fsi_problem *P, int n, fsi_newton_result *nr) {
+  P->time = n * P->cfg.time.dt;
+  CHECK(fsi_problem_set_bdf(P, n > 1 ? 2 : 1));
+  CHECK(fsi_problem_update_history(P));
+  CHECK(fsi_newton_solve(P, nr));
+  CHECK(fsi_advance_history(P));
+}
+
+static double field_norm(fsi_problem *P, int f) {
+  double n = 0;
+  CHECK(fsi_mono_get(P, P->X, f, P->tmp[f]));
+  CHECK(la_vec_norm2(P->tmp[f], &n));
+  return n;
+}
+
+/* ---- (a) same Newton iterates as the direct solver ------------------------------------------------ */
+static void test_same(void) {
+  static fsi_problem D, F;
+  config c;
+  tube_config(&c, "direct", "1e-10", "1e-10");
+  CHECK(fsi_problem_create(&c, &D));
+  tube_config(&c, "facsi", "1e-10", "1e-10");
+  CHECK(fsi_problem_create(&c, &F));
+  fsi_newton_result nd, nf;
+  step(&D, 1, &nd);
+  step(&F, 1, &nf);
+  EXPECT(nd.iterations == nf.iterations, "Newton iterations: direct %d, FaCSI %d", nd.iterations, nf.iterations);
+  /* the residual norms of every iterate but the converged one (that one is at round-off level) */
+  for (int k = 0; k < nd.iterations && k < nf.iterations; k++) {
+    double rel = fabs(nf.hist[k] - nd.hist[k]) / nd.hist[k];
+    if (util_rank() == 0)
+      printf("Newton %d: |R| direct %.10e FaCSI %.10e (rel diff %.2e), GMRES %d it (rel res %.2e)\n", k, nd.hist[k],
+             nf.hist[k], rel, nf.gmres_its[k], nf.gmres_res[k]);
+    EXPECT(rel <= 1e-6, "Newton iteration %d: |R| differs by %.3e", k, rel);
+  }
+  double tgt = c.newton.abstol + c.newton.reltol * nd.r0;
+  EXPECT(nf.rfinal <= tgt, "FaCSI final residual %.3e above the Newton target %.3e", nf.rfinal, tgt);
+  EXPECT(nf.linear_iterations > 0 && nd.linear_iterations == 0, "linear iterations: FaCSI %d, direct %d",
+         nf.linear_iterations, nd.linear_iterations);
+  for (int f = 0; f < FSI_NFIELDS; f++) {
+    CHECK(fsi_mono_get(&D, D.X, f, D.tmp[f]));
+    CHECK(fsi_mono_get(&F, F.X, f, F.tmp[f]));
+    double nref = 0, ndiff = 0;
+    CHECK(la_vec_norm2(D.tmp[f], &nref));
+    CHECK(la_vec_axpby(F.tmp[f], -1.0, D.tmp[f], 1.0));
+    CHECK(la_vec_norm2(F.tmp[f], &ndiff));
+    double rel = ndiff / nref;
+    if (util_rank() == 0) printf("field %d: |X_facsi - X_direct| / |X_direct| = %.3e\n", f, rel);
+    EXPECT(rel <= 1e-6, "field %d: solution differs by %.3e", f, rel);
+  }
+  fsi_newton_free(&F);
+  fsi_problem_free(&D);
+  fsi_problem_free(&F);
+}
+
+/* ---- (b) 1 vs 2 ranks ----------------------------------------------------------------------------- */
+#define NSTEP 3
+static void test_run(const char *out) {
+  static fsi_problem P;
+  config c;
+  tube_config(&c, "facsi", "1e-8", "1e-8");
+  CHECK(fsi_problem_create(&c, &P));
+  FILE *f = util_rank() == 0 ? fopen(out, "w") : NULL;
+  if (util_rank() == 0 && !f) EXPECT(0, "cannot write %s", out);
+  for (int n = 1; n <= NSTEP; n++) {
+    fsi_newton_result nr;
+    step(&P, n, &nr);
+    double nrm[FSI_NFIELDS];
+    for (int k = 0; k < FSI_NFIELDS; k++) nrm[k] = field_norm(&P, k);
+    if (f) {
+      fprintf(f, "%d %d", n, nr.iterations);
+      for (int k = 0; k < nr.iterations; k++) fprintf(f, " %d", nr.gmres_its[k]);
+      for (int k = 0; k < FSI_NFIELDS; k++) fprintf(f, " %.17g", nrm[k]);
+      fprintf(f, "\n");
+    }
+  }
+  if (f) fclose(f);
+  fsi_newton_free(&P);
+  fsi_problem_free(&P);
+}
+
+static int read_row(FILE *f, int *n, int *nit, int *its, double *nrm) {
+  if (fscanf(f, "%d %d", n, nit) != 2 || *nit < 0 || *nit > 64) return 0;
+  for (int k = 0; k < *nit; k++)
+    if (fscanf(f, "%d", &its[k]) != 1) return 0;
+  for (int k = 0; k < FSI_NFIELDS; k++)
+    if (fscanf(f, "%lf", &nrm[k]) != 1) return 0;
+  return 1;
+}
+
+static void test_compare(const char *a, const char *b) {
+  FILE *fa = fopen(a, "r"), *fb = fopen(b, "r");
+  EXPECT(fa && fb, "cannot read %s or %s", a, b);
+  if (!fa || !fb) return;
+  int rows = 0;
+  for (;;) {
+    int na, nb, ia, ib, ita[64], itb[64];
+    double xa[FSI_NFIELDS], xb[FSI_NFIELDS];
+    int ra = read_row(fa, &na, &ia, ita, xa), rb = read_row(fb, &nb, &ib, itb, xb);
+    if (!ra || !rb) break;
+    rows++;
+    EXPECT(na == nb && ia == ib, "step %d/%d: Newton iterations %d (1 rank) vs %d (2 ranks)", na, nb, ia, ib);
+    for (int k = 0; k < ia && k < ib; k++) {
+      printf("step %d Newton %d: GMRES %d (1 rank) %d (2 ranks)\n", na, k, ita[k], itb[k]);
+      EXPECT(abs(ita[k] - itb[k]) <= 2, "step %d Newton %d: GMRES %d vs %d", na, k, ita[k], itb[k]);
+    }
+    for (int k = 0; k < FSI_NFIELDS; k++) {
+      double rel = fabs(xa[k] - xb[k]) / (fabs(xa[k]) + 1e-300);
+      printf("step %d field %d: |X| %.12e vs %.12e (rel %.2e)\n", na, k, xa[k], xb[k], rel);
+      EXPECT(rel <= 1e-6, "step %d field %d: norms differ by %.3e", na, k, rel);
+    }
+  }
+  EXPECT(rows == NSTEP, "%d rows compared, expected %d", rows, NSTEP);
+  fclose(fa), fclose(fb);
+}
+
+int main(int argc, char **argv) {
+  CHECK(util_init(&argc, &argv));
+  const char *mode = argc > 1 ? argv[1] : "same";
+  if (!strcmp(mode, "same")) test_same();
+  else if (!strcmp(mode, "run") && argc > 2) test_run(argv[2]);
+  else if (!strcmp(mode, "compare") && argc > 3) test_compare(argv[2], argv[3]);
+  else {
+    fprintf(stderr, "usage: test_solver same|run OUT|compare A B\n");
+    fails++;
+  }
+  int total = fails;
+  util_finalize();
+  if (!total) printf("test_solver %s: passed\n", mode);
+  return total ? 1 : 0;
+}
