@@ -10,3 +10,11 @@ if(TARGET lamina_fsi AND EXISTS ${CMAKE_SOURCE_DIR}/fsi/fsi.h)
   lamina_test(NAME physics_order_wall EXE test_physics RANKS 1 ARGS order_wall)
 endif()
 # (test_physics order_fsi, the coupled self-convergence, takes ~60 s: run by hand; docs/verification-physics.md)
+# end to end: `lamina run data/tube.ini` on 2 ranks (short tube, 3 steps, direct solver), then
+# tests/fsi/check_run.py checks steps.csv, probe_theta0.csv and the three XDMF files (meshio).
+if(TARGET lamina AND EXISTS /usr/bin/python3)
+  add_test(NAME physics_lamina_run
+           COMMAND sh -c "rm -rf out_e2e && ${MPIEXEC_EXECUTABLE} --oversubscribe -n 2 $<TARGET_FILE:lamina> run \
+${CMAKE_SOURCE_DIR}/data/tube.ini -s time.end=0.0015 -s solver.type=direct -s mesh.length=2 -s mesh.n_axial=4 \
+-s output.directory=out_e2e -s output.log_level=warn && /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tests/fsi/check_run.py out_e2e 3 4")
+endif()
