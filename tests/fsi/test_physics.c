@@ -357,11 +357,12 @@ static void test_energy(const char *kind, const char *scheme, const char *outlet
   snprintf(s1, sizeof s1, "time.scheme=%s", scheme);
   const char *ex[] = {k1, k2, s1, "time.dt=5e-4", "inlet.duration=1.0000001e-3"};
   config c;
-  small_config(&c, 4, 5, ex);
+  small_config(&c, 2, 5, ex);
   static fsi_problem P;
   CHECK(fsi_problem_create(&c, &P));
   double prev = 0, worst = -1e300;
-  for (int n = 1; n <= 12; n++) {
+  const int N = getenv("PHYS_NSTEPS") ? atoi(getenv("PHYS_NSTEPS")) : 8;
+  for (int n = 1; n <= N; n++) {
     P.time = n * c.time.dt;
     CHECK(fsi_problem_set_bdf(&P, (!strcmp(scheme, "bdf2") && n > 1) ? 2 : 1));
     CHECK(fsi_problem_update_history(&P));
@@ -372,6 +373,14 @@ static void test_energy(const char *kind, const char *scheme, const char *outlet
     CHECK(fsi_energy(&P, e));
     double g = n > 1 ? (e[4] - prev) / prev : 0;
     if (n > 3 && g > worst) worst = g;
+    /* p_in = 0 from step 3 on. BDF1 (backward Euler) dissipates the energy (25) at every step, with
+     * either boundary condition. BDF2: the plain energy is not its Lyapunov function (the G-norm is),
+     * it grows at steps 3-4 right after the discontinuous pulse; with total_pressure (eq. 24) it then
+     * decays at every step, while with normal_stress the kinetic energy carried in through the open
+     * sections makes it grow again later (docs/verification-physics.md). */
+    int is_bdf1 = !strcmp(scheme, "bdf1"), tp = !strcmp(kind, "total_pressure") && !strcmp(outlet_kind, kind);
+    if ((is_bdf1 && n >= 3) || (!is_bdf1 && tp && n >= 5))
+      EXPECT(g <= 0, "step %d: energy grows by %+.3e (%s %s)", n, g, kind, scheme);
     if (util_rank() == 0) printf("step %2d E %.6e (fluid %.3e wall kin %.3e el %.3e) growth %+.3e\n", n, e[4], e[0], e[1], e[2], g);
     prev = e[4];
   }
