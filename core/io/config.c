@@ -288,7 +288,7 @@ static const key_entry KEYS[] = {
    .min = 1, .max = 20, .offset = OFF(facsi.B.max_levels), .doc = NAME " ML: maximum number of levels."},     \
   {.section = "facsi", .key = #B "_aggregation", .type = K_ENUM, .unit = "", .def = "uncoupled",               \
    .choices = ML_AGGREGATIONS, .offset = OFF(facsi.B.aggregation), .doc = NAME " ML: aggregation scheme."}
-    FACSI_BLOCK_KEYS(structure, "Structure block S", "sa", "1", "2"),
+    FACSI_BLOCK_KEYS(structure, "Structure block S", "sa", "3", "3"),
     FACSI_BLOCK_KEYS(geometry, "Geometry block G", "sa", "1", "2"),
     FACSI_BLOCK_KEYS(momentum, "Fluid momentum block F", "nssa", "1", "2"),
     FACSI_BLOCK_KEYS(schur, "Pressure Schur complement S_p", "sa", "1", "2"),
