@@ -363,13 +363,19 @@ static int owned_to_overlap(fsi_problem *P, int f, const double *y, la_vec out) 
 }
 
 int fsi_energy(fsi_problem *P, double e[5]) {
+  UTIL_CHECK(fsi_energy_state(P, P->u_n, P->df_n, P->ds_n, P->vs_n, e));
+  return UTIL_OK;
+}
+
+int fsi_energy_state(fsi_problem *P, const double *u_own, const double *df_own, const double *ds_own,
+                     const double *vs_own, double e[5]) {
   const dof_mesh *dm = &P->dm;
   la_vec uo = P->ovl[FSI_U], dfo = P->ovl[FSI_DF], dso = P->ovl[FSI_DS], vso;
   UTIL_CHECK(la_vec_create(P->field[FSI_DS].overlap, &vso));
-  UTIL_CHECK(owned_to_overlap(P, FSI_U, P->u_n, uo));
-  UTIL_CHECK(owned_to_overlap(P, FSI_DF, P->df_n, dfo));
-  UTIL_CHECK(owned_to_overlap(P, FSI_DS, P->ds_n, dso));
-  UTIL_CHECK(owned_to_overlap(P, FSI_DS, P->vs_n, vso));
+  UTIL_CHECK(owned_to_overlap(P, FSI_U, u_own, uo));
+  UTIL_CHECK(owned_to_overlap(P, FSI_DF, df_own, dfo));
+  UTIL_CHECK(owned_to_overlap(P, FSI_DS, ds_own, dso));
+  UTIL_CHECK(owned_to_overlap(P, FSI_DS, vs_own, vso));
   fluid_params prm = {P->cfg.fluid.density, P->cfg.fluid.viscosity, 1.0, 1.0};
   fe_quad qf, qw, qm;
   UTIL_CHECK(fluid_quadrature(&qf));

@@ -133,6 +133,13 @@ int fsi_mono_set(const fsi_problem *P, la_vec X, int f, la_vec xf);
  * history level n (u_n, df_n, ds_n, vs_n). e[0] fluid kinetic, e[1] wall kinetic, e[2] wall elastic,
  * e[3] membrane (kinetic + elastic), e[4] total. Collective. */
 int fsi_energy(fsi_problem *P, double e[5]);
+/* The same energy of arbitrary owned field arrays (u, d_f, d_s, v_s; length field[f].nowned): the
+ * fluid kinetic energy on the configuration of df_own, the membrane on eta = ds_own|Gamma. fsi_energy
+ * is fsi_energy_state(P, u_n, df_n, ds_n, vs_n). Used for the BDF2 G-norm
+ * E_G^{n+1} = 1/2 [E(X^{n+1}) + E(2 X^{n+1} - X^n)] (docs/verification-physics.md). Overwrites the
+ * overlap views P->ovl. Collective. */
+int fsi_energy_state(fsi_problem *P, const double *u_own, const double *df_own, const double *ds_own,
+                     const double *vs_own, double e[5]);
 
 /* ---- Newton (newton.c) --------------------------------------------------------------------------- */
 /* Build (once) the monolithic Jacobian graph from the blocks, and fill J from the blocks. */

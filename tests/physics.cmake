@@ -18,8 +18,8 @@ if(TARGET lamina AND EXISTS /usr/bin/python3)
 ${CMAKE_SOURCE_DIR}/data/tube.ini -s time.end=0.0015 -s solver.type=direct -s mesh.length=2 -s mesh.n_axial=4 \
 -s output.directory=out_e2e -s output.log_level=warn && /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tests/fsi/check_run.py out_e2e 3 4")
 endif()
-# energy (eq. 25) after a pulse: monotone decay for BDF1 (both boundary kinds) and for BDF2 with the
-# total-pressure sections from step 5 on
+# energy (eq. 25) after a pulse: monotone decay for BDF1 (both boundary kinds); BDF2 with the
+# total-pressure sections: its G-norm E_G = 1/2 [E(X^{n+1}) + E(2X^{n+1} - X^n)] does not grow from step 3 on
 if(TARGET test_physics)
   lamina_test(NAME physics_energy_bdf1_normal EXE test_physics RANKS 1 ARGS energy normal_stress bdf1 normal_stress)
   lamina_test(NAME physics_energy_bdf1_total EXE test_physics RANKS 1 ARGS energy total_pressure bdf1 total_pressure)

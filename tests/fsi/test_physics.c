@@ -350,41 +350,69 @@ static void test_order(int wall_only) {
 }
 
 /* ---- 5. energy sequences ----------------------------------------------------------------------------- */
+/* BDF2 G-norm E_G^{n+1} = 1/2 [E(X^{n+1}) + E(2 X^{n+1} - X^n)] of the stored history (after
+ * fsi_advance_history: X^{n+1} = *_n, X^n = *_nm1). From (3a - 4b + c).a = 1/2 (|a|^2 + |2a-b|^2 - |b|^2
+ * - |2b-c|^2) + 1/2 |a - 2b + c|^2 it does not grow for the linear problem without forcing. */
+static void gnorm_energy(fsi_problem *P, double eg[5]) {
+  const double *cur[4] = {P->u_n, P->df_n, P->ds_n, P->vs_n}, *old[4] = {P->u_nm1, P->df_nm1, P->ds_nm1, P->vs_nm1};
+  const int fld[4] = {FSI_U, FSI_DF, FSI_DS, FSI_DS};
+  double *ext[4], e1[5], e2[5];
+  for (int k = 0; k < 4; k++) {
+    int n = P->field[fld[k]].nowned;
+    ext[k] = malloc(sizeof(double) * (size_t)(n + 1));
+    for (int i = 0; i < n; i++) ext[k][i] = 2 * cur[k][i] - old[k][i];
+  }
+  CHECK(fsi_energy(P, e1));
+  CHECK(fsi_energy_state(P, ext[0], ext[1], ext[2], ext[3], e2));
+  for (int k = 0; k < 5; k++) eg[k] = 0.5 * (e1[k] + e2[k]);
+  for (int k = 0; k < 4; k++) free(ext[k]);
+}
+
 static void test_energy(const char *kind, const char *scheme, const char *outlet_kind) {
   char k1[64], k2[64], s1[64];
   snprintf(k1, sizeof k1, "inlet.kind=%s", kind);
   snprintf(k2, sizeof k2, "outlet.kind=%s", outlet_kind);
   snprintf(s1, sizeof s1, "time.scheme=%s", scheme);
-  const char *ex[] = {k1, k2, s1, "time.dt=5e-4", "inlet.duration=1.0000001e-3"};
+  const char *ex[] = {k1, k2, s1, "time.dt=5e-4", "inlet.duration=1.0000001e-3", "newton.reltol=1e-10",
+                      "newton.abstol=1e-13"};
   config c;
-  small_config(&c, 2, 5, ex);
+  small_config(&c, 2, 7, ex);
   static fsi_problem P;
   CHECK(fsi_problem_create(&c, &P));
-  double prev = 0, worst = -1e300;
+  double prev = 0, prev_g = 0, worst = -1e300, worst_g = -1e300;
   const int N = getenv("PHYS_NSTEPS") ? atoi(getenv("PHYS_NSTEPS")) : 8;
+  const double tol_g = 1e-8; /* relative: Newton-tolerance level (measured growth <= 1e-12 or negative) */
+  int is_bdf1 = !strcmp(scheme, "bdf1"), tp = !strcmp(kind, "total_pressure") && !strcmp(outlet_kind, kind);
   for (int n = 1; n <= N; n++) {
     P.time = n * c.time.dt;
-    CHECK(fsi_problem_set_bdf(&P, (!strcmp(scheme, "bdf2") && n > 1) ? 2 : 1));
+    CHECK(fsi_problem_set_bdf(&P, (!is_bdf1 && n > 1) ? 2 : 1));
     CHECK(fsi_problem_update_history(&P));
     fsi_newton_result nr;
     CHECK(fsi_newton_solve(&P, &nr));
     CHECK(fsi_advance_history(&P));
-    double e[5];
+    double e[5], eg[5] = {0, 0, 0, 0, 0};
     CHECK(fsi_energy(&P, e));
-    double g = n > 1 ? (e[4] - prev) / prev : 0;
-    if (n > 3 && g > worst) worst = g;
+    if (!is_bdf1) gnorm_energy(&P, eg);
+    double g = n > 1 ? (e[4] - prev) / prev : 0, gg = n > 1 ? (eg[4] - prev_g) / prev_g : 0;
+    if (n >= 3 && g > worst) worst = g;
+    if (n >= 3 && gg > worst_g) worst_g = gg;
     /* p_in = 0 from step 3 on. BDF1 (backward Euler) dissipates the energy (25) at every step, with
-     * either boundary condition. BDF2: the plain energy is not its Lyapunov function (the G-norm is),
-     * it grows at steps 3-4 right after the discontinuous pulse; with total_pressure (eq. 24) it then
-     * decays at every step, while with normal_stress the kinetic energy carried in through the open
-     * sections makes it grow again later (docs/verification-physics.md). */
-    int is_bdf1 = !strcmp(scheme, "bdf1"), tp = !strcmp(kind, "total_pressure") && !strcmp(outlet_kind, kind);
-    if ((is_bdf1 && n >= 3) || (!is_bdf1 && tp && n >= 5))
-      EXPECT(g <= 0, "step %d: energy grows by %+.3e (%s %s)", n, g, kind, scheme);
-    if (util_rank() == 0) printf("step %2d E %.6e (fluid %.3e wall kin %.3e el %.3e) growth %+.3e\n", n, e[4], e[0], e[1], e[2], g);
-    prev = e[4];
+     * either boundary condition. BDF2: the plain energy is not its Lyapunov function, it grows at steps
+     * 3-4 right after the discontinuous pulse; its G-norm E_G does not grow from step 3 on with the
+     * total-pressure sections (eq. 24); with normal_stress the kinetic energy carried in through the
+     * open sections can make it grow (docs/verification-physics.md). */
+    if (is_bdf1 && n >= 3) EXPECT(g <= 0, "step %d: energy grows by %+.3e (%s %s)", n, g, kind, scheme);
+    if (!is_bdf1 && tp && n >= 3)
+      EXPECT(gg <= tol_g, "step %d: BDF2 G-norm energy grows by %+.3e (%s)", n, gg, kind);
+    if (util_rank() == 0)
+      printf("step %2d E %.9e (fluid %.3e wall kin %.3e el %.3e) growth %+.3e | E_G %.9e growth %+.3e | "
+             "Newton %d its |R| %.2e\n",
+             n, e[4], e[0], e[1], e[2], g, eg[4], gg, nr.iterations, nr.rfinal);
+    prev = e[4], prev_g = eg[4];
   }
-  if (util_rank() == 0) printf("energy inlet %s outlet %s %s: largest growth after the pulse %+.3e\n", kind, outlet_kind, scheme, worst);
+  if (util_rank() == 0)
+    printf("energy inlet %s outlet %s %s: largest growth from step 3: E %+.3e, E_G %+.3e\n", kind, outlet_kind,
+           scheme, worst, is_bdf1 ? 0.0 : worst_g);
   fsi_problem_free(&P);
 }
 
