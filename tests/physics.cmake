@@ -9,7 +9,11 @@ if(TARGET lamina_fsi AND EXISTS ${CMAKE_SOURCE_DIR}/fsi/fsi.h)
   lamina_test(NAME physics_total_pressure_fd EXE test_physics RANKS 1 ARGS totalp)
   lamina_test(NAME physics_order_wall EXE test_physics RANKS 1 ARGS order_wall)
 endif()
-# (test_physics order_fsi, the coupled self-convergence, takes ~60 s: run by hand; docs/verification-physics.md)
+# coupled BDF1/BDF2 self-convergence (u and d_s), ~60 s on a loaded 2-core machine
+if(TARGET test_physics)
+  lamina_test(NAME physics_order_fsi EXE test_physics RANKS 1 ARGS order_fsi)
+  set_tests_properties(physics_order_fsi PROPERTIES TIMEOUT 300)
+endif()
 # end to end: `lamina run data/tube.ini` on 2 ranks (short tube, 3 steps, direct solver), then
 # tests/fsi/check_run.py checks steps.csv, probe_theta0.csv and the three XDMF files (meshio).
 if(TARGET lamina AND EXISTS /usr/bin/python3)

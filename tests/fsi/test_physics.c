@@ -7,7 +7,8 @@
  *                            d = a (x, y, 0) equals sum_e h_e a^2 E_e / (2 (1 - nu_e^2)) |e|
  *   test_physics totalp      inlet/outlet kind = total_pressure: Jacobian vs central finite differences
  *   test_physics order_wall  BDF1/BDF2 self-convergence of the wall alone under a smooth internal pressure
- *   test_physics order_fsi   BDF1/BDF2 self-convergence of the coupled problem, smooth inlet (sine2)
+ *   test_physics order_fsi   BDF1/BDF2 self-convergence of the coupled problem, smooth inlet (sine2
+ *                            lasting 2 T_END; env PHYS_T, PHYS_DUR, PHYS_N0, PHYS_DAMP, PHYS_RTOL override)
  *   test_physics energy KIND SCHEME   energy (eq. 25) sequence after a pulse, prints the growth */
 #define _POSIX_C_SOURCE 200809L
 #include <math.h>
@@ -240,15 +241,18 @@ static void run_to_end(int wall_only, int scheme, int N, double *out_ds, double 
   snprintf(sch, sizeof sch, "time.scheme=%s", scheme == 1 ? "bdf1" : "bdf2");
   char dur[64], damp[64];
   snprintf(damp, sizeof damp, "wall.robin_damping=0");
-  snprintf(dur, sizeof dur, "inlet.duration=%.17g", T_END);
+  /* coupled: the sine^2 pulse lasts 2 T_END, so the forcing is smooth over the whole run */
+  double dur_f = getenv("PHYS_DUR") ? atof(getenv("PHYS_DUR")) : wall_only ? 1.0 : 2.0;
+  snprintf(dur, sizeof dur, "inlet.duration=%.17g", T_END * dur_f);
   /* wall alone: the tube.ini wall (E 3e6, rho 1.2), undamped, amplitude 2e3, T0 = 4 ms: its elastic
-   * modes need dt <~ 3e-5 to be in the asymptotic range. Coupled (not registered: too slow for CI,
-   * numbers in docs/verification-physics.md): a slow wall (E/rho 1e4 times smaller, every elastic wave
-   * 100 times slower) with an outer damper, amplitude 20, T0 = 40 ms. */
+   * modes need dt <~ 3e-5 to be in the asymptotic range. Coupled (physics_order_fsi, ~60 s): a slow
+   * wall (E/rho 1e4 times smaller, every elastic wave 100 times slower) with an outer damper,
+   * amplitude 20, T_END = 4 ms, T0 = 8 ms, 4..32 steps (docs/verification-physics.md). */
   if (!wall_only) snprintf(damp, sizeof damp, "wall.robin_damping=%s", getenv("PHYS_DAMP") ? getenv("PHYS_DAMP") : "600");
   const char *ex[] = {dt, sch, "inlet.type=sine2", dur, wall_only ? "inlet.amplitude=2e3" : "inlet.amplitude=20",
                       wall_only ? "wall.young=3e6" : "wall.young=3e4", wall_only ? "wall.density=1.2" : "wall.density=12",
-                      "newton.reltol=1e-9", "newton.abstol=1e-14", damp};
+                      getenv("PHYS_RTOL") ? getenv("PHYS_RTOL") : "newton.reltol=1e-9",
+                      getenv("PHYS_ATOL") ? getenv("PHYS_ATOL") : "newton.abstol=1e-14", damp};
   config c;
   small_config(&c, 2, 10, ex);
   static fsi_problem P;
@@ -305,7 +309,7 @@ static double diff_norm(const double *a, const double *b, int n) {
 }
 
 static void test_order(int wall_only) {
-  T_END = wall_only ? 4e-3 : 4e-2;
+  T_END = 4e-3;
   if (getenv("PHYS_T")) T_END = atof(getenv("PHYS_T"));
   /* sizes: one problem gives the owned counts */
   config c;
