@@ -20,3 +20,25 @@ if(TARGET lamina_precond AND TARGET lamina_fsi)
       WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR} PROCESSORS 2)
   endif()
 endif()
+
+# Eisenstat-Walker forcing and on_failure = continue, through `lamina run` (tiny tube, 2 steps).
+if(TARGET lamina)
+  set(LAMINA_SOLVER_TINY -s mesh.length=1 -s mesh.n_axial=2 -s time.end=1e-3 -s solver.type=facsi
+      -s output.every=1000)
+  foreach(mode ew continue)
+    if(mode STREQUAL "ew")
+      set(extra -s solver.eisenstat_walker=true)
+    else()
+      set(extra -s solver.max_iterations=12 -s solver.on_failure=continue -s newton.max_iterations=30)
+    endif()
+    add_test(NAME solver_${mode}_run COMMAND ${MPIEXEC_EXECUTABLE} --oversubscribe -n 2 $<TARGET_FILE:lamina> run
+             ${CMAKE_SOURCE_DIR}/data/tube.ini ${LAMINA_SOLVER_TINY} ${extra} -s output.directory=solver_${mode})
+    set_tests_properties(solver_${mode}_run PROPERTIES FIXTURES_SETUP solver_${mode} ENVIRONMENT
+      "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1"
+      WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR} PROCESSORS 2)
+    add_test(NAME solver_${mode}_check COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/cli/check_solver_csv.py
+             solver_${mode} ${mode} 2)
+    set_tests_properties(solver_${mode}_check PROPERTIES FIXTURES_REQUIRED solver_${mode}
+      WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+  endforeach()
+endif()
