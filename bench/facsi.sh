@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Issue 4 benchmarks: FaCSI-GMRES on the pressure-wave tube (data/tube.ini).
 #   levels   refinement 1, 2, 3 (the finest > 300,000 DoFs), 1 and 2 ranks
-#   direct   the monolithic direct solve (MUMPS) at the levels it still fits, against FaCSI
+#   direct   the monolithic direct solve (UMFPACK/MUMPS) against FaCSI at refinement 1 (at refinement 2 one
+#            direct step takes minutes and GBs: measured by hand, see bench/results/README.md)
 #   hsweep   membrane thickness h = 0, 5, 10, 20, 40, 60, 80% of the 0.1 cm wall (H = 0.1 - h), 2 ranks
 # Each run covers the first STEPS time steps (default 3). Results: bench/results/facsi_*.{csv,md}.
 set -euo pipefail
@@ -16,7 +17,7 @@ case "$what" in all|levels)
 esac
 case "$what" in all|direct)
   run facsi_direct "$src/data/tube.ini" --steps "$steps" --vary solver.type=direct,facsi \
-    --vary mesh.refinement=1,2 --ranks 2 ;;
+    --vary mesh.refinement=1 --ranks 1,2 ;;
 esac
 case "$what" in all|hsweep)
   run facsi_hsweep "$src/data/tube.ini" --steps "$steps" --set solver.type=facsi --ranks 2 \
