@@ -1,10 +1,14 @@
 /* Shared assertions of the MPI test programs (include after util/util.h):
  *   EXPECT(cond, fmt, ...)  counts a failure in `fails` and prints it (rank 0) with the condition;
  *   CHECK(call)             agrees on the status of a lamina call across ranks and exits 1 on failure
- *                           with the message, so no rank is left waiting. */
+ *                           with the message, so no rank is left waiting;
+ *   lamina_test_compare_files(a, b, min_values, rtol)  0 if the whitespace-separated numbers of the files
+ *                           a and b (e.g. the errors of a 1-rank and a 2-rank run) agree to rtol relative
+ *                           and there are at least min_values of them, 1 otherwise. */
 #ifndef LAMINA_TESTS_LAMINA_TEST_H
 #define LAMINA_TESTS_LAMINA_TEST_H
 
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 
@@ -31,5 +35,25 @@ static int fails = 0;
       exit(1);                                                                     \
     }                                                                              \
   } while (0)
+
+static inline int lamina_test_compare_files(const char *a, const char *b, int min_values, double rtol) {
+  FILE *fa = fopen(a, "r"), *fb = fopen(b, "r");
+  if (!fa || !fb) {
+    fprintf(stderr, "FAIL: cannot open %s or %s\n", a, b);
+    if (fa) fclose(fa);
+    if (fb) fclose(fb);
+    return 1;
+  }
+  double x, y, worst = 0;
+  int n = 0;
+  while (fscanf(fa, "%lg", &x) == 1 && fscanf(fb, "%lg", &y) == 1) {
+    double rel = fabs(x - y) / fmax(fabs(x), 1e-300);
+    if (rel > worst) worst = rel;
+    n++;
+  }
+  fclose(fa), fclose(fb);
+  printf("compare %s %s: %d values, max relative difference %.3e (tolerance %.1e)\n", a, b, n, worst, rtol);
+  return (n >= min_values && worst <= rtol) ? 0 : 1;
+}
 
 #endif

@@ -13,28 +13,8 @@
 
 #include "fsi.h"
 #include "util/util.h"
+#include "lamina_test.h"
 
-static int fails = 0;
-#define EXPECT(c, ...)                                                                 \
-  do {                                                                                 \
-    if (!(c)) {                                                                        \
-      if (util_rank() == 0) {                                                          \
-        fprintf(stderr, "FAIL %s:%d: %s: ", __FILE__, __LINE__, #c);                   \
-        fprintf(stderr, __VA_ARGS__);                                                  \
-        fputc('\n', stderr);                                                           \
-      }                                                                                \
-      fails++;                                                                         \
-    }                                                                                  \
-  } while (0)
-#define CHECK(call)                                                                    \
-  do {                                                                                 \
-    int st_ = util_agree(call);                                                        \
-    if (st_) {                                                                         \
-      if (util_rank() == 0) fprintf(stderr, "error: %s\n", util_error_message());      \
-      util_finalize();                                                                 \
-      exit(1);                                                                         \
-    }                                                                                  \
-  } while (0)
 
 static const char *FIELD[FSI_NFIELDS] = {"u", "p", "d_s", "lambda", "d_f"};
 

@@ -19,28 +19,8 @@
 #include "fluid.h"
 #include "fsi.h"
 #include "util/util.h"
+#include "lamina_test.h"
 
-static int fails = 0;
-#define EXPECT(c, ...)                                                                 \
-  do {                                                                                 \
-    if (!(c)) {                                                                        \
-      if (util_rank() == 0) {                                                          \
-        fprintf(stderr, "FAIL %s:%d: %s: ", __FILE__, __LINE__, #c);                   \
-        fprintf(stderr, __VA_ARGS__);                                                  \
-        fputc('\n', stderr);                                                           \
-      }                                                                                \
-      fails++;                                                                         \
-    }                                                                                  \
-  } while (0)
-#define CHECK(call)                                                                    \
-  do {                                                                                 \
-    int st_ = util_agree(call);                                                        \
-    if (st_) {                                                                         \
-      if (util_rank() == 0) fprintf(stderr, "error: %s\n", util_error_message());      \
-      util_finalize();                                                                 \
-      exit(1);                                                                         \
-    }                                                                                  \
-  } while (0)
 
 /* Small tube (L = 1, 8 x n_axial cells) plus up to 8 extra settings. */
 static void small_config(config *c, int n_axial, int nextra, const char *const *extra) {

@@ -12,28 +12,8 @@
 
 #include "fsi.h"
 #include "util/util.h"
+#include "lamina_test.h"
 
-static int fails = 0;
-#define EXPECT(c, ...)                                                                 \
-  do {                                                                                 \
-    if (!(c)) {                                                                        \
-      if (util_rank() == 0) {                                                          \
-        fprintf(stderr, "FAIL %s:%d: %s: ", __FILE__, __LINE__, #c);                   \
-        fprintf(stderr, __VA_ARGS__);                                                  \
-        fputc('\n', stderr);                                                           \
-      }                                                                                \
-      fails++;                                                                         \
-    }                                                                                  \
-  } while (0)
-#define CHECK(call)                                                                    \
-  do {                                                                                 \
-    int st_ = util_agree(call);                                                        \
-    if (st_) {                                                                         \
-      if (util_rank() == 0) fprintf(stderr, "error: %s\n", util_error_message());      \
-      util_finalize();                                                                 \
-      exit(1);                                                                         \
-    }                                                                                  \
-  } while (0)
 
 /* data/tube.ini shortened to 2 cm (4 axial cells) so the direct reference stays quick. */
 static void tube_config(config *c, const char *solver, const char *rtol, const char *newton_reltol) {

@@ -653,28 +653,9 @@ static int run_time_study(double diffs[2][NDT - 1][3], double orders[2][NDT - 2]
   return 0;
 }
 
-static int fm_compare(const char *a, const char *b) {
-  FILE *fa = fopen(a, "r"), *fb = fopen(b, "r");
-  if (!fa || !fb) {
-    fprintf(stderr, "FAIL: cannot open %s or %s\n", a, b);
-    if (fa) fclose(fa);
-    if (fb) fclose(fb);
-    return 1;
-  }
-  double x, y, worst = 0;
-  int n = 0;
-  while (fscanf(fa, "%lg", &x) == 1 && fscanf(fb, "%lg", &y) == 1) {
-    double rel = fabs(x - y) / fmax(fabs(x), 1e-300);
-    if (rel > worst) worst = rel;
-    n++;
-  }
-  fclose(fa), fclose(fb);
-  printf("compare %s %s: %d values, max relative difference %.3e\n", a, b, n, worst);
-  return (n >= 9 && worst <= 1e-8) ? 0 : 1;
-}
 
 int main(int argc, char **argv) {
-  if (argc == 4 && !strcmp(argv[1], "compare")) return fm_compare(argv[2], argv[3]);
+  if (argc == 4 && !strcmp(argv[1], "compare")) return lamina_test_compare_files(argv[2], argv[3], 9, 1e-8);
   if (argc != 3 || (strcmp(argv[1], "fixed") && strcmp(argv[1], "moving") && strcmp(argv[1], "time"))) {
     fprintf(stderr, "usage: test_fluid_mms fixed|moving|time OUT | compare A B\n");
     return 2;

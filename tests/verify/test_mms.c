@@ -427,26 +427,9 @@ static void mms_free(mms_problem *P) {
   dof_mesh_free(&P->dm);
 }
 
-static int mms_compare(const char *a, const char *b) {
-  FILE *fa = fopen(a, "r"), *fb = fopen(b, "r");
-  if (!fa || !fb) {
-    fprintf(stderr, "FAIL: cannot open %s or %s\n", a, b);
-    return 1;
-  }
-  double x, y, worst = 0;
-  int n = 0;
-  while (fscanf(fa, "%lg", &x) == 1 && fscanf(fb, "%lg", &y) == 1) {
-    double rel = fabs(x - y) / fmax(fabs(x), 1e-300);
-    if (rel > worst) worst = rel;
-    n++;
-  }
-  fclose(fa), fclose(fb);
-  printf("compare %s %s: %d values, max relative difference %.3e\n", a, b, n, worst);
-  return (n >= 6 && worst <= 1e-8) ? 0 : 1;
-}
 
 int main(int argc, char **argv) {
-  if (argc == 4 && !strcmp(argv[1], "compare")) return mms_compare(argv[2], argv[3]);
+  if (argc == 4 && !strcmp(argv[1], "compare")) return lamina_test_compare_files(argv[2], argv[3], 6, 1e-8);
   if (argc != 3 && argc != 4) {
     fprintf(stderr, "usage: test_mms poisson|elasticity|surface OUT [LEVELS] | compare A B\n");
     return 2;
