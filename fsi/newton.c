@@ -89,6 +89,7 @@ static void ml_from_config(const config_facsi_block *b, facsi_block_params *out)
   out->ml.cycles = b->cycles;
   out->ml.sweeps = b->sweeps;
   out->ml.max_levels = b->max_levels;
+  out->ml.threshold = b->threshold;
 }
 
 /* FaCSI parameters from [facsi] (pde_equations and null spaces stay those of facsi_params_default). */

@@ -273,7 +273,7 @@ static const key_entry KEYS[] = {
      .offset = OFF(facsi.shape_derivatives),
      .doc = "Keep the shape-derivative blocks in the preconditioner (FaCSI step 4; only with "
             "newton.shape_derivatives = true)."},
-#define FACSI_BLOCK_KEYS(B, NAME, TYPE, CYCLES, SWEEPS)                                                        \
+#define FACSI_BLOCK_KEYS(B, NAME, TYPE, CYCLES, SWEEPS, THRESHOLD)                                                        \
   {.section = "facsi", .key = #B "_solver", .type = K_ENUM, .unit = "", .def = "ml", .choices = BLOCK_SOLVERS, \
    .offset = OFF(facsi.B.solver), .doc = NAME " sub-solver: `ml` (algebraic multigrid) or `exact` (direct)."}, \
   {.section = "facsi", .key = #B "_type", .type = K_ENUM, .unit = "", .def = TYPE, .choices = ML_TYPES,        \
@@ -287,11 +287,15 @@ static const key_entry KEYS[] = {
   {.section = "facsi", .key = #B "_max_levels", .type = K_INT, .unit = "", .def = "10", .flags = GE | LE,      \
    .min = 1, .max = 20, .offset = OFF(facsi.B.max_levels), .doc = NAME " ML: maximum number of levels."},     \
   {.section = "facsi", .key = #B "_aggregation", .type = K_ENUM, .unit = "", .def = "uncoupled",               \
-   .choices = ML_AGGREGATIONS, .offset = OFF(facsi.B.aggregation), .doc = NAME " ML: aggregation scheme."}
-    FACSI_BLOCK_KEYS(structure, "Structure block S", "sa", "3", "3"),
-    FACSI_BLOCK_KEYS(geometry, "Geometry block G", "sa", "1", "2"),
-    FACSI_BLOCK_KEYS(momentum, "Fluid momentum block F", "nssa", "1", "2"),
-    FACSI_BLOCK_KEYS(schur, "Pressure Schur complement S_p", "sa", "1", "2"),
+   .choices = ML_AGGREGATIONS, .offset = OFF(facsi.B.aggregation), .doc = NAME " ML: aggregation scheme."},                                                                                                   \
+  {.section = "facsi", .key = #B "_threshold", .type = K_DOUBLE, .unit = "", .def = THRESHOLD, .flags = GE | LE,     \
+   .min = 0, .max = 1, .offset = OFF(facsi.B.threshold),                                                       \
+   .doc = NAME " ML: aggregation drop threshold (`aggregation: threshold`): connections weaker than this "    \
+          "fraction are dropped when aggregating (helps thin, anisotropic cells); 0 keeps all."}
+    FACSI_BLOCK_KEYS(structure, "Structure block S", "sa", "3", "3", "0.1"),
+    FACSI_BLOCK_KEYS(geometry, "Geometry block G", "sa", "1", "2", "0"),
+    FACSI_BLOCK_KEYS(momentum, "Fluid momentum block F", "nssa", "1", "2", "0"),
+    FACSI_BLOCK_KEYS(schur, "Pressure Schur complement S_p", "sa", "1", "2", "0"),
 #undef FACSI_BLOCK_KEYS
     /* [probe] */
     {.section = "probe", .key = "angles", .type = K_DLIST, .unit = "degree", .def = "0", .flags = GE | LE,

@@ -148,6 +148,7 @@ typedef struct config_facsi_block {
   int smoother;                    /* CONFIG_SMOOTHER_* */
   int max_levels;
   int aggregation;                 /* CONFIG_AGGREGATION_* */
+  double threshold;                /* ML aggregation drop threshold (0 = keep every connection) */
 } config_facsi_block;
 
 typedef struct config_facsi {
