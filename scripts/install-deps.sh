@@ -3,6 +3,8 @@
 # libopenblas0-serial replaces the reference BLAS behind libblas.so.3 (Debian alternatives): the CHOLMOD
 # supernodal factorisations of S and G run at OpenBLAS speed (docs/facsi.md "Cholesky block solves").
 # Idempotent and non-interactive; run as root (or through sudo).
+# --figures also installs ParaView's pvpython and Xvfb for the 3D views of scripts/figures.py (about 400 MB,
+# so it is not part of the default install; docs/cases.md "Figures").
 # Trilinos is linked through its trilinos_* libraries directly (see CMakeLists.txt),
 # so the extra -dev packages its CMake config would demand are not needed.
 set -euo pipefail
@@ -18,6 +20,12 @@ PKGS=(
   libblas-dev liblapack-dev libopenblas0-serial
   gmsh python3 python3-numpy python3-h5py python3-meshio python3-matplotlib
 )
+for arg in "$@"; do
+  case "$arg" in
+    --figures) PKGS+=(paraview python3-paraview xvfb xauth) ;;
+    *) echo "install-deps: unknown option '$arg' (allowed: --figures)" >&2; exit 2 ;;
+  esac
+done
 missing=()
 for p in "${PKGS[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
