@@ -107,6 +107,50 @@ void mesh_tube_params_default(mesh_tube_params *p);
  * table entries, interface and ring flags. Vertices on circles lie exactly on them. */
 int mesh_tube_create(const mesh_tube_params *p, mesh *m) __attribute__((warn_unused_result));
 
+/* Stenosed and stented artery generators (paper sections 4.2 and 4.3; docs/mesh.md "Stenosis and
+ * stented generators"). The tube parameters give the lumen radius R, the length L, the healthy wall
+ * layers and the cell counts; the plaque is the bump (docs/mesh.md, C^1, compact support)
+ *   b(z, theta) = T f((z - zc) / lz) g((theta - thc) / (Theta / 2)),
+ *   f(s) = cos^2(pi s) for |s| <= 1/2 (else 0),
+ *   g(s) = 1 for |s| <= 1/2, cos^2(pi (|s| - 1/2)) for 1/2 < |s| <= 1 (else 0; theta wrapped to (-pi, pi]).
+ * Stenosis: lumen boundary r = R - b, atheroma R - b < r < R, healthy wall R < r < R + H.
+ * Stented: lumen boundary r = R, atheroma R < r < R + b, healthy wall R + b < r < R + b + H. */
+enum { MESH_STENOSIS_INWARD = 0, MESH_STENOSIS_OUTWARD = 1 };
+typedef struct {
+  mesh_tube_params tube;   /* R, L, healthy layers, cell counts, refinement */
+  int shape;               /* MESH_STENOSIS_INWARD (stenosis) or MESH_STENOSIS_OUTWARD (stented) */
+  double plaque_center;    /* zc (cm) */
+  double plaque_length;    /* lz: axial length of the support (cm) */
+  double plaque_theta;     /* thc: angle of the plaque centre (degrees) */
+  double plaque_angle;     /* Theta: angular extent of the support (degrees, in (0, 360]) */
+  double plaque_thickness; /* T: maximum added thickness (cm) */
+  int n_radial_plaque;     /* cells across the plaque (at refinement 1) */
+} mesh_stenosis_params;
+/* What the generator achieved (measured on the mesh; "exact" = from b analytically). */
+typedef struct {
+  double area_stenosis;       /* 1 - min_z A_lumen(z) / A_0: lumen boundary polygons, A_0 = healthy N-gon */
+  double diameter_stenosis;   /* 1 - sqrt(min_z A_lumen / A_0) (equivalent diameter) */
+  double atheroma_volume;     /* sum of the atheroma tet volumes (cm^3) */
+  double area_stenosis_exact; /* mesh_stenosis_area_exact */
+  double atheroma_volume_exact; /* mesh_stenosis_volume_exact */
+} mesh_stenosis_info;
+
+/* Defaults: the paper's stenosis (R 0.18, L 6, H 0.07, T 0.118, plaque centred, 2 cm long, at 90 deg,
+ * 314 deg wide: about 60 % area stenosis), n_radial_plaque 2, the tube's cell counts. */
+void mesh_stenosis_params_default(mesh_stenosis_params *p);
+/* b(z, theta) in cm (theta in radians). */
+double mesh_stenosis_bump(const mesh_stenosis_params *p, double z, double theta);
+/* Exact atheroma volume: integral of (R^2 - (R - b)^2) / 2 (inward) or ((R + b)^2 - R^2) / 2 (outward)
+ * over theta and z; exact area stenosis 1 - min_z A(z) / (pi R^2) (0 for the outward shape). */
+double mesh_stenosis_volume_exact(const mesh_stenosis_params *p);
+double mesh_stenosis_area_exact(const mesh_stenosis_params *p);
+/* Build the mesh: O-grid lumen (z-extruded, boundary on r = R - b or R), wall columns radially
+ * extruded from the lumen surface (plaque levels merged where b = 0), regions "fluid", "wall0".. and
+ * "atheroma", the tube's five face groups, interface and rings; logs the achieved stenosis and the
+ * atheroma volume (rank 0). info may be NULL. */
+int mesh_stenosis_create(const mesh_stenosis_params *p, mesh *m, mesh_stenosis_info *info)
+    __attribute__((warn_unused_result));
+
 /* Read a Gmsh MSH 4.1 ASCII file: $PhysicalNames, $Entities, $Nodes, $Elements; tets (type 4, or
  * type 11 whose extra nodes are ignored) need a named physical volume, triangles (type 2/9) a named
  * physical surface; names map to the region and boundary tables as described at the top. Errors name
