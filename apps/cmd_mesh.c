@@ -1,4 +1,4 @@
-/* lamina mesh: build (tube generator) or read (Gmsh MSH 4.1) the mesh of a case on rank 0,
+/* lamina mesh: build (tube, stenosis or stented generator) or read (Gmsh MSH 4.1) the mesh of a case on rank 0,
  * partition it with METIS (two balance constraints), distribute it, and write to
  * <output.directory>/ the blocks
  *   mesh.xdmf      all tets as Tetrahedron_10 with cell fields region, kind, partition and the node
@@ -26,7 +26,9 @@ void lamina_cmd_mesh_usage(FILE *f) {
           "usage: lamina mesh CASE.ini [-s section.key=value ...]\n"
           "\n"
           "Build the mesh of the case ([mesh] type = tube: the structured straight-tube generator with\n"
-          "the lumen and the wall layers; type = gmsh: read mesh.file, a Gmsh MSH 4.1 ASCII file), check\n"
+          "the lumen and the wall layers; type = stenosis / stented: the same with the plaque of the\n"
+          "plaque_* keys (region atheroma), printing the achieved stenosis and the atheroma volume;\n"
+          "type = gmsh: read mesh.file, a Gmsh MSH 4.1 ASCII file), check\n"
           "it, partition it over the MPI ranks with METIS ([partition]; two balance constraints, fluid\n"
           "and solid tets) and write to <output.directory>/:\n"
           "  mesh.xdmf      the P2 tets (Tetrahedron_10) with cell fields region, kind, partition and\n"

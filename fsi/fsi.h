@@ -93,7 +93,7 @@ typedef struct fsi_state {
 } fsi_state;
 
 /* ---- case set-up (case.c) ----------------------------------------------------------------------- */
-/* Rank 0: the case's global mesh from [mesh] (tube generator or Gmsh file). */
+/* Rank 0: the case's global mesh from [mesh] (tube, stenosis or stented generator, or Gmsh file). */
 __attribute__((warn_unused_result)) int fsi_case_build_mesh(const config *c, mesh *m);
 /* Inlet pressure p_in(t): the pressure of the boundary named "inlet" (0 if the mesh has none); the
  * inlet_pressure column of steps.csv. */

@@ -6,3 +6,16 @@ lamina_test(NAME mesh_bad_inputs EXE test_mesh ARGS bad LABELS serial)
 lamina_test(NAME mesh_stenosis EXE test_stenosis SOURCES mesh/test_stenosis.c LIBS lamina_mesh ARGS stenosis LABELS serial)
 lamina_test(NAME mesh_stented EXE test_stenosis ARGS stented LABELS serial)
 lamina_test(NAME mesh_stenosis_gmsh EXE test_stenosis ARGS gmsh LABELS serial)
+# a short `lamina run` of the tiny stenosis case (tests/mesh/stenosis_run.ini) on 1 and 2 ranks, and
+# `lamina mesh` of the stented variant (the generator prints the achieved stenosis: 0 for stented).
+set(LAMINA_STENOSIS_RUN ${CMAKE_CURRENT_SOURCE_DIR}/mesh/stenosis_run.ini)
+add_test(NAME mesh_stenosis_run_1rank COMMAND $<TARGET_FILE:lamina> run ${LAMINA_STENOSIS_RUN}
+  -s output.directory=out/stenosis_run_1)
+add_test(NAME mesh_stenosis_run_2ranks COMMAND ${LAMINA_MPIEXEC} -n 2 $<TARGET_FILE:lamina> run ${LAMINA_STENOSIS_RUN}
+  -s output.directory=out/stenosis_run_2)
+set_tests_properties(mesh_stenosis_run_2ranks PROPERTIES PROCESSORS 2)
+add_test(NAME mesh_stented_cli COMMAND sh -c "$<TARGET_FILE:lamina> mesh ${LAMINA_STENOSIS_RUN} -s mesh.type=stented \
+  -s output.directory=out/stented_mesh 2>&1 | grep -q 'stented mesh: area stenosis 0.00 %'")
+set_tests_properties(mesh_stenosis_run_1rank mesh_stenosis_run_2ranks mesh_stented_cli PROPERTIES ENVIRONMENT
+  "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1"
+  WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})

@@ -61,7 +61,7 @@ typedef struct section_entry {
 #define CAP(field) sizeof(((config *)0)->field)
 #define NITEMS(field) (sizeof(((config *)0)->field) / sizeof(((config *)0)->field[0]))
 
-static const char *const MESH_TYPES[] = {"tube", "gmsh", NULL};
+static const char *const MESH_TYPES[] = {"tube", "gmsh", "stenosis", "stented", NULL};
 static const char *const PARTITION_METHODS[] = {"metis", "block", NULL};
 static const char *const TIME_SCHEMES[] = {"bdf2", "bdf1", NULL};
 static const char *const INLET_TYPES[] = {"pulse", "csv", "sine2", NULL};
@@ -109,7 +109,9 @@ static const key_entry KEYS[] = {
     /* [mesh] */
     {.section = "mesh", .key = "type", .type = K_ENUM, .unit = "", .def = "tube", .choices = MESH_TYPES,
      .offset = OFF(mesh.type),
-     .doc = "Mesh source: `tube` builds the straight tube from the keys below, `gmsh` reads `file`."},
+     .doc = "Mesh source: `tube` builds the straight tube from the keys below, `gmsh` reads `file`, "
+            "`stenosis` / `stented` build the tube with the plaque of the `plaque_*` keys protruding into the "
+            "lumen / bulging the wall outward (docs/mesh.md)."},
     {.section = "mesh", .key = "file", .type = K_STRING, .unit = "", .def = "", .flags = F_PATH,
      .offset = OFF(mesh.file), .size = CAP(mesh.file),
      .doc = "Gmsh MSH 4.1 file (physical groups give the region tags); required when type = gmsh."},
@@ -134,6 +136,21 @@ static const key_entry KEYS[] = {
      .doc = "Refinement level: every cell count above is multiplied by this factor."},
     {.section = "mesh", .key = "stats", .type = K_BOOL, .unit = "", .def = "false",
      .offset = OFF(mesh.stats), .doc = "Print mesh statistics (cells, nodes, quality) after building."},
+    {.section = "mesh", .key = "plaque_center", .type = K_DOUBLE, .unit = "cm", .def = "-1",
+     .offset = OFF(mesh.plaque_center),
+     .doc = "Axial centre of the plaque (type = stenosis / stented); negative: length / 2."},
+    {.section = "mesh", .key = "plaque_length", .type = K_DOUBLE, .unit = "cm", .def = "2", .flags = GT,
+     .offset = OFF(mesh.plaque_length), .doc = "Axial length of the plaque's support (inside the tube)."},
+    {.section = "mesh", .key = "plaque_theta", .type = K_DOUBLE, .unit = "deg", .def = "90",
+     .offset = OFF(mesh.plaque_theta), .doc = "Angle of the plaque's centre (from the x axis)."},
+    {.section = "mesh", .key = "plaque_angle", .type = K_DOUBLE, .unit = "deg", .def = "314", .flags = GT | LE,
+     .max = 360, .offset = OFF(mesh.plaque_angle),
+     .doc = "Angular extent of the plaque's support (the default gives about 60 % area stenosis)."},
+    {.section = "mesh", .key = "plaque_thickness", .type = K_DOUBLE, .unit = "cm", .def = "0.118", .flags = GT,
+     .offset = OFF(mesh.plaque_thickness),
+     .doc = "Maximum thickness added by the plaque (< radius for type = stenosis)."},
+    {.section = "mesh", .key = "n_radial_plaque", .type = K_INT, .unit = "", .def = "2", .flags = GE, .min = 1,
+     .offset = OFF(mesh.n_radial_plaque), .doc = "Cells across the plaque (multiplied by refinement)."},
     /* [partition] */
     {.section = "partition", .key = "method", .type = K_ENUM, .unit = "", .def = "metis",
      .choices = PARTITION_METHODS, .offset = OFF(partition.method),
@@ -1320,6 +1337,31 @@ int config_set(config *c, const char *assignment) {
   return 0;
 }
 
+/* Cross-key checks of the plaque (mesh.type = stenosis / stented): support inside the tube, thickness
+ * below the radius for a stenosis (the lumen must stay open). */
+static int plaque_validate(const config *c) {
+  const config_mesh *m = &c->mesh;
+  if (m->type != CONFIG_MESH_STENOSIS && m->type != CONFIG_MESH_STENTED) return 0;
+  const char *type = m->type == CONFIG_MESH_STENOSIS ? "stenosis" : "stented";
+  double zc = m->plaque_center < 0 ? 0.5 * m->length : m->plaque_center;
+  char a[32], b[32], d[32];
+  format_double(zc, a, sizeof a);
+  format_double(m->plaque_length, b, sizeof b);
+  format_double(m->length, d, sizeof d);
+  if (!(zc - 0.5 * m->plaque_length > 0) || !(zc + 0.5 * m->plaque_length < m->length))
+    return UTIL_ERROR(UTIL_ERR_INPUT,
+                      "invalid configuration: [mesh] type = %s: plaque_center = %s with plaque_length = %s puts the "
+                      "plaque outside the tube (length = %s); allowed: plaque_length / 2 < plaque_center < length - "
+                      "plaque_length / 2", type, a, b, d);
+  format_double(m->plaque_thickness, a, sizeof a);
+  format_double(m->radius, b, sizeof b);
+  if (m->type == CONFIG_MESH_STENOSIS && !(m->plaque_thickness < m->radius))
+    return UTIL_ERROR(UTIL_ERR_INPUT,
+                      "invalid configuration: [mesh] type = stenosis: plaque_thickness = %s closes the lumen "
+                      "(radius = %s); allowed: plaque_thickness < radius", a, b);
+  return 0;
+}
+
 int config_validate(const config *c) {
   value *v;
   UTIL_ALLOC(v, 1);
@@ -1346,7 +1388,7 @@ int config_validate(const config *c) {
   const int nw[3] = {c->wall.n_density, c->wall.n_young, c->wall.n_poisson};
   const char *const wk[3] = {"density", "young", "poisson"};
   for (int k = 0; k < 3; k++)
-    if (c->mesh.type == CONFIG_MESH_TUBE && nw[k] != 1 && nw[k] != c->mesh.n_wall_layers)
+    if (c->mesh.type != CONFIG_MESH_GMSH && nw[k] != 1 && nw[k] != c->mesh.n_wall_layers)
       return UTIL_ERROR(UTIL_ERR_INPUT,
                         "invalid configuration: [wall] %s has %d values but [mesh] wall_thickness has %d layers; "
                         "allowed: one value (all layers) or one per layer",
@@ -1359,6 +1401,7 @@ int config_validate(const config *c) {
     return UTIL_ERROR(UTIL_ERR_INPUT,
                       "invalid configuration: [mesh] type = gmsh but [mesh] file is empty; allowed: give the .msh "
                       "file in [mesh] file");
+  UTIL_CHECK(plaque_validate(c));
   return 0;
 }
 

@@ -34,7 +34,7 @@
 #define CONFIG_MAX_BOUNDARIES 64  /* [boundary NAME] sections per configuration */
 
 /* Enumerated values: the integer stored is the index of the name in the table's choice list. */
-enum { CONFIG_MESH_TUBE = 0, CONFIG_MESH_GMSH = 1 };
+enum { CONFIG_MESH_TUBE = 0, CONFIG_MESH_GMSH = 1, CONFIG_MESH_STENOSIS = 2, CONFIG_MESH_STENTED = 3 };
 enum { CONFIG_PARTITION_METIS = 0, CONFIG_PARTITION_BLOCK = 1 };
 enum { CONFIG_TIME_BDF2 = 0, CONFIG_TIME_BDF1 = 1 };
 enum { CONFIG_INLET_PULSE = 0, CONFIG_INLET_CSV = 1, CONFIG_INLET_SINE2 = 2 };
@@ -68,7 +68,7 @@ enum {
 /* output.log_level stores UTIL_LOG_ERROR/WARN/INFO/DEBUG (0..3) from util/util.h. */
 
 typedef struct config_mesh {
-  int type;                        /* CONFIG_MESH_TUBE | CONFIG_MESH_GMSH */
+  int type;                        /* CONFIG_MESH_TUBE | _GMSH | _STENOSIS | _STENTED */
   char file[CONFIG_PATH_MAX];      /* .msh path, resolved against the data file's directory; "" = none */
   double radius;                   /* lumen radius [cm] */
   double length;                   /* tube length [cm] */
@@ -80,6 +80,13 @@ typedef struct config_mesh {
   int n_radial_layer;              /* cells across each wall layer */
   int refinement;                  /* uniform refinement factor applied to all cell counts */
   bool stats;                      /* print mesh statistics */
+  /* plaque of type = stenosis / stented (docs/mesh.md "Stenosis and stented generators") */
+  double plaque_center;            /* axial centre [cm]; < 0: length / 2 */
+  double plaque_length;            /* axial length of the support [cm] */
+  double plaque_theta;             /* angle of the plaque centre [deg] */
+  double plaque_angle;             /* angular extent of the support [deg], (0, 360] */
+  double plaque_thickness;         /* maximum added thickness [cm] */
+  int n_radial_plaque;             /* cells across the plaque (refinement 1) */
 } config_mesh;
 
 typedef struct config_partition {

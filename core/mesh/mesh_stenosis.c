@@ -459,6 +459,7 @@ static void sten_info(const sten *g, const mesh *m, mesh_stenosis_info *info) {
   }
   double a0 = 0.5 * g->N * R * R * sin(2 * M_PI / g->N);
   info->area_stenosis = 1 - amin / a0;
+  if (fabs(info->area_stenosis) < 1e-12) info->area_stenosis = 0; /* no plaque in some plane: exactly 0 */
   info->diameter_stenosis = 1 - sqrt(amin / a0);
   info->atheroma_volume = mesh_region_volume(m, MESH_REGION_ATHEROMA);
   info->area_stenosis_exact = mesh_stenosis_area_exact(p);
