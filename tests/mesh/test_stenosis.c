@@ -7,8 +7,8 @@
  *             default keys give about 60 % area stenosis, two wall layers, bad parameters rejected;
  *   stented:  the same volume convergence, Gamma on the circle r = R to 1e-12, fluid volume = the
  *             inscribed N-gon prism (-> pi R^2 L at second order), outer wall bulges by b;
- *   gmsh:     meshes data/meshes/stenosis.geo (coarse) and reads it: region atheroma with a volume near
- *             the geometry's. */
+ *   gmsh:     meshes data/meshes/stenosis.geo (coarse) and reads it: region atheroma (tag, kind) with the
+ *             volume of the ellipsoid-in-lumen to 5 %, the five face groups. */
 #include "mesh/mesh.h"
 #include "util/util.h"
 
@@ -238,6 +238,23 @@ static void test_bad(void) {
 }
 
 /* ---- gmsh ---------------------------------------------------------------------------------------- */
+/* Volume of the plaque of data/meshes/stenosis.geo: the ellipsoid centred at (0, R, zc) with semi-axes
+ * (AX, AY, AZ) inside the cylinder r < R; midpoint rule in (x, z) on the exact y-extent of each column. */
+static double ellipsoid_in_lumen(void) {
+  const double R = 0.18, AX = 0.15, AY = 0.15, AZ = 0.6; /* as in stenosis.geo */
+  int n = 2000;
+  double v = 0;
+  for (int i = 0; i < n; i++)
+    for (int k = 0; k < n; k++) {
+      double x = AX * (2.0 * (i + 0.5) / n - 1), z = AZ * (2.0 * (k + 0.5) / n - 1);
+      double e = 1 - (x / AX) * (x / AX) - (z / AZ) * (z / AZ);
+      if (e <= 0) continue;
+      double yc = sqrt(R * R - x * x), lo = fmax(R - AY * sqrt(e), -yc), hi = fmin(R + AY * sqrt(e), yc);
+      if (hi > lo) v += hi - lo;
+    }
+  return v * (2 * AX / n) * (2 * AZ / n);
+}
+
 static void test_gmsh(void) {
   char cmd[2048];
   snprintf(cmd, sizeof cmd, "gmsh -3 -format msh41 '%s/data/meshes/stenosis.geo' -o stenosis_geo.msh "
@@ -253,13 +270,11 @@ static void test_gmsh(void) {
   int ia = mesh_region_find(m.region, m.nregion, "atheroma");
   EXPECT(ia >= 0 && m.region[ia].tag == MESH_REGION_ATHEROMA && m.region[ia].kind == MESH_KIND_SOLID);
   EXPECT(mesh_region_find(m.region, m.nregion, "fluid") >= 0 && mesh_region_find(m.region, m.nregion, "wall0") >= 0);
-  double va = mesh_region_volume(&m, MESH_REGION_ATHEROMA);
-  /* stenosis.geo: an ellipsoidal cap, semi-axes 0.6 (z), 0.15 (y), 0.15 (x) centred on the lumen surface
-   * at y = R, cut by the cylinder r < R (the part inside the lumen): volume near half an ellipsoid */
-  double vhalf = 0.5 * 4.0 / 3.0 * M_PI * 0.6 * 0.15 * 0.15;
-  printf("gmsh stenosis.geo: %lld tets, atheroma volume %.4e (half ellipsoid %.4e), %lld interface faces\n",
-         (long long)m.ntet, va, vhalf, (long long)m.niface);
-  EXPECT(va > 0.3 * vhalf && va < vhalf);
+  double va = mesh_region_volume(&m, MESH_REGION_ATHEROMA), vex = ellipsoid_in_lumen();
+  printf("gmsh stenosis.geo: %lld tets, atheroma volume %.5e (geometry %.5e, relative error %.2e), %lld interface "
+         "faces\n", (long long)m.ntet, va, vex, fabs(va / vex - 1), (long long)m.niface);
+  /* 16 elements per 2 pi of curvature (stenosis.geo): chord deficit ~ (2 pi / 16)^2 / 6 = 2.6 % (measured 2.7 %) */
+  EXPECT(fabs(va / vex - 1) < 0.05);
   for (int t = MESH_FACE_INLET; t <= MESH_FACE_OUTER; t++) EXPECT(mesh_boundary_area(&m, t) > 0);
   mesh_free(&m);
 }
