@@ -135,7 +135,7 @@ typedef struct {
   double atheroma_volume_exact; /* mesh_stenosis_volume_exact */
 } mesh_stenosis_info;
 
-/* Defaults: the paper's stenosis (R 0.18, L 6, H 0.07, T 0.118, plaque centred, 2 cm long, at 90 deg,
+/* Defaults: the paper's stenosis (R 0.18, L 6, H 0.07, T 0.118, plaque_center 3 = L/2, 2 cm long, at 90 deg,
  * 314 deg wide: about 60 % area stenosis), n_radial_plaque 2, the tube's cell counts. */
 void mesh_stenosis_params_default(mesh_stenosis_params *p);
 /* b(z, theta) in cm (theta in radians). */

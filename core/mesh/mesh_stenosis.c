@@ -275,10 +275,10 @@ static int sten_vertices(sten *g, mesh *m) {
       double b = mesh_stenosis_bump(g->p, sten_z(g, k), sten_theta(g, j));
       g->b[(int64_t)k * g->N + j] = b < STEN_BTOL * g->p->plaque_thickness ? 0.0 : b;
     }
+  UTIL_ALLOC(g->ref, 3 * g->nvirt); /* freed by mesh_stenosis_create */
+  UTIL_ALLOC(g->map, g->nvirt);
   double *x;
   UTIL_ALLOC(x, 3 * g->nvirt);
-  UTIL_ALLOC(g->ref, 3 * g->nvirt);
-  UTIL_ALLOC(g->map, g->nvirt);
   int st = sten_coords(g, 1, g->ref);
   if (!st) st = sten_coords(g, 0, x);
   for (int64_t v = 0; v < g->nvirt; v++) g->map[v] = v;
