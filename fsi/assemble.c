@@ -203,7 +203,7 @@ static int assemble_wall(fsi_problem *P) {
     UTIL_CHECK(fe_tri_p2_eval(xv, &q2, &W->tri));
     gather(fs, ln, 6, d, de);
     gather(fs, ln, 6, ah, ae);
-    membrane_residual(&W->tri, &P->membrane_tri[e], c_a, de, ae, R);
+    membrane_residual_pts(&W->tri, FSI_MEMBRANE_QP(P, e), c_a, de, ae, R);
     int64_t g[18];
     node_gids(fs, ln, 6, g);
     UTIL_CHECK(la_vec_sum_values(P->res[FSI_DS], 18, g, R));
@@ -307,7 +307,7 @@ int fsi_assemble_structure(fsi_problem *P) {
     double xv[3][3];
     tri_xv(dm, &dm->iface_lnode[6 * e], xv);
     UTIL_CHECK(fe_tri_p2_eval(xv, &q2, &W->tri));
-    membrane_jacobian(&W->tri, &P->membrane_tri[e], c_a, A2);
+    membrane_jacobian_pts(&W->tri, FSI_MEMBRANE_QP(P, e), c_a, A2);
     int64_t g[18];
     node_gids(fs, &dm->iface_lnode[6 * e], 6, g);
     UTIL_CHECK(la_mat_sum_block(S, 18, g, 18, g, &A2[0][0]));
@@ -447,7 +447,8 @@ int fsi_energy_state(fsi_problem *P, const double *u_own, const double *df_own, 
     st = fe_tri_p2_eval(xv, &qm, &W->tri);
     gather(&P->field[FSI_DS], ln, 6, d, de);
     gather(&P->field[FSI_DS], ln, 6, v, ve);
-    e[3] += membrane_elastic_energy(&W->tri, mm, de) + membrane_kinetic_energy(&W->tri, mm, ve);
+    e[3] += membrane_elastic_energy_pts(&W->tri, FSI_MEMBRANE_QP(P, f), de) +
+            membrane_kinetic_energy_pts(&W->tri, FSI_MEMBRANE_QP(P, f), ve);
   }
   la_vec_destroy(&vso);
   UTIL_CHECK(util_agree(st));

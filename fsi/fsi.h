@@ -25,6 +25,7 @@
 
 #include "dof/dof.h"
 #include "membrane.h"
+#include "stent.h"
 #include "registry.h"
 #include "timeint.h"
 #include "wall.h"
@@ -64,6 +65,13 @@ typedef struct fsi_problem {
   membrane_material membrane;          /* the uniform [membrane] material */
   membrane_material *membrane_tri;     /* per local interface triangle (dm.niface): filled at set-up
                                           (uniform from [membrane] today), used by assembly and energy */
+  fsi_stent stent;                     /* [stent] strut pattern (fsi/stent.h; empty when disabled) */
+  membrane_material stent_material;    /* the strut material ([stent] E, nu, rho; [membrane] thickness) */
+  int membrane_npts;                   /* quadrature points per Gamma triangle (membrane_quadrature) */
+  const membrane_material **membrane_qp; /* [e * membrane_npts + q]: the material of point q of triangle e
+                                            (fsi_stent_setup), used by every membrane kernel call */
+  double *stent_frac;                  /* per local Gamma triangle: strut fraction of its quadrature weight
+                                          (NULL when the stent is disabled; interface XDMF field "stent") */
   int shape_derivatives;
   uint64_t mesh_fingerprint;           /* FNV-1a hash of the global mesh (fsi_problem_create; restart check) */
   /* the step being assembled: BDF coefficients and t^{n+1} (fsi_problem_set_bdf / the caller) */
@@ -79,6 +87,9 @@ typedef struct fsi_problem {
   int64_t *dir_u_gid, *dir_s_gid;
   int *dir_u_lid, *dir_s_lid;
 } fsi_problem;
+
+/* Per-quadrature-point membrane materials of local Gamma triangle e (membrane.h *_pts kernels). */
+#define FSI_MEMBRANE_QP(P, e) ((const membrane_material *const *)&(P)->membrane_qp[(size_t)(e) * (P)->membrane_npts])
 
 /* The state of a run (docs/architecture.md): the monolithic X and the BDF history as distributed owned
  * vectors. h[k][0] is level n (the last converged step), h[k][1] level n-1, of history field k:

@@ -39,15 +39,22 @@ static void component_projector(const membrane_material *m, const double n[3], d
       P[i][j] = (i == j ? 1.0 : 0.0) - (m->model == MEMBRANE_INPLANE ? n[i] * n[j] : 0.0);
 }
 
-/* K[3a+i][3b+j] = h ∫ mu (P_ij ga.gb + ga_j gb_i) + lambda ga_i gb_j  (g = surface gradients). */
-void membrane_stiffness(const fe_tri_p2_table *t, const membrane_material *m,
-                        double K[MEMBRANE_NDOF][MEMBRANE_NDOF]) {
+/* The per-triangle kernels below: every quadrature point of the triangle rule gets the material m. */
+static void uniform_points(const fe_tri_p2_table *t, const membrane_material *m, const membrane_material *mq[FE_QUAD_MAX]) {
+  for (int q = 0; q < t->npts; q++) mq[q] = m;
+}
+
+/* K[3a+i][3b+j] = h ∫ mu (P_ij ga.gb + ga_j gb_i) + lambda ga_i gb_j  (g = surface gradients; eq. 24's
+ * a^m, h, mu, lambda and P those of point q's material). */
+void membrane_stiffness_pts(const fe_tri_p2_table *t, const membrane_material *const *mq,
+                            double K[MEMBRANE_NDOF][MEMBRANE_NDOF]) {
   double P[3][3];
   memset(K, 0, sizeof(double) * MEMBRANE_NDOF * MEMBRANE_NDOF);
-  if (m->h == 0.0) return;
-  component_projector(m, t->geom.n, P);
-  const double mu = m->h * m->mu, lam = m->h * m->lambda;
   for (int q = 0; q < t->npts; q++) {
+    const membrane_material *m = mq[q];
+    if (m->h == 0.0) continue;
+    component_projector(m, t->geom.n, P);
+    const double mu = m->h * m->mu, lam = m->h * m->lambda;
     const double w = t->wda[q];
     const double(*g)[3] = t->dphi2[q];
     for (int a = 0; a < 6; a++)
@@ -64,26 +71,49 @@ void membrane_stiffness(const fe_tri_p2_table *t, const membrane_material *m,
         for (int j = 0; j < 3; j++) K[3 * b + j][3 * a + i] = K[3 * a + i][3 * b + j];
 }
 
-void membrane_mass(const fe_tri_p2_table *t, const membrane_material *m, double M[MEMBRANE_NDOF][MEMBRANE_NDOF]) {
+void membrane_stiffness(const fe_tri_p2_table *t, const membrane_material *m,
+                        double K[MEMBRANE_NDOF][MEMBRANE_NDOF]) {
+  const membrane_material *mq[FE_QUAD_MAX];
+  uniform_points(t, m, mq);
+  membrane_stiffness_pts(t, mq, K);
+}
+
+/* M = ∫ ρ_m h φa φb I, ρ_m h of point q's material (eq. 24's m^m). */
+void membrane_mass_pts(const fe_tri_p2_table *t, const membrane_material *const *mq,
+                       double M[MEMBRANE_NDOF][MEMBRANE_NDOF]) {
   double s[6][6] = {{0}};
-  const double c = m->rho * m->h;
   memset(M, 0, sizeof(double) * MEMBRANE_NDOF * MEMBRANE_NDOF);
-  if (c == 0.0) return;
-  for (int q = 0; q < t->npts; q++)
+  for (int q = 0; q < t->npts; q++) {
+    const double c = mq[q]->rho * mq[q]->h;
+    if (c == 0.0) continue;
     for (int a = 0; a < 6; a++)
       for (int b = 0; b < 6; b++) s[a][b] += c * t->wda[q] * t->phi2[q][a] * t->phi2[q][b];
+  }
   for (int a = 0; a < 6; a++)
     for (int b = 0; b < 6; b++)
       for (int i = 0; i < 3; i++) M[3 * a + i][3 * b + i] = s[a][b];
 }
 
-void membrane_jacobian(const fe_tri_p2_table *t, const membrane_material *m, double c_a,
-                       double A[MEMBRANE_NDOF][MEMBRANE_NDOF]) {
+void membrane_mass(const fe_tri_p2_table *t, const membrane_material *m, double M[MEMBRANE_NDOF][MEMBRANE_NDOF]) {
+  const membrane_material *mq[FE_QUAD_MAX];
+  uniform_points(t, m, mq);
+  membrane_mass_pts(t, mq, M);
+}
+
+void membrane_jacobian_pts(const fe_tri_p2_table *t, const membrane_material *const *mq, double c_a,
+                           double A[MEMBRANE_NDOF][MEMBRANE_NDOF]) {
   double M[MEMBRANE_NDOF][MEMBRANE_NDOF];
-  membrane_stiffness(t, m, A);
-  membrane_mass(t, m, M);
+  membrane_stiffness_pts(t, mq, A);
+  membrane_mass_pts(t, mq, M);
   for (int r = 0; r < MEMBRANE_NDOF; r++)
     for (int c = 0; c < MEMBRANE_NDOF; c++) A[r][c] += c_a * M[r][c];
+}
+
+void membrane_jacobian(const fe_tri_p2_table *t, const membrane_material *m, double c_a,
+                       double A[MEMBRANE_NDOF][MEMBRANE_NDOF]) {
+  const membrane_material *mq[FE_QUAD_MAX];
+  uniform_points(t, m, mq);
+  membrane_jacobian_pts(t, mq, c_a, A);
 }
 
 /* Surface displacement gradient G = P (sum_a eta_a ⊗ g_a): the paper's ∇η(I − n⊗n) (P = I) or
@@ -106,14 +136,16 @@ static void membrane_law(const membrane_material *m, const double P[3][3], const
     for (int l = 0; l < 3; l++) Pi[i][l] = m->mu * (G[i][l] + G[l][i]) + m->lambda * tr * P[i][l];
 }
 
-void membrane_residual(const fe_tri_p2_table *t, const membrane_material *m, double c_a,
-                       const double eta[MEMBRANE_NDOF], const double a_hist[MEMBRANE_NDOF],
-                       double R[MEMBRANE_NDOF]) {
+/* R = ∫ ρ_m h (c_a η + a_hist)·ζ + h Π_γ(η):∇_γζ with point q's material (eqs. 11-13). */
+void membrane_residual_pts(const fe_tri_p2_table *t, const membrane_material *const *mq, double c_a,
+                           const double eta[MEMBRANE_NDOF], const double a_hist[MEMBRANE_NDOF],
+                           double R[MEMBRANE_NDOF]) {
   double P[3][3];
   memset(R, 0, sizeof(double) * MEMBRANE_NDOF);
-  if (m->h == 0.0) return;
-  component_projector(m, t->geom.n, P);
   for (int q = 0; q < t->npts; q++) {
+    const membrane_material *m = mq[q];
+    if (m->h == 0.0) continue;
+    component_projector(m, t->geom.n, P);
     const double w = t->wda[q];
     const double(*g)[3] = t->dphi2[q];
     const double *phi = t->phi2[q];
@@ -132,6 +164,14 @@ void membrane_residual(const fe_tri_p2_table *t, const membrane_material *m, dou
   }
 }
 
+void membrane_residual(const fe_tri_p2_table *t, const membrane_material *m, double c_a,
+                       const double eta[MEMBRANE_NDOF], const double a_hist[MEMBRANE_NDOF],
+                       double R[MEMBRANE_NDOF]) {
+  const membrane_material *mq[FE_QUAD_MAX];
+  uniform_points(t, m, mq);
+  membrane_residual_pts(t, mq, c_a, eta, a_hist, R);
+}
+
 void membrane_stress_at(const fe_tri_geom *g, const membrane_material *m, const double s[2],
                         const double eta[MEMBRANE_NDOF], double Pi[3][3]) {
   double P[3][3], phi[6], ref[6][2], grad[6][3], G[3][3];
@@ -142,12 +182,14 @@ void membrane_stress_at(const fe_tri_geom *g, const membrane_material *m, const 
   membrane_law(m, (const double(*)[3])P, (const double(*)[3])G, Pi);
 }
 
-double membrane_elastic_energy(const fe_tri_p2_table *t, const membrane_material *m,
-                               const double eta[MEMBRANE_NDOF]) {
+/* (h/2) ∫ Π_γ(η):ε_γ(η) and (ρ_m h/2) ∫ |v|² (eq. 25) with point q's material. */
+double membrane_elastic_energy_pts(const fe_tri_p2_table *t, const membrane_material *const *mq,
+                                   const double eta[MEMBRANE_NDOF]) {
   double P[3][3], e = 0.0;
-  if (m->h == 0.0) return 0.0;
-  component_projector(m, t->geom.n, P);
   for (int q = 0; q < t->npts; q++) {
+    const membrane_material *m = mq[q];
+    if (m->h == 0.0) continue;
+    component_projector(m, t->geom.n, P);
     double G[3][3], Pi[3][3], s = 0.0;
     surface_grad((const double(*)[3])P, t->dphi2[q], eta, G);
     membrane_law(m, (const double(*)[3])P, (const double(*)[3])G, Pi);
@@ -158,14 +200,28 @@ double membrane_elastic_energy(const fe_tri_p2_table *t, const membrane_material
   return e;
 }
 
-double membrane_kinetic_energy(const fe_tri_p2_table *t, const membrane_material *m,
-                               const double v[MEMBRANE_NDOF]) {
+double membrane_elastic_energy(const fe_tri_p2_table *t, const membrane_material *m,
+                               const double eta[MEMBRANE_NDOF]) {
+  const membrane_material *mq[FE_QUAD_MAX];
+  uniform_points(t, m, mq);
+  return membrane_elastic_energy_pts(t, mq, eta);
+}
+
+double membrane_kinetic_energy_pts(const fe_tri_p2_table *t, const membrane_material *const *mq,
+                                   const double v[MEMBRANE_NDOF]) {
   double e = 0.0;
   for (int q = 0; q < t->npts; q++) {
     double vq[3] = {0, 0, 0};
     for (int a = 0; a < 6; a++)
       for (int i = 0; i < 3; i++) vq[i] += t->phi2[q][a] * v[3 * a + i];
-    e += 0.5 * m->rho * m->h * t->wda[q] * (vq[0] * vq[0] + vq[1] * vq[1] + vq[2] * vq[2]);
+    e += 0.5 * mq[q]->rho * mq[q]->h * t->wda[q] * (vq[0] * vq[0] + vq[1] * vq[1] + vq[2] * vq[2]);
   }
   return e;
+}
+
+double membrane_kinetic_energy(const fe_tri_p2_table *t, const membrane_material *m,
+                               const double v[MEMBRANE_NDOF]) {
+  const membrane_material *mq[FE_QUAD_MAX];
+  uniform_points(t, m, mq);
+  return membrane_kinetic_energy_pts(t, mq, v);
 }

@@ -51,6 +51,24 @@ void membrane_jacobian(const fe_tri_p2_table *t, const membrane_material *m, dou
 void membrane_residual(const fe_tri_p2_table *t, const membrane_material *m, double c_a,
                        const double eta[MEMBRANE_NDOF], const double a_hist[MEMBRANE_NDOF],
                        double R[MEMBRANE_NDOF]);
+/* The same kernels with one material per quadrature point (mq[q], q < t->npts; docs/formulation-structure.md
+ * "Membrane material per quadrature point"): the integrand at point q uses E, ν, ρ, h and the model of
+ * mq[q], so a stent strut narrower than a triangle contributes where it lies (fsi/stent.h). Mass,
+ * stiffness, Jacobian, residual and energies all use the same point-wise material. With every mq[q] equal
+ * to one m the results are bit-identical to the per-triangle kernels above (which call these). */
+void membrane_stiffness_pts(const fe_tri_p2_table *t, const membrane_material *const *mq,
+                            double K[MEMBRANE_NDOF][MEMBRANE_NDOF]);
+void membrane_mass_pts(const fe_tri_p2_table *t, const membrane_material *const *mq,
+                       double M[MEMBRANE_NDOF][MEMBRANE_NDOF]);
+void membrane_jacobian_pts(const fe_tri_p2_table *t, const membrane_material *const *mq, double c_a,
+                           double A[MEMBRANE_NDOF][MEMBRANE_NDOF]);
+void membrane_residual_pts(const fe_tri_p2_table *t, const membrane_material *const *mq, double c_a,
+                           const double eta[MEMBRANE_NDOF], const double a_hist[MEMBRANE_NDOF],
+                           double R[MEMBRANE_NDOF]);
+double membrane_elastic_energy_pts(const fe_tri_p2_table *t, const membrane_material *const *mq,
+                                   const double eta[MEMBRANE_NDOF]);
+double membrane_kinetic_energy_pts(const fe_tri_p2_table *t, const membrane_material *const *mq,
+                                   const double v[MEMBRANE_NDOF]);
 /* Membrane stress Π_γ(η) (3x3, in global coordinates) at reference point s of the triangle with
  * geometry g. For MEMBRANE_INPLANE it is the stress of P∇ηP. */
 void membrane_stress_at(const fe_tri_geom *g, const membrane_material *m, const double s[2],

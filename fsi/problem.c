@@ -137,6 +137,7 @@ int fsi_problem_create(const config *c, fsi_problem *P) {
                                     c->membrane.thickness, MEMBRANE_PAPER, &P->membrane));
   UTIL_ALLOC(P->membrane_tri, P->dm.niface + 1); /* one material per local Gamma triangle: uniform today */
   for (int e = 0; e < P->dm.niface; e++) P->membrane_tri[e] = P->membrane;
+  UTIL_CHECK(fsi_stent_setup(c, P)); /* per-quadrature-point materials (fsi/stent.h) */
   UTIL_CHECK(util_agree(fsi_registry_build(c, P->dm.region, P->dm.nregion, P->dm.boundary, P->dm.nboundary, &P->reg)));
   if (util_rank() == 0) fsi_registry_log(&P->reg);
   UTIL_CHECK(problem_dirichlet(P, FSI_U, PROBLEM_RING, &P->n_dir_u, &P->dir_u_gid, &P->dir_u_lid));
@@ -202,6 +203,7 @@ void fsi_problem_free(fsi_problem *P) {
   }
   free(P->dir_u_gid), free(P->dir_u_lid), free(P->dir_s_gid), free(P->dir_s_lid);
   free(P->membrane_tri);
+  fsi_stent_problem_free(P);
   fsi_scratch_free(&P->ws);
   fsi_registry_free(&P->reg);
   dof_mono_free(&P->mono);

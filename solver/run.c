@@ -212,6 +212,7 @@ static int xdmf_write(fsi_problem *P, const fsi_state *S, xdmf_out *o) {
   if (!st) st = io_xdmf_begin_step(o->iface, S->time);
   if (!st) st = io_xdmf_node_field(o->iface, "displacement", 3, gd);
   if (!st) st = io_xdmf_node_field(o->iface, "lambda", 3, gl);
+  if (!st && P->stent_frac) st = io_xdmf_cell_field(o->iface, "stent", 1, P->stent_frac); /* docs/output.md */
   if (!st) st = io_xdmf_end_step(o->iface);
   if (!st) o->steps++;
   free(pv), free(gd), free(gl), free(region);

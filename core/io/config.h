@@ -110,6 +110,14 @@ typedef struct config_membrane {
   double poisson;                  /* [0, 0.5) */
 } config_membrane;
 
+typedef struct config_stent {     /* stent struts in the membrane (fsi/stent.h, docs/formulation-structure.md) */
+  bool enabled;
+  double start, length;            /* z of the proximal end, axial length [cm] */
+  int rings, crowns, links;        /* zig-zag rings, peaks per ring, axial links per gap (0 = none) */
+  double gap, strut_width;         /* axial gap between rings, strut (and link) width [cm] */
+  double young, density, poisson;  /* strut material [dyne/cm^2], [g/cm^3], [0, 0.5) */
+} config_stent;
+
 typedef struct config_atheroma {   /* material of the MESH_REGION_ATHEROMA solid region */
   double density;                  /* [g/cm^3] */
   double young;                    /* [dyne/cm^2] */
@@ -231,6 +239,7 @@ typedef struct config {
   config_fluid fluid;
   config_wall wall;
   config_membrane membrane;
+  config_stent stent;
   config_atheroma atheroma;
   config_time time;
   config_output output;
