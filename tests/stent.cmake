@@ -1,0 +1,21 @@
+# stent (fsi/stent.h): strut pattern unit checks, the strut area fraction through the membrane quadrature
+# points converging to the exact fraction, bit-identity of the disabled stent, a full stent = a uniform
+# strut membrane, and a 2-step `lamina run` with the stent writing the interface cell field "stent".
+if(TARGET lamina_fsi AND EXISTS ${CMAKE_SOURCE_DIR}/fsi/stent.h)
+  lamina_test(NAME stent_pattern EXE test_stent SOURCES stent/test_stent.c LIBS lamina_solver RANKS 1 ARGS pattern)
+  lamina_test(NAME stent_area EXE test_stent RANKS 1 ARGS area)
+  lamina_test(NAME stent_identical EXE test_stent RANKS 1 ARGS identical)
+  lamina_test(NAME stent_uniform EXE test_stent RANKS 1 ARGS uniform)
+  if(TARGET lamina)
+    add_test(NAME stent_run
+             COMMAND sh -c "rm -rf out_stent_run && ${MPIEXEC_EXECUTABLE} --oversubscribe -n 2 $<TARGET_FILE:lamina> run \
+${CMAKE_SOURCE_DIR}/data/tube.ini -s mesh.length=2 -s mesh.n_axial=8 -s membrane.thickness=0.012 \
+-s stent.enabled=true -s stent.start=0.5 -s stent.length=1 -s stent.rings=3 -s stent.crowns=4 -s stent.gap=0.1 \
+-s stent.links=2 -s stent.strut_width=0.05 -s time.end=1e-3 -s output.directory=out_stent_run \
+-s output.log_level=warn && /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/stent/check_stent_run.py \
+out_stent_run 2 0.475 1.525")
+    set_tests_properties(stent_run PROPERTIES PROCESSORS 2 ENVIRONMENT
+      "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1"
+      WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+  endif()
+endif()
