@@ -14,25 +14,28 @@
 #endif
 
 /* ---- pattern ------------------------------------------------------------------------------------- */
+#define STENT_BAD "invalid configuration: [stent] "
 static int stent_check(const config_stent *c, double radius) {
   if (!(radius > 0) || !isfinite(radius))
-    return UTIL_ERROR(UTIL_ERR_INPUT, "[stent] needs a lumen radius mesh.radius > 0 (got %g)", radius);
+    return UTIL_ERROR(UTIL_ERR_INPUT, STENT_BAD "needs the lumen radius [mesh] radius > 0 (got %g)", radius);
   if (!(c->length > 0) || !isfinite(c->length) || !isfinite(c->start))
-    return UTIL_ERROR(UTIL_ERR_INPUT, "[stent] start = %g, length = %g: length must be > 0", c->start, c->length);
+    return UTIL_ERROR(UTIL_ERR_INPUT, STENT_BAD "start = %g, length = %g; allowed: finite start, length > 0",
+                      c->start, c->length);
   if (c->rings < 1 || c->crowns < 1)
-    return UTIL_ERROR(UTIL_ERR_INPUT, "[stent] rings = %d, crowns = %d: both must be >= 1", c->rings, c->crowns);
+    return UTIL_ERROR(UTIL_ERR_INPUT, STENT_BAD "rings = %d, crowns = %d; allowed: both >= 1", c->rings, c->crowns);
   if (c->links < 0 || c->links > c->crowns)
-    return UTIL_ERROR(UTIL_ERR_INPUT, "[stent] links = %d: allowed 0 .. crowns = %d (one link per facing crown at most)",
-                      c->links, c->crowns);
+    return UTIL_ERROR(UTIL_ERR_INPUT, STENT_BAD "links = %d; allowed: 0 .. crowns = %d (at most one link per facing "
+                      "crown pair)", c->links, c->crowns);
   if (!(c->gap >= 0) || !((c->rings - 1) * c->gap < c->length))
     return UTIL_ERROR(UTIL_ERR_INPUT,
-                      "[stent] gap = %g: must be >= 0 and (rings - 1) * gap = %g less than length = %g (ring height > 0)",
-                      c->gap, (c->rings - 1) * c->gap, c->length);
+                      STENT_BAD "gap = %g with rings = %d leaves no ring height: (rings - 1) * gap = %g >= length = %g; "
+                      "allowed: 0 <= gap < length / (rings - 1)", c->gap, c->rings, (c->rings - 1) * c->gap, c->length);
   if (!(c->strut_width > 0) || !isfinite(c->strut_width))
-    return UTIL_ERROR(UTIL_ERR_INPUT, "[stent] strut_width = %g must be > 0", c->strut_width);
+    return UTIL_ERROR(UTIL_ERR_INPUT, STENT_BAD "strut_width = %g; allowed: > 0", c->strut_width);
   if ((double)c->rings * 2.0 * c->crowns + (double)(c->rings - 1) * c->links > FSI_STENT_MAX_SEGMENTS)
-    return UTIL_ERROR(UTIL_ERR_INPUT, "[stent] rings = %d, crowns = %d, links = %d: more than %d strut segments",
-                      c->rings, c->crowns, c->links, FSI_STENT_MAX_SEGMENTS);
+    return UTIL_ERROR(UTIL_ERR_INPUT, STENT_BAD "rings = %d, crowns = %d, links = %d give more than %d strut segments; "
+                      "allowed: rings * 2 * crowns + (rings - 1) * links <= %d", c->rings, c->crowns, c->links,
+                      FSI_STENT_MAX_SEGMENTS, FSI_STENT_MAX_SEGMENTS);
   return UTIL_OK;
 }
 
@@ -116,9 +119,20 @@ double fsi_stent_distance(const fsi_stent *st, double z, double s) {
   return d;
 }
 
+/* Same test as fsi_stent_distance(st, z, s) <= width/2, with the segments that cannot be that close in z
+ * skipped and an early exit. */
 int fsi_stent_contains_zs(const fsi_stent *st, double z, double s) {
+  const double r = 0.5 * st->width;
   if (!st->enabled || z < st->zmin || z > st->zmax) return 0;
-  return fsi_stent_distance(st, z, s) <= 0.5 * st->width;
+  for (int k = 0; k < st->nseg; k++) {
+    const fsi_stent_segment *g = &st->seg[k];
+    if (z < fmin(g->z[0], g->z[1]) - r || z > fmax(g->z[0], g->z[1]) + r) continue;
+    const double mid = 0.5 * (g->s[0] + g->s[1]);
+    const double sr = s - st->period * floor((s - mid) / st->period + 0.5);
+    for (int img = -1; img <= 1; img++)
+      if (segment_distance(g, z, sr + img * st->period) <= r) return 1;
+  }
+  return 0;
 }
 
 int fsi_stent_contains(const fsi_stent *st, const double x[3]) {
@@ -170,8 +184,44 @@ static int stent_setup_local(const config *c, fsi_problem *P) {
   return UTIL_OK;
 }
 
+/* Rank 0 logs the strut share of Γ the quadrature points see against the capsule sum of the pattern
+ * (an upper bound of its area, the crown overlaps counted twice); no point on a strut is a warning. */
+static int stent_local_area(const fsi_problem *P, double a[2]) {
+  fe_quad q;
+  fe_tri_p2_table t;
+  UTIL_CHECK(membrane_quadrature(&q));
+  for (int e = 0; e < P->dm.niface; e++) {
+    double xv[3][3];
+    for (int k = 0; k < 3; k++)
+      for (int c = 0; c < 3; c++) xv[k][c] = P->dm.node_xyz[3 * P->dm.iface_lnode[6 * e + k] + c];
+    UTIL_CHECK(fe_tri_p2_eval(xv, &q, &t));
+    a[0] += P->stent_frac[e] * t.area, a[1] += t.area;
+  }
+  return UTIL_OK;
+}
+
+static int stent_report(const fsi_problem *P) {
+  const fsi_stent *st = &P->stent;
+  double a[2] = {0, 0}, nominal = 0; /* strut area seen, Γ area */
+  UTIL_CHECK(util_agree(stent_local_area(P, a)));
+  UTIL_CHECK(util_allreduce_sum_double(a, 2));
+  for (int k = 0; k < st->nseg; k++) {
+    const fsi_stent_segment *g = &st->seg[k];
+    nominal += st->width * hypot(g->z[1] - g->z[0], g->s[1] - g->s[0]) + 0.25 * M_PI * st->width * st->width;
+  }
+  util_log(UTIL_LOG_INFO, "stent: %d rings x %d crowns, %d links per gap, %d segments; the membrane quadrature points "
+           "put %.4g cm^2 of Gamma (%.3g %%) on struts (capsule sum of the pattern %.4g cm^2)", st->rings, st->crowns,
+           st->links, st->nseg, a[0], a[1] > 0 ? 100.0 * a[0] / a[1] : 0.0, nominal);
+  if (!(a[0] > 0))
+    util_log(UTIL_LOG_WARN, "stent: no membrane quadrature point lies on a strut (stent.start = %g, length = %g, "
+             "strut_width = %g): the stent has no effect; check its position or refine Gamma", st->start, st->length,
+             st->width);
+  return UTIL_OK;
+}
+
 int fsi_stent_setup(const config *c, fsi_problem *P) {
   UTIL_CHECK(util_agree(stent_setup_local(c, P)));
+  if (P->stent.enabled) UTIL_CHECK(stent_report(P));
   return UTIL_OK;
 }
 

@@ -12,10 +12,23 @@ if(TARGET lamina_fsi AND EXISTS ${CMAKE_SOURCE_DIR}/fsi/stent.h)
 ${CMAKE_SOURCE_DIR}/data/tube.ini -s mesh.length=2 -s mesh.n_axial=8 -s membrane.thickness=0.012 \
 -s stent.enabled=true -s stent.start=0.5 -s stent.length=1 -s stent.rings=3 -s stent.crowns=4 -s stent.gap=0.1 \
 -s stent.links=2 -s stent.strut_width=0.05 -s time.end=1e-3 -s output.directory=out_stent_run \
--s output.log_level=warn && /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/stent/check_stent_run.py \
+-s output.log_level=info && /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/stent/check_stent_run.py \
 out_stent_run 2 0.475 1.525")
     set_tests_properties(stent_run PROPERTIES PROCESSORS 2 ENVIRONMENT
       "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1"
       WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
   endif()
+endif()
+# bad [stent] input: exit status 2 with a message naming the key, on all ranks together
+if(TARGET lamina)
+  set(LAMINA_STENT_STATUS ${CMAKE_CURRENT_SOURCE_DIR}/provenance/expect_status.sh)
+  add_test(NAME stent_bad_thickness COMMAND ${LAMINA_STENT_STATUS} 2 "stent.enabled = true needs membrane.thickness > 0"
+           $<TARGET_FILE:lamina> run ${CMAKE_SOURCE_DIR}/data/tube.ini -s stent.enabled=true -s output.directory=out_stent_bad)
+  add_test(NAME stent_bad_gap_2ranks COMMAND ${LAMINA_STENT_STATUS} 2 "\\[stent\\] gap = 0.5 with rings = 6"
+           ${MPIEXEC_EXECUTABLE} --oversubscribe -n 2 $<TARGET_FILE:lamina> run ${CMAKE_SOURCE_DIR}/data/tube.ini
+           -s stent.enabled=true -s membrane.thickness=0.012 -s stent.gap=0.5 -s output.directory=out_stent_bad2)
+  set_tests_properties(stent_bad_thickness stent_bad_gap_2ranks PROPERTIES ENVIRONMENT
+    "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1"
+    WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+  set_tests_properties(stent_bad_gap_2ranks PROPERTIES PROCESSORS 2)
 endif()
