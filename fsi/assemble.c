@@ -136,7 +136,8 @@ static int assemble_sections(fsi_problem *P, int jac) {
     const fsi_registry_boundary_info *b = fsi_registry_boundary(&P->reg, dm->face_tag[f]);
     if (!b || !fsi_registry_condition_is_fluid(b->condition)) continue;
     int total = b->condition == CONFIG_COND_TOTAL_PRESSURE;
-    double pv = fsi_registry_pressure(b, P->time), xv[3][3], Rf[18];
+    /* the load of the step [t^n, t^{n+1}] (docs/registry.md "Waveforms": a pulse's step average) */
+    double pv = fsi_registry_pressure_step(b, P->time - P->bdf.dt, P->time), xv[3][3], Rf[18];
     if (pv == 0.0 && !total) continue;
     const int *ln = &dm->face_lnode[6 * f];
     tri_xv(dm, ln, xv);

@@ -95,9 +95,11 @@ typedef struct fsi_state {
 /* ---- case set-up (case.c) ----------------------------------------------------------------------- */
 /* Rank 0: the case's global mesh from [mesh] (tube generator or Gmsh file). */
 __attribute__((warn_unused_result)) int fsi_case_build_mesh(const config *c, mesh *m);
-/* Inlet pressure p_in(t): the pressure of the boundary named "inlet" (0 if the mesh has none); the
- * inlet_pressure column of steps.csv. */
+/* Inlet pressure p_in(t): the point value of the boundary named "inlet" (0 if the mesh has none). */
 double fsi_problem_inlet_pressure(const fsi_problem *P, double t);
+/* The inlet load of the step just assembled, [P->time - P->bdf.dt, P->time] (fsi_registry_pressure_step:
+ * a pulse's step average); the inlet_pressure column of steps.csv. */
+double fsi_problem_inlet_load(const fsi_problem *P);
 
 /* ---- problem (problem.c) [collective] ------------------------------------------------------------ */
 /* Build mesh (rank 0), distribute, fields, monolithic map, block graphs and matrices, Dirichlet sets,

@@ -184,6 +184,11 @@ double fsi_problem_inlet_pressure(const fsi_problem *P, double t) {
   return b && fsi_registry_condition_is_fluid(b->condition) ? fsi_registry_pressure(b, t) : 0.0;
 }
 
+double fsi_problem_inlet_load(const fsi_problem *P) {
+  const fsi_registry_boundary_info *b = fsi_registry_boundary(&P->reg, MESH_FACE_INLET);
+  return b ? fsi_registry_pressure_step(b, P->time - P->bdf.dt, P->time) : 0.0;
+}
+
 int64_t fsi_problem_ndof(const fsi_problem *P, int f) { return P->field[f].nglobal; }
 
 void fsi_problem_free(fsi_problem *P) {

@@ -200,7 +200,7 @@ typedef struct {
   int condition;      /* CONFIG_COND_*, -1 = none yet */
   int auto_robin;     /* outer_wall default: robin if a Robin coefficient is > 0, else free */
   int waveform;
-  double pressure, amplitude, duration, ks, cs;
+  double pressure, amplitude, duration, ks, cs, ramp;
   int periodic;
   char file[CONFIG_PATH_MAX];
   char file_origin[2 * CONFIG_PATH_MAX + 256]; /* the key that gave `file` (messages) */
@@ -216,6 +216,7 @@ static void reg_boundary_default(const config *c, const char *name, reg_bnd *e) 
     e->condition = c->inlet.kind;
     e->waveform = c->inlet.type >= 0 && c->inlet.type <= 2 ? wave_of_type[c->inlet.type] : -1;
     e->amplitude = c->inlet.amplitude, e->duration = c->inlet.duration, e->periodic = c->inlet.periodic;
+    e->ramp = c->inlet.ramp;
     snprintf(e->file, sizeof e->file, "%s", c->inlet.file);
     snprintf(e->file_origin, sizeof e->file_origin, "[inlet] file = %s", c->inlet.file);
   } else if (!strcmp(name, "outlet")) {
@@ -238,6 +239,7 @@ static void reg_boundary_apply(const config *c, const config_boundary *s, reg_bn
   if (set & CONFIG_BOUNDARY_AMPLITUDE) e->amplitude = s->amplitude;
   if (set & CONFIG_BOUNDARY_DURATION) e->duration = s->duration;
   if (set & CONFIG_BOUNDARY_PERIODIC) e->periodic = s->periodic;
+  if (set & CONFIG_BOUNDARY_RAMP) e->ramp = s->ramp;
   if (set & CONFIG_BOUNDARY_ROBIN_STIFFNESS) e->ks = s->robin_stiffness;
   if (set & CONFIG_BOUNDARY_ROBIN_DAMPING) e->cs = s->robin_damping;
   if (set & CONFIG_BOUNDARY_FILE) {
@@ -254,7 +256,7 @@ static unsigned reg_keys_applying(int condition, int waveform) {
   unsigned a = CONFIG_BOUNDARY_CONDITION;
   if (condition == CONFIG_COND_ROBIN) a |= CONFIG_BOUNDARY_ROBIN_STIFFNESS | CONFIG_BOUNDARY_ROBIN_DAMPING;
   if (!fsi_registry_condition_is_fluid(condition)) return a;
-  a |= CONFIG_BOUNDARY_WAVEFORM;
+  a |= CONFIG_BOUNDARY_WAVEFORM | CONFIG_BOUNDARY_RAMP;
   if (waveform == CONFIG_WAVE_CONSTANT) a |= CONFIG_BOUNDARY_PRESSURE;
   if (waveform == CONFIG_WAVE_PULSE || waveform == CONFIG_WAVE_SINE2) a |= CONFIG_BOUNDARY_AMPLITUDE | CONFIG_BOUNDARY_DURATION;
   if (waveform == CONFIG_WAVE_CSV) a |= CONFIG_BOUNDARY_FILE | CONFIG_BOUNDARY_PERIODIC;
@@ -271,6 +273,7 @@ static const struct {
     {CONFIG_BOUNDARY_DURATION, "duration", "condition normal_stress or total_pressure with waveform = pulse or sine2"},
     {CONFIG_BOUNDARY_FILE, "file", "condition normal_stress or total_pressure with waveform = csv"},
     {CONFIG_BOUNDARY_PERIODIC, "periodic", "condition normal_stress or total_pressure with waveform = csv"},
+    {CONFIG_BOUNDARY_RAMP, "ramp", "condition normal_stress or total_pressure"},
     {CONFIG_BOUNDARY_ROBIN_STIFFNESS, "robin_stiffness", "condition = robin"},
     {CONFIG_BOUNDARY_ROBIN_DAMPING, "robin_damping", "condition = robin"},
 };
@@ -330,7 +333,7 @@ static int reg_boundary_waveform(const mesh_boundary *b, const reg_bnd *e, fsi_r
                       !strcmp(b->name, "inlet") ? " or [inlet]" : "");
   fsi_waveform_params p = {.type = e->waveform, .value = e->pressure, .amplitude = e->amplitude,
                            .duration = e->duration, .file = e->file, .periodic = e->periodic,
-                           .origin = e->file_origin};
+                           .ramp = e->ramp, .origin = e->file_origin};
   int st = fsi_waveform_init(&p, &out->pressure);
   if (st == UTIL_ERR_IO) { /* a data-file setting naming a missing file: an input error */
     char *msg = strdup(util_error_message());
@@ -438,6 +441,10 @@ double fsi_registry_pressure(const fsi_registry_boundary_info *b, double t) {
   return fsi_registry_condition_is_fluid(b->condition) ? fsi_waveform_eval(&b->pressure, t) : 0.0;
 }
 
+double fsi_registry_pressure_step(const fsi_registry_boundary_info *b, double t0, double t1) {
+  return fsi_registry_condition_is_fluid(b->condition) ? fsi_waveform_step(&b->pressure, t0, t1) : 0.0;
+}
+
 int fsi_registry_tags_match(const fsi_registry *r, const int *tags, int ntags, unsigned cond_mask) {
   for (int i = 0; i < ntags; i++) {
     const fsi_registry_boundary_info *b = fsi_registry_boundary(r, tags[i]);
@@ -463,9 +470,9 @@ static void reg_log_boundary(const fsi_registry_boundary_info *b) {
              fsi_registry_condition_name(b->condition), reg_from(b->from));
   else
     util_log(UTIL_LOG_INFO, "  boundary %-12s (tag %2d, %s): %s, waveform %s (p %g, amplitude %g, duration %g, "
-             "%d csv rows%s) (%s)", b->name, b->tag, reg_kind_faces(b->kind), fsi_registry_condition_name(b->condition),
-             reg_wave_name(w->type), w->value, w->amplitude, w->duration, w->n, w->periodic ? ", periodic" : "",
-             reg_from(b->from));
+             "%d csv rows%s, ramp %g s) (%s)", b->name, b->tag, reg_kind_faces(b->kind),
+             fsi_registry_condition_name(b->condition), reg_wave_name(w->type), w->value, w->amplitude, w->duration,
+             w->n, w->periodic ? ", periodic" : "", w->ramp, reg_from(b->from));
 }
 
 void fsi_registry_log(const fsi_registry *r) {

@@ -11,7 +11,7 @@
  *             atheroma -> [atheroma]
  *             fluid regions carry no wall material; any other solid region needs [region NAME] young
  *   boundaries: inlet       -> [inlet] (condition from kind, waveform from type, amplitude, duration,
- *                              file, periodic)
+ *                              file, periodic, ramp)
  *               outlet      -> [outlet] (condition from kind, constant pressure)
  *               wall_inlet, wall_outlet -> clamped
  *               outer_wall  -> robin with [wall] robin_stiffness/robin_damping, free when both are 0
@@ -81,6 +81,9 @@ int fsi_registry_nboundary(const fsi_registry *r);
 int fsi_registry_wall_material(const fsi_registry *r, int tag, wall_material *m) __attribute__((warn_unused_result));
 /* p(t) of a fluid face group (0 for solid conditions). */
 double fsi_registry_pressure(const fsi_registry_boundary_info *b, double t);
+/* The load of the time step [t0, t1] of a fluid face group (fsi_waveform_step: the step average of a
+ * pulse, else p(t1)); 0 for solid conditions. */
+double fsi_registry_pressure_step(const fsi_registry_boundary_info *b, double t0, double t1);
 /* Conditions: 1 if fluid-face (normal_stress, total_pressure), 0 if solid-face; and a name. */
 int fsi_registry_condition_is_fluid(int condition);
 const char *fsi_registry_condition_name(int condition);

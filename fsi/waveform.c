@@ -1,5 +1,5 @@
-/* waveform: p(t) of a boundary group (waveform.h). Ported from fsi_case_inlet_* (fsi/case.c) with the
- * same conventions, so the [inlet] results do not change. */
+/* waveform: p(t) of a boundary group (waveform.h). Ported from fsi_case_inlet_* (fsi/case.c); the ramp
+ * and the step load of a pulse (fsi_waveform_step) are documented in docs/registry.md "Waveforms". */
 #include "waveform.h"
 
 #include <errno.h>
@@ -70,6 +70,7 @@ int fsi_waveform_init(const fsi_waveform_params *p, fsi_waveform *w) {
   w->amplitude = p->amplitude;
   w->duration = p->duration;
   w->periodic = p->periodic;
+  w->ramp = p->ramp > 0 ? p->ramp : 0.0;
   if (w->type != CONFIG_WAVE_CSV) return UTIL_OK;
   if (!p->file || !*p->file)
     return UTIL_ERROR(UTIL_ERR_INPUT, "%s: waveform csv needs a file (columns time,pressure)",
@@ -95,7 +96,8 @@ static double waveform_table(const fsi_waveform *w, double t) {
   return (1 - s) * w->p[lo] + s * w->p[hi];
 }
 
-double fsi_waveform_eval(const fsi_waveform *w, double t) {
+/* p(t) without the ramp. */
+static double waveform_shape(const fsi_waveform *w, double t) {
   switch (w->type) {
   case CONFIG_WAVE_CONSTANT: return w->value;
   case CONFIG_WAVE_PULSE: return t < w->duration * (1 - 1e-9) ? w->amplitude : 0.0;
@@ -106,6 +108,45 @@ double fsi_waveform_eval(const fsi_waveform *w, double t) {
   }
   default: return waveform_table(w, t);
   }
+}
+
+/* Ramp r(t) = (1 - cos(pi t / T)) / 2 on (0, T) (docs/registry.md "Ramp"): r(0) = 0, r(T) = 1,
+ * r'(0) = r'(T) = 0, so r p is C1 where p is. */
+double fsi_waveform_ramp(double T, double t) {
+  if (!(T > 0) || t >= T) return 1.0;
+  if (t <= 0) return 0.0;
+  return 0.5 * (1.0 - cos(M_PI * t / T));
+}
+
+double fsi_waveform_ramp_integral(double T, double t) {
+  if (t <= 0) return 0.0;
+  if (!(T > 0)) return t;
+  if (t >= T) return t - 0.5 * T;
+  return 0.5 * t - T / (2.0 * M_PI) * sin(M_PI * t / T);
+}
+
+double fsi_waveform_eval(const fsi_waveform *w, double t) {
+  double p = waveform_shape(w, t);
+  return w->ramp > 0 ? fsi_waveform_ramp(w->ramp, t) * p : p;
+}
+
+/* Step average of the pulse amplitude on [0, duration) over [t0, t1], ramp included:
+ *   (amplitude / (t1 - t0)) (R(b) - R(a)),  a = max(t0, 0), b = min(t1, duration),
+ * R the ramp's antiderivative (R(t) = t without ramp). Overlap fractions within 1e-12 of 0 or 1 are
+ * snapped (the round-off of t^n = t^{n+1} - dt must not load a step that only touches the pulse). */
+static double waveform_pulse_step(const fsi_waveform *w, double t0, double t1) {
+  double h = t1 - t0, a = fmax(t0, 0.0), b = fmin(t1, w->duration);
+  if (!(b > a)) return 0.0;
+  double frac = (b - a) / h;
+  if (frac < 1e-12) return 0.0;
+  if (frac > 1.0 - 1e-12) a = t0, b = t1; /* the whole step lies in the pulse */
+  if (!(w->ramp > 0)) return w->amplitude * (b - a) / h;
+  return w->amplitude * (fsi_waveform_ramp_integral(w->ramp, b) - fsi_waveform_ramp_integral(w->ramp, a)) / h;
+}
+
+double fsi_waveform_step(const fsi_waveform *w, double t0, double t1) {
+  if (w->type != CONFIG_WAVE_PULSE || !(t1 > t0)) return fsi_waveform_eval(w, t1);
+  return waveform_pulse_step(w, t0, t1);
 }
 
 void fsi_waveform_free(fsi_waveform *w) {

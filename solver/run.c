@@ -11,6 +11,7 @@
 #include <string.h>
 #include <unistd.h>
 
+#include "fsi/flux.h"
 #include "io/checkpoint.h"
 #include "io/csv.h"
 #include "io/provenance.h"
@@ -254,6 +255,7 @@ typedef struct run_ctx {
   solver s;
   fsi_state S;
   io_csv *steps, *newton;
+  fsi_flux flux;      /* steps.csv Q_<name>, p_<name>, dp columns (fsi/flux.h) */
   probe pr[CONFIG_MAX_PROBES];
   int npr;
   xdmf_out xo;
@@ -283,6 +285,20 @@ static const char NEWTON_HEADER[] =
     "step,newton_iteration,residual,gmres_iterations,gmres_residual,gmres_rtol,prec_setup_seconds,gmres_seconds,"
     "scaled_residual,field,attempt,substep,dt";
 
+/* steps.csv: STEPS_HEADER, then Q_<name>, p_<name> per fluid face group and dp (fsi/flux.h; the same
+ * columns on a restart, since they follow from the mesh's groups). */
+static int run_open_steps(run_ctx *r, const char *path) {
+  UTIL_CHECK(fsi_flux_setup(r->P, &r->flux));
+  size_t size = sizeof STEPS_HEADER + (size_t)r->flux.n * (2 * MESH_NAME_MAX + 8) + 8;
+  char *header = util_calloc(size, 1);
+  if (!header) return UTIL_ERROR(UTIL_ERR_MEMORY, "steps.csv: no memory for the header (%zu bytes)", size);
+  memcpy(header, STEPS_HEADER, sizeof STEPS_HEADER);
+  int st = fsi_flux_header(&r->flux, header, size);
+  if (!st) st = io_csv_open(path, header, r->restarted, &r->steps);
+  free(header);
+  return st ? util_error_trace(st, __func__, __FILE__, __LINE__) : UTIL_OK;
+}
+
 /* steps.csv, newton.csv, probes and XDMF; on a restart they continue after the checkpoint's step. */
 static int run_open_outputs(run_ctx *r) {
   const config *c = &r->P->cfg;
@@ -290,7 +306,7 @@ static int run_open_outputs(run_ctx *r) {
   double last = (double)r->S.step;
   snprintf(path, sizeof path, "%s/steps.csv", c->output.directory);
   if (r->restarted) UTIL_CHECK(io_csv_truncate_after(path, last));
-  UTIL_CHECK(io_csv_open(path, STEPS_HEADER, r->restarted, &r->steps));
+  UTIL_CHECK(run_open_steps(r, path));
   if (c->solver.type == CONFIG_SOLVER_FACSI) {
     snprintf(path, sizeof path, "%s/newton.csv", c->output.directory);
     if (r->restarted) UTIL_CHECK(io_csv_truncate_after(path, last));
@@ -312,6 +328,7 @@ static int run_close_outputs(run_ctx *r) {
   }
   r->npr = 0;
   if ((s = io_csv_close(&r->steps)) && !st) st = s;
+  fsi_flux_free(&r->flux);
   if (r->newton && (s = io_csv_close(&r->newton)) && !st) st = s;
   return st;
 }
@@ -356,10 +373,18 @@ static int run_step_outputs(run_ctx *r, const solver_newton_result *nr, double w
   double e[5] = {0};
   UTIL_CHECK(fsi_energy(P, &r->S, e));
   double mean = nr->iterations > 0 ? (double)nr->linear_iterations / nr->iterations : 0;
-  double row[17] = {(double)r->S.step, r->S.time, nr->iterations, nr->linear_iterations, nr->r0, nr->rfinal, wall,
-                    nr->assembly_seconds, nr->solve_seconds, e[4], fsi_problem_inlet_pressure(P, r->S.time),
-                    mean, nr->prec_setup_seconds, nr->gmres_seconds, retries, dt_min, substeps};
-  UTIL_CHECK(io_csv_row(r->steps, 17, row));
+  UTIL_CHECK(fsi_flux_compute(P, r->S.X, &r->flux));
+  double base[17] = {(double)r->S.step, r->S.time, nr->iterations, nr->linear_iterations, nr->r0, nr->rfinal, wall,
+                     nr->assembly_seconds, nr->solve_seconds, e[4], fsi_problem_inlet_load(P),
+                     mean, nr->prec_setup_seconds, nr->gmres_seconds, retries, dt_min, substeps};
+  int nf = fsi_flux_ncols(&r->flux);
+  double *row = util_calloc((size_t)(17 + nf), sizeof *row);
+  if (!row) return UTIL_ERROR(UTIL_ERR_MEMORY, "steps.csv: no memory for a row of %d values", 17 + nf);
+  memcpy(row, base, sizeof base);
+  fsi_flux_row(&r->flux, row + 17);
+  int st = io_csv_row(r->steps, 17 + nf, row);
+  free(row);
+  UTIL_CHECK(st);
   char gl[256] = "", rt[128] = "";
   if (c->solver.type == CONFIG_SOLVER_FACSI) {
     char its[200];

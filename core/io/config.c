@@ -206,7 +206,8 @@ static const key_entry KEYS[] = {
     {.section = "inlet", .key = "amplitude", .type = K_DOUBLE, .unit = "dyne/cm^2", .def = "1.33e4",
      .offset = OFF(inlet.amplitude), .doc = "Pulse inlet pressure (paper 4.1: 1.33e4 = 10 mmHg)."},
     {.section = "inlet", .key = "duration", .type = K_DOUBLE, .unit = "s", .def = "0.003", .flags = GE,
-     .offset = OFF(inlet.duration), .doc = "Pulse length: p_in = amplitude for t < duration."},
+     .offset = OFF(inlet.duration), .doc = "Pulse length: p_in = amplitude on [0, duration); a step loads its average over [t^n, t^{n+1}], so "
+            "the impulse is amplitude x duration for any dt (docs/registry.md \"Waveforms\")."},
     {.section = "inlet", .key = "file", .type = K_STRING, .unit = "", .def = "", .flags = F_PATH,
      .offset = OFF(inlet.file), .size = CAP(inlet.file),
      .doc = "CSV waveform (header line, then rows time,pressure with increasing time); required when type = csv."},
@@ -217,6 +218,9 @@ static const key_entry KEYS[] = {
      .offset = OFF(inlet.kind),
      .doc = "`normal_stress`: sigma n = -p_in n; `total_pressure`: the paper's eq. 24 load "
             "-int (p_in - rho/2 |u|^2) v.n (dynamic pressure, exact Jacobian)."},
+    {.section = "inlet", .key = "ramp", .type = K_DOUBLE, .unit = "s", .def = "0", .flags = GE,
+     .offset = OFF(inlet.ramp),
+     .doc = "Start-up ramp T: p_in(t) multiplied by (1 - cos(pi t / T)) / 2 for t < T (C1); 0 = none."},
     /* [outlet] */
     {.section = "outlet", .key = "pressure", .type = K_DOUBLE, .unit = "dyne/cm^2", .def = "0",
      .offset = OFF(outlet.pressure), .doc = "Constant outlet pressure p_out."},
@@ -390,6 +394,10 @@ static const key_entry BOUNDARY_KEYS[] = {
     {.section = "boundary", .key = "robin_damping", .type = K_DOUBLE, .unit = "dyne s/cm^3", .def = "0",
      .flags = GE, .offset = BOFF(robin_damping), .setbit = CONFIG_BOUNDARY_ROBIN_DAMPING,
      .doc = "condition = robin: traction = -damping * velocity."},
+    {.section = "boundary", .key = "ramp", .type = K_DOUBLE, .unit = "s", .def = "0", .flags = GE,
+     .offset = BOFF(ramp), .setbit = CONFIG_BOUNDARY_RAMP,
+     .doc = "Start-up ramp T of p(t), any waveform: p multiplied by (1 - cos(pi t / T)) / 2 for t < T (C1); "
+            "0 = none. Not given on the inlet: [inlet] ramp."},
 };
 
 /* A family of named sections: [word NAME] entries stored in an array of config. */

@@ -64,6 +64,7 @@ enum {
   CONFIG_BOUNDARY_AMPLITUDE = 1u << 3, CONFIG_BOUNDARY_DURATION = 1u << 4, CONFIG_BOUNDARY_FILE = 1u << 5,
   CONFIG_BOUNDARY_PERIODIC = 1u << 6, CONFIG_BOUNDARY_ROBIN_STIFFNESS = 1u << 7, CONFIG_BOUNDARY_ROBIN_DAMPING = 1u << 8
 };
+enum { CONFIG_BOUNDARY_RAMP = 1u << 9 }; /* [boundary NAME] ramp (docs/registry.md "Waveforms") */
 #define CONFIG_MAX_PROBES 16      /* maximum entries of probe.angles */
 /* output.log_level stores UTIL_LOG_ERROR/WARN/INFO/DEBUG (0..3) from util/util.h. */
 
@@ -135,6 +136,7 @@ typedef struct config_inlet {
   char file[CONFIG_PATH_MAX];      /* csv: columns time,pressure (resolved against the data file) */
   bool periodic;                   /* csv: repeat the waveform with its period (last time - first time) */
   int kind;                        /* CONFIG_BC_NORMAL_STRESS | CONFIG_BC_TOTAL_PRESSURE */
+  double ramp;                     /* start-up ramp T [s]: p multiplied by (1 - cos(pi t/T))/2 for t < T; 0 = none */
 } config_inlet;
 
 typedef struct config_outlet {
@@ -223,6 +225,7 @@ typedef struct config_boundary {
   bool periodic;                   /* csv: repeat with period (last time - first time) */
   double robin_stiffness;          /* robin [dyne/cm^3] */
   double robin_damping;            /* robin [dyne s/cm^3] */
+  double ramp;                     /* start-up ramp T [s] of p(t) (as [inlet] ramp); 0 = none */
 } config_boundary;
 
 typedef struct config {

@@ -339,7 +339,7 @@ static int boundaries_equal(const config_boundary *a, const config_boundary *b) 
   return !strcmp(a->name, b->name) && a->set == b->set && a->condition == b->condition &&
          a->pressure == b->pressure && a->waveform == b->waveform && a->amplitude == b->amplitude &&
          a->duration == b->duration && !strcmp(a->file, b->file) && a->periodic == b->periodic &&
-         a->robin_stiffness == b->robin_stiffness && a->robin_damping == b->robin_damping;
+         a->robin_stiffness == b->robin_stiffness && a->robin_damping == b->robin_damping && a->ramp == b->ramp;
 }
 static int named_equal(const config *a, const config *b) {
   if (a->nregion != b->nregion || a->nboundary != b->nboundary) return 0;
