@@ -1,0 +1,298 @@
+/* Boundary loading tests (tests/load.cmake; docs/waveforms.md, docs/registry.md "Waveforms", docs/output.md):
+ *   test_load waveform  impulse sum_n p_n dt of a pulse = amplitude x duration to 1e-12 at three dt (one
+ *                       dividing the duration, two not), also with a ramp (the exact integral of r);
+ *                       ramp r(0) = 0, r(T/2) = 1/2, r(T) = 1, C1 (one-sided slopes at 0 and T -> 0);
+ *                       step load of constant/sine2/csv = the point value at t1; the periodic coronary CSV
+ *                       on the outlet through the registry ([boundary outlet] waveform = csv, periodic,
+ *                       ramp): rows read, wrapped with period 0.8 s
+ *   test_load flux      fsi_flux on the tube: u = U (1 - r^2/R^2) e_z, p = const; Q_outlet = -Q_inlet =
+ *                       the exact integral over the inscribed N-gon (P2 is exact for the quadratic) and
+ *                       -> pi R^2 U / 2 at FOURTH order in 1/N (the N-gon misses an O(h^2) area where the
+ *                       profile is O(h^2): N sin(a) (1/2 - (2 + cos a)/12) = pi/2 + O(a^4), a = 2 pi/N);
+ *                       mean pressure = the constant; 1 and 2 ranks
+ *   test_load ends      both ends loaded by the same sine2: Q_inlet = Q_outlet (symmetry), mid-section
+ *                       axial velocity ~ 0, inflow at both ends while the wall expands (see run_ends)
+ *   test_load ends_refine  the same at n_axial 4 and 8: both asymmetries decrease (label long) */
+#define _POSIX_C_SOURCE 200809L
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "flux.h"
+#include "fsi.h"
+#include "registry.h"
+#include "solver/solver.h"
+#include "util/util.h"
+#include "waveform.h"
+#include "lamina_test.h"
+
+#ifndef M_PI
+#define M_PI 3.14159265358979323846
+#endif
+
+static const char *src_dir(void) {
+  const char *s = getenv("LAMINA_SOURCE_DIR");
+  return s ? s : "../..";
+}
+
+/* ---- waveform ------------------------------------------------------------------------------------ */
+
+/* sum_n p_n dt over the steps [n dt, (n+1) dt] covering [0, 2 duration], as the assembly asks for it
+ * (t0 = t1 - dt, t1 = (n+1) dt). */
+static double impulse(const fsi_waveform *w, double dt, double tend) {
+  double s = 0;
+  for (int n = 1; n * dt <= tend * (1 + 1e-12); n++) {
+    double t1 = n * dt;
+    s += fsi_waveform_step(w, t1 - dt, t1) * dt;
+  }
+  return s;
+}
+
+static void test_impulse(void) {
+  const double A = 1.33e4, D = 0.003, dts[3] = {5e-4, 7e-4, 1.1e-3}; /* 5e-4 divides 3 ms, the others do not */
+  for (int ramped = 0; ramped <= 1; ramped++) {
+    fsi_waveform w;
+    double T = ramped ? 0.002 : 0.0;
+    fsi_waveform_params p = {.type = CONFIG_WAVE_PULSE, .amplitude = A, .duration = D, .ramp = T};
+    CHECK(fsi_waveform_init(&p, &w));
+    /* exact: A int_0^D r = A R(D), R(D) = D - T/2 for D >= T */
+    double want = ramped ? A * fsi_waveform_ramp_integral(T, D) : A * D;
+    if (ramped) EXPECT(fabs(want - A * (D - T / 2)) < 1e-12 * A * D, "ramp integral %.17g", want / A);
+    for (int k = 0; k < 3; k++) {
+      double got = impulse(&w, dts[k], 2 * D), rel = fabs(got - want) / want;
+      printf("pulse%s dt = %g: impulse %.15e, want %.15e, relative error %.2e\n", ramped ? " + ramp 2 ms" : "",
+             dts[k], got, want, rel);
+      EXPECT(rel <= 1e-12, "impulse at dt %g: %.17g vs %.17g", dts[k], got, want);
+    }
+    /* the old convention (the point value at t^{n+1}) loaded only 5 steps of 5e-4 in 3 ms */
+    if (!ramped) {
+      double old = 0;
+      for (int n = 1; n <= 12; n++) old += fsi_waveform_eval(&w, n * 5e-4) * 5e-4;
+      EXPECT(fabs(old - A * 2.5e-3) < 1e-9, "point-value impulse %.17g (want 2.5 ms x A)", old);
+      /* tube.ini: step 6 = [2.5, 3] ms is fully loaded, step 7 not; dt 7e-4: step 5 = [2.8, 3.5] ms 2/7 */
+      EXPECT(fsi_waveform_step(&w, 2.5e-3, 3e-3) == A && fsi_waveform_step(&w, 3e-3, 3.5e-3) == 0, "tube steps");
+      EXPECT(fabs(fsi_waveform_step(&w, 4 * 7e-4, 5 * 7e-4) - A * 2.0 / 7.0) < 1e-9 * A, "partial step");
+    }
+    fsi_waveform_free(&w);
+  }
+}
+
+static void test_ramp(void) {
+  const double T = 0.05, h = 1e-6;
+  double r0 = fsi_waveform_ramp(T, 0), rh = fsi_waveform_ramp(T, T / 2), r1 = fsi_waveform_ramp(T, T);
+  printf("ramp T = %g: r(0) = %g, r(T/2) = %.17g, r(T) = %g\n", T, r0, rh, r1);
+  EXPECT(r0 == 0 && fabs(rh - 0.5) < 1e-15 && r1 == 1 && fsi_waveform_ramp(T, 2 * T) == 1, "ramp values");
+  EXPECT(fsi_waveform_ramp(0, 0) == 1 && fsi_waveform_ramp(0, -1) == 1, "no ramp: r = 1");
+  /* C1: one-sided difference quotients at 0 and T are O(h) (the slope is 0 on both sides); a C0-only
+   * ramp (linear) would give 1/T = 20 here; the peak slope pi/(2T) at T/2 */
+  double s0 = (fsi_waveform_ramp(T, h) - r0) / h, s1 = (r1 - fsi_waveform_ramp(T, T - h)) / h;
+  double smid = (fsi_waveform_ramp(T, T / 2 + h) - fsi_waveform_ramp(T, T / 2 - h)) / (2 * h);
+  printf("ramp slopes: r'(0+) ~ %.3e, r'(T-) ~ %.3e, r'(T/2) ~ %.6f (pi/(2T) = %.6f)\n", s0, s1, smid, M_PI / (2 * T));
+  EXPECT(fabs(s0) < 1e-2 && fabs(s1) < 1e-2, "ramp not C1: slopes %g %g", s0, s1);
+  EXPECT(fabs(smid - M_PI / (2 * T)) < 1e-6 * M_PI / (2 * T), "ramp slope at T/2 %g", smid);
+  /* the ramp multiplies every waveform; the step load of non-pulse types is the point value at t1 */
+  fsi_waveform w;
+  fsi_waveform_params p = {.type = CONFIG_WAVE_CONSTANT, .value = 80, .ramp = T};
+  CHECK(fsi_waveform_init(&p, &w));
+  EXPECT(fabs(fsi_waveform_eval(&w, T / 2) - 40) < 1e-12 && fsi_waveform_step(&w, 0.01, T / 2) == fsi_waveform_eval(&w, T / 2) &&
+         fsi_waveform_eval(&w, 1) == 80, "constant with ramp");
+  p = (fsi_waveform_params){.type = CONFIG_WAVE_SINE2, .amplitude = 4, .duration = 2, .ramp = 1};
+  CHECK(fsi_waveform_init(&p, &w));
+  EXPECT(fabs(fsi_waveform_step(&w, 0.4, 0.5) - 0.5 * 2) < 1e-14 && fsi_waveform_step(&w, 0.9, 1.0) == 4, "sine2 step");
+}
+
+/* The periodic coronary CSV on the OUTLET through the registry: [boundary outlet] waveform = csv. */
+static void test_outlet_csv(void) {
+  char file[1024], set[4][1100];
+  snprintf(file, sizeof file, "%s/data/waveforms/coronary_outlet.csv", src_dir());
+  snprintf(set[0], sizeof set[0], "boundary.outlet.waveform=csv");
+  snprintf(set[1], sizeof set[1], "boundary.outlet.file=%s", file);
+  snprintf(set[2], sizeof set[2], "boundary.outlet.periodic=true");
+  snprintf(set[3], sizeof set[3], "boundary.outlet.ramp=0.05");
+  const char *sets[4] = {set[0], set[1], set[2], set[3]};
+  config c;
+  CHECK(config_init(NULL, 4, sets, &c));
+  mesh_region reg[2] = {{.tag = MESH_REGION_FLUID, .kind = MESH_KIND_FLUID, .name = "fluid"},
+                        {.tag = MESH_REGION_WALL, .kind = MESH_KIND_SOLID, .name = "wall0"}};
+  mesh_boundary bnd[5] = {{.tag = MESH_FACE_INLET, .kind = MESH_KIND_FLUID, .name = "inlet"},
+                          {.tag = MESH_FACE_OUTLET, .kind = MESH_KIND_FLUID, .name = "outlet"},
+                          {.tag = MESH_FACE_WALL_INLET, .kind = MESH_KIND_SOLID, .name = "wall_inlet"},
+                          {.tag = MESH_FACE_WALL_OUTLET, .kind = MESH_KIND_SOLID, .name = "wall_outlet"},
+                          {.tag = MESH_FACE_OUTER, .kind = MESH_KIND_SOLID, .name = "outer_wall"}};
+  fsi_registry r;
+  CHECK(fsi_registry_build(&c, reg, 2, bnd, 5, &r));
+  const fsi_registry_boundary_info *b = fsi_registry_boundary(&r, MESH_FACE_OUTLET);
+  EXPECT(b && b->pressure.type == CONFIG_WAVE_CSV && b->pressure.periodic && b->pressure.n == 101 &&
+         b->pressure.ramp == 0.05, "outlet waveform: type %d, %d rows", b ? b->pressure.type : -1, b ? b->pressure.n : -1);
+  if (b && b->pressure.n == 101) {
+    const fsi_waveform *w = &b->pressure;
+    double per = w->t[100] - w->t[0], worst = 0;
+    EXPECT(fabs(per - 0.8) < 1e-12 && w->p[0] == w->p[100], "period %g, first %g last %g", per, w->p[0], w->p[100]);
+    for (int k = 0; k <= 40; k++) { /* wrapped: p(t + m period) = p(t), and the rows are hit exactly */
+      double t = 0.1 + 0.0173 * k, p = fsi_registry_pressure(b, t);
+      for (int m = 1; m <= 3; m++) worst = fmax(worst, fabs(fsi_registry_pressure(b, t + m * per) - p) / p);
+    }
+    printf("outlet csv: %d rows, period %g s, p(0.3) = %.3f dyne/cm^2, largest wrap difference %.2e\n", w->n, per,
+           fsi_registry_pressure(b, 0.3), worst);
+    EXPECT(worst < 1e-12, "periodic wrap differs by %.3e", worst);
+    EXPECT(fabs(fsi_registry_pressure(b, 0.8 + w->t[37]) - w->p[37]) < 1e-9 * w->p[37], "row 37 after one period");
+    EXPECT(fabs(fsi_registry_pressure(b, 0.025) - fsi_waveform_ramp(0.05, 0.025) * fsi_waveform_eval(&(fsi_waveform){
+        .type = CONFIG_WAVE_CSV, .periodic = 1, .n = w->n, .t = w->t, .p = w->p}, 0.025)) < 1e-9, "ramp on csv");
+    EXPECT(fsi_registry_pressure_step(b, 0.7, 0.8 + 0.3) == fsi_registry_pressure(b, 1.1), "csv step = point value");
+  }
+  fsi_registry_free(&r);
+}
+
+/* ---- flux ---------------------------------------------------------------------------------------- */
+
+static void tube_config(config *c, int refinement, const char *extra) {
+  char ref[64];
+  snprintf(ref, sizeof ref, "mesh.refinement=%d", refinement);
+  const char *sets[] = {"mesh.length=0.5", "mesh.n_circ=8", "mesh.n_axial=1", "mesh.n_radial_lumen=1",
+                        "mesh.n_radial_layer=1", "output.directory=out_load", "output.log_level=warn", ref,
+                        extra ? extra : "time.dt=5e-4"};
+  CHECK(config_init(NULL, 9, sets, c));
+}
+
+static void test_flux(void) {
+  const double U = 3.0, p0 = 1234.5;
+  double err[3];
+  for (int k = 0; k < 3; k++) {
+    config c;
+    tube_config(&c, 1 << k, NULL);
+    static fsi_problem P;
+    CHECK(fsi_problem_create(&c, &P));
+    fsi_state S;
+    CHECK(fsi_state_create(&P, &S));
+    double R = c.mesh.radius, *u = fsi_state_field(&P, S.X, FSI_U), *p = fsi_state_field(&P, S.X, FSI_P);
+    const double *xu = dof_field_owned_xyz(&P.field[FSI_U]);
+    for (int i = 0; i < P.field[FSI_U].nowned_nodes; i++) {
+      double r2 = xu[3 * i] * xu[3 * i] + xu[3 * i + 1] * xu[3 * i + 1];
+      u[3 * i + 2] = U * (1 - r2 / (R * R));
+    }
+    for (int i = 0; i < P.field[FSI_P].nowned; i++) p[i] = p0;
+    fsi_flux fx;
+    CHECK(fsi_flux_setup(&P, &fx));
+    CHECK(fsi_flux_compute(&P, S.X, &fx));
+    int N = c.mesh.n_circ * c.mesh.refinement;
+    double a = 2 * M_PI / N, poly = U * N * sin(a) * R * R * (0.5 - (2 + cos(a)) / 12); /* int over the N-gon */
+    double exact = M_PI * R * R * U / 2, qi = fx.Q[fx.inlet], qo = fx.Q[fx.outlet];
+    err[k] = fabs(qo - exact) / exact;
+    if (util_rank() == 0)
+      printf("N = %3d: Q_outlet %.15e, Q_inlet %.15e, N-gon %.15e, pi R^2 U/2 %.15e (rel. error %.3e); p_inlet %.15g, "
+             "p_outlet %.15g, dp %.3e\n", N, qo, qi, poly, exact, err[k], fx.pmean[fx.inlet], fx.pmean[fx.outlet], fx.dp);
+    EXPECT(fx.n == 2 && fx.inlet == 0 && fx.outlet == 1 && fsi_flux_ncols(&fx) == 5, "groups %d", fx.n);
+    EXPECT(fabs(qo - poly) <= 1e-12 * poly && fabs(qi + poly) <= 1e-12 * poly, "Q %.17g / %.17g vs N-gon %.17g", qo,
+           qi, poly);
+    EXPECT(fabs(fx.pmean[0] - p0) <= 1e-12 * p0 && fabs(fx.pmean[1] - p0) <= 1e-12 * p0 && fabs(fx.dp) <= 1e-12 * p0,
+           "mean pressure %.17g %.17g", fx.pmean[0], fx.pmean[1]);
+    char h[256] = "";
+    CHECK(fsi_flux_header(&fx, h, sizeof h));
+    EXPECT(!strcmp(h, ",Q_inlet,p_inlet,Q_outlet,p_outlet,dp"), "header '%s'", h);
+    fsi_flux_free(&fx);
+    fsi_state_free(&S);
+    fsi_problem_free(&P);
+  }
+  double o1 = log2(err[0] / err[1]), o2 = log2(err[1] / err[2]);
+  if (util_rank() == 0) printf("flux error order: %.3f, %.3f (expected 4)\n", o1, o2);
+  EXPECT(o1 > 3.8 && o2 > 3.8 && o1 < 4.2 && o2 < 4.2, "orders %.3f %.3f", o1, o2);
+}
+
+/* ---- both ends loaded alike ---------------------------------------------------------------------- */
+
+/* The same sine2 normal stress on the inlet and the outlet of a short tube (L = 1, n_axial cells). The
+ * fluid is not at rest: the wall breathes, the lumen volume V(t) changes and fluid enters or leaves through
+ * BOTH ends, Q_in + Q_out = -dV/dt (outward Q, incompressible); while the pressure first rises (steps 1-3)
+ * the wall expands, so both Q < 0 (inflow at both ends). What symmetry about z = L/2 requires:
+ * Q_inlet = Q_outlet and u_z = 0 on the mid-section. The mesh is NOT mirror-symmetric (every prism is
+ * split by the minimum-index rule, docs/mesh.md, the same way in every slab), so both hold only to
+ * discretisation level, not to the solver tolerance; measured (n_circ 8, one radial cell):
+ *   n_axial 4: |Q_in - Q_out| / max|Q| = 1.86e-2, mid-section max|u_z| / max|u_z| = 0.297
+ *   n_axial 8:                          1.04e-2,                                     0.181
+ * The CI test asserts the n_axial = 4 values with a margin (<= 3e-2, <= 0.4); `ends_refine` (label long)
+ * asserts that both ratios decrease with the axial refinement. dV/dt is not computed (it needs the lumen
+ * volume on the P2 current configuration). Results in r[0] (Q ratio), r[1] (u_z ratio). */
+static void run_ends(int n_axial, double r[2]) {
+  config c;
+  char ax[64];
+  snprintf(ax, sizeof ax, "mesh.n_axial=%d", n_axial);
+  const char *sets[] = {"mesh.length=1", "mesh.n_circ=8", ax, "mesh.n_radial_lumen=1",
+                        "mesh.n_radial_layer=1", "output.directory=out_load", "output.log_level=warn",
+                        "time.dt=5e-4", "solver.type=direct", "boundary.inlet.waveform=sine2",
+                        "boundary.inlet.amplitude=1.33e4", "boundary.inlet.duration=0.004",
+                        "boundary.outlet.waveform=sine2", "boundary.outlet.amplitude=1.33e4",
+                        "boundary.outlet.duration=0.004"};
+  CHECK(config_init(NULL, (int)(sizeof sets / sizeof sets[0]), sets, &c));
+  static fsi_problem P;
+  CHECK(fsi_problem_create(&c, &P));
+  fsi_state S;
+  solver sv;
+  CHECK(fsi_state_create(&P, &S));
+  CHECK(solver_create(&P, &sv));
+  fsi_flux fx;
+  CHECK(fsi_flux_setup(&P, &fx));
+  double qmax = 0, dqmax = 0, uzmax = 0, uzmid = 0;
+  const double *xu = dof_field_owned_xyz(&P.field[FSI_U]), L = c.mesh.length;
+  for (int n = 1; n <= 8; n++) {
+    solver_newton_result nr;
+    CHECK(solver_step(&sv, &S, &nr));
+    CHECK(fsi_flux_compute(&P, S.X, &fx));
+    double qi = fx.Q[fx.inlet], qo = fx.Q[fx.outlet];
+    const double *u = fsi_state_field(&P, S.X, FSI_U);
+    double m[2] = {0, 0}; /* max |u_z| everywhere, on the mid-section */
+    for (int i = 0; i < P.field[FSI_U].nowned_nodes; i++) {
+      double uz = fabs(u[3 * i + 2]);
+      m[0] = fmax(m[0], uz);
+      if (fabs(xu[3 * i + 2] - L / 2) < 1e-9 * L) m[1] = fmax(m[1], uz);
+    }
+    CHECK(util_allreduce_max_double(m, 2));
+    qmax = fmax(qmax, fmax(fabs(qi), fabs(qo))), dqmax = fmax(dqmax, fabs(qi - qo));
+    uzmax = fmax(uzmax, m[0]), uzmid = fmax(uzmid, m[1]);
+    if (util_rank() == 0)
+      printf("n_axial %d step %d t = %.4e: Q_in %+.6e Q_out %+.6e (Q_in + Q_out = -dV/dt %+.4e), p_in %.2f "
+             "p_out %.2f, max|u_z| %.4e, mid-section %.4e\n", n_axial, n, P.time, qi, qo, qi + qo, fx.pmean[fx.inlet],
+             fx.pmean[fx.outlet], m[0], m[1]);
+    if (n <= 3) EXPECT(qi < 0 && qo < 0, "step %d: the lumen expands, so fluid enters at both ends: Q %g %g", n, qi, qo);
+  }
+  r[0] = dqmax / qmax, r[1] = uzmid / uzmax;
+  if (util_rank() == 0)
+    printf("n_axial %d: largest |Q_in - Q_out| / max|Q| = %.3e; mid-section max|u_z| / max|u_z| = %.3e\n", n_axial,
+           r[0], r[1]);
+  fsi_flux_free(&fx);
+  solver_free(&sv);
+  fsi_state_free(&S);
+  fsi_problem_free(&P);
+}
+
+static void test_ends(void) {
+  double r[2];
+  run_ends(4, r);
+  EXPECT(r[0] <= 3e-2, "Q_in - Q_out: %.3e of max |Q|", r[0]);
+  EXPECT(r[1] <= 0.4, "mid-section u_z: %.3e of max |u_z|", r[1]);
+}
+
+static void test_ends_refine(void) {
+  double a[2], b[2];
+  run_ends(4, a);
+  run_ends(8, b);
+  EXPECT(b[0] < 0.8 * a[0] && b[1] < 0.8 * a[1], "asymmetry does not decrease: %.3e -> %.3e, %.3e -> %.3e", a[0], b[0],
+         a[1], b[1]);
+}
+
+int main(int argc, char **argv) {
+  CHECK(util_init(&argc, &argv));
+  const char *mode = argc > 1 ? argv[1] : "waveform";
+  if (!strcmp(mode, "waveform")) test_impulse(), test_ramp(), test_outlet_csv();
+  else if (!strcmp(mode, "flux")) test_flux();
+  else if (!strcmp(mode, "ends")) test_ends();
+  else if (!strcmp(mode, "ends_refine")) test_ends_refine();
+  else {
+    fprintf(stderr, "usage: test_load waveform|flux|ends|ends_refine\n");
+    fails++;
+  }
+  int total = fails;
+  util_finalize();
+  if (!total) printf("test_load %s: passed\n", mode);
+  return total ? 1 : 0;
+}
