@@ -226,8 +226,7 @@ static void test_compare(const char *a, const char *b) {
 /* ---- 4. energy -------------------------------------------------------------------------------- */
 static void test_energy(void) {
   config c;
-  small_config(&c, "inlet.duration=1e-3", NULL); /* pulse on steps 1 and 2 (t = 5e-4, 1e-3 - tol) */
-  c.inlet.duration = 1.0e-3 + 1e-7;
+  small_config(&c, "inlet.duration=1e-3", NULL); /* pulse on steps 1 and 2: [0, 0.5] and [0.5, 1] ms (step load) */
   static fsi_problem P;
   CHECK(fsi_problem_create(&c, &P));
   begin(&P);

@@ -387,7 +387,7 @@ static void test_energy(const char *kind, const char *scheme, const char *outlet
   snprintf(k1, sizeof k1, "inlet.kind=%s", kind);
   snprintf(k2, sizeof k2, "outlet.kind=%s", outlet_kind);
   snprintf(s1, sizeof s1, "time.scheme=%s", scheme);
-  const char *ex[] = {k1, k2, s1, "time.dt=5e-4", "inlet.duration=1.0000001e-3", "newton.reltol=1e-10",
+  const char *ex[] = {k1, k2, s1, "time.dt=5e-4", "inlet.duration=1e-3" /* steps 1, 2 (step load) */, "newton.reltol=1e-10",
                       "newton.abstol=1e-13"};
   config c;
   small_config(&c, 2, 7, ex);

@@ -449,9 +449,11 @@ static void check_tube_defaults(const config *c, const mesh *m, const fsi_regist
   EXPECT(w && w->from == FSI_REGISTRY_FROM_DEFAULT);
   const fsi_registry_boundary_info *in = fsi_registry_boundary(r, MESH_FACE_INLET);
   EXPECT(in && in->condition == CONFIG_COND_NORMAL_STRESS && in->pressure.type == CONFIG_WAVE_PULSE);
-  int bad = 0; /* the pulse at every step time n dt, as the solver asks for it */
+  int bad = 0; /* the point value p(t) at every step time n dt equals the legacy function */
   for (int n = 0; n <= 40; n++) bad += fsi_registry_pressure(in, n * c->time.dt) != legacy_inlet(c, n * c->time.dt);
   EXPECT(bad == 0 && fsi_registry_pressure(in, 6 * 5e-4) == 0 && fsi_registry_pressure(in, 5 * 5e-4) == 1.33e4);
+  /* the solver loads the step average (docs/registry.md "Waveforms"): step 6 = [2.5, 3] ms is loaded, 7 not */
+  EXPECT(fsi_registry_pressure_step(in, 5 * 5e-4, 6 * 5e-4) == 1.33e4 && fsi_registry_pressure_step(in, 6 * 5e-4, 7 * 5e-4) == 0);
   const fsi_registry_boundary_info *out = fsi_registry_boundary(r, MESH_FACE_OUTLET);
   EXPECT(out && out->condition == CONFIG_COND_NORMAL_STRESS && fsi_registry_pressure(out, 0.004) == c->outlet.pressure);
   EXPECT(fsi_registry_boundary(r, MESH_FACE_WALL_INLET)->condition == CONFIG_COND_CLAMPED);
