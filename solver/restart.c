@@ -16,6 +16,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "fsi/post.h"
 #include "io/checkpoint.h"
 #include "solver.h"
 #include "util/util.h"
@@ -136,6 +137,7 @@ int solver_checkpoint_write_control(const fsi_problem *P, const fsi_state *S, co
   if (!st) st = io_ckpt_put_string(c, "configuration", text);
   free(text);
   if (!st) st = state_rows(P, c, S, 0);
+  if (!st && s && s->post) st = fsi_post_checkpoint_write(s->post, P, c); /* TAWSS/OSI accumulators */
   if (st) {
     io_ckpt_discard(&c);
     return util_error_trace(st, __func__, __FILE__, __LINE__);
@@ -231,6 +233,7 @@ int solver_checkpoint_read_control(const fsi_problem *P, fsi_state *S, const cha
   if (!st) st = io_ckpt_get_double(c, "time", &time);
   if (!st) st = io_ckpt_get_int(c, "xdmf_steps", xdmf_steps);
   if (!st) st = state_rows(P, c, S, 1);
+  if (!st && s && s->post) st = fsi_post_checkpoint_read(s->post, P, c, step); /* TAWSS/OSI accumulators */
   io_ckpt_close(&c);
   UTIL_CHECK(st);
   S->step = step;

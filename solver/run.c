@@ -11,6 +11,7 @@
 #include <string.h>
 #include <unistd.h>
 
+#include "fsi/post.h"
 #include "io/checkpoint.h"
 #include "io/csv.h"
 #include "io/provenance.h"
@@ -98,6 +99,7 @@ typedef struct {
   int have_gamma;
   int64_t first_step; /* XDMF steps kept from the run a restart continues */
   int64_t steps;      /* XDMF steps in the series */
+  fsi_post *post;     /* strain, WSS, TAWSS/OSI cell fields (fsi/post.h; set after xdmf_setup) */
 } xdmf_out;
 
 static int xdmf_block(fsi_problem *P, const dof_field *f, int kind, const char *name, int64_t first, io_xdmf **w) {
@@ -208,10 +210,12 @@ static int xdmf_write(fsi_problem *P, const fsi_state *S, xdmf_out *o) {
   if (!st) st = io_xdmf_node_field(o->wall, "displacement", 3, la_vec_data(S->h[FSI_H_DS][0]));
   if (!st) st = io_xdmf_node_field(o->wall, "velocity", 3, la_vec_data(S->h[FSI_H_VS][0]));
   if (!st) st = io_xdmf_cell_field_int(o->wall, "region", region);
+  if (!st && o->post) st = fsi_post_write_wall(o->post, P, o->wall);
   if (!st) st = io_xdmf_end_step(o->wall);
   if (!st) st = io_xdmf_begin_step(o->iface, S->time);
   if (!st) st = io_xdmf_node_field(o->iface, "displacement", 3, gd);
   if (!st) st = io_xdmf_node_field(o->iface, "lambda", 3, gl);
+  if (!st && o->post) st = fsi_post_write_interface(o->post, P, S->X, S->step, o->iface);
   if (!st) st = io_xdmf_end_step(o->iface);
   if (!st) o->steps++;
   free(pv), free(gd), free(gl), free(region);
@@ -274,6 +278,8 @@ typedef struct run_ctx {
   double good_h_prev, good_s_ref[FSI_NFIELDS]; /* the BDF spacing and Newton reference scales there */
   int have_saved;
   solver_timings tm;  /* per-phase seconds of this invocation (timings.csv) */
+  fsi_post post;      /* derived outputs and the TAWSS/OSI accumulators (fsi/post.h) */
+  int have_post;
 } run_ctx;
 
 static const char STEPS_HEADER[] =
@@ -377,10 +383,11 @@ static int run_step_outputs(run_ctx *r, const solver_newton_result *nr, double w
              (long long)r->S.step, (long long)r->nsteps, r->S.time, nr->iterations, gl, nr->r0, nr->rfinal, wall,
              nr->assembly_seconds, nr->solve_seconds, elapsed,
              done > 0 ? elapsed / (double)done * (double)(r->nsteps - r->S.step) : 0.0, rt);
-  if (r->S.step % c->output.every == 0 || r->S.step == r->nsteps) {
-    for (int k = 0; k < r->npr; k++) UTIL_CHECK(probe_write(P, &r->S, &r->pr[k]));
-    if (r->opt->write_xdmf) UTIL_CHECK(xdmf_write(P, &r->S, &r->xo));
-  }
+  int cycle_done = 0; /* a step completing an output.cycle always writes XDMF (tawss, osi) */
+  UTIL_CHECK(fsi_post_step(&r->post, P, &r->S, &cycle_done));
+  int every = r->S.step % c->output.every == 0 || r->S.step == r->nsteps;
+  for (int k = 0; every && k < r->npr; k++) UTIL_CHECK(probe_write(P, &r->S, &r->pr[k]));
+  if (r->opt->write_xdmf && (every || cycle_done)) UTIL_CHECK(xdmf_write(P, &r->S, &r->xo));
   return UTIL_OK;
 }
 
@@ -624,13 +631,17 @@ static int run_body(run_ctx *r) {
   const config *c = &r->P->cfg;
   UTIL_CHECK(solver_create(r->P, &r->s));
   UTIL_CHECK(fsi_state_create(r->P, &r->S));
+  UTIL_CHECK(fsi_post_create(r->P, &r->post));
+  r->have_post = 1, r->s.post = &r->post; /* the checkpoint stores the TAWSS/OSI accumulators */
   int64_t xdmf_steps = 0;
   r->ckpt_step = -1;
   if (r->opt->restart) UTIL_CHECK(run_restart(r, &xdmf_steps));
+  UTIL_CHECK(fsi_post_start(&r->post, r->P, &r->S));
   r->first = r->S.step;
   r->nsteps = (int64_t)floor(c->time.end / c->time.dt + 1e-9);
   UTIL_CHECK(run_open_outputs(r));
   if (r->opt->write_xdmf) UTIL_CHECK(xdmf_setup(r->P, xdmf_steps, &r->xo));
+  r->xo.post = &r->post;
   if (r->opt->write_xdmf && !r->restarted) UTIL_CHECK(xdmf_write(r->P, &r->S, &r->xo)); /* t = 0 */
   if (r->S.step >= r->nsteps)
     util_log(UTIL_LOG_WARN, "the checkpoint's step %lld already reaches time.end = %g s (%lld steps): nothing to do",
@@ -694,6 +705,7 @@ int solver_run(fsi_problem *P, const solver_run_options *opt) {
   solver_free(&r->s);
   fsi_state_free(&r->S);
   if (r->have_saved) fsi_state_free(&r->saved), fsi_state_free(&r->good);
+  if (r->have_post) fsi_post_free(&r->post);
   free(r);
   return st ? util_error_trace(st, __func__, __FILE__, __LINE__) : UTIL_OK;
 }

@@ -101,6 +101,7 @@ typedef struct solver {
   double s_ref[FSI_NFIELDS];
   /* scaled-norm workspace: per field, on the field's owned map */
   la_vec wx[FSI_NFIELDS], wy[FSI_NFIELDS], wt[FSI_NFIELDS], wa[FSI_NFIELDS];
+  struct fsi_post *post;      /* TAWSS/OSI accumulators the checkpoint stores (fsi/post.h; NULL: none; not owned) */
 } solver;
 
 /* ---- linsys.c ---------------------------------------------------------------------------------- */

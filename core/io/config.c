@@ -198,6 +198,14 @@ static const key_entry KEYS[] = {
      .offset = OFF(output.every), .doc = "Write results every n-th time step."},
     {.section = "output", .key = "log_level", .type = K_ENUM, .unit = "", .def = "info",
      .choices = LOG_LEVELS, .offset = OFF(output.log_level), .doc = "Verbosity of the log on rank 0."},
+    {.section = "output", .key = "strain", .type = K_BOOL, .unit = "", .def = "true", .offset = OFF(output.strain),
+     .doc = "Wall strain cell fields `strain`, `principal_strain`, `max_shear_strain` (docs/output.md)."},
+    {.section = "output", .key = "wss", .type = K_BOOL, .unit = "", .def = "true", .offset = OFF(output.wss),
+     .doc = "Wall shear stress cell fields `wss`, `wss_magnitude` on the interface (docs/output.md)."},
+    {.section = "output", .key = "cycle", .type = K_DOUBLE, .unit = "s", .def = "0", .flags = GE, .min = 0,
+     .offset = OFF(output.cycle),
+     .doc = "Cardiac cycle T for TAWSS and OSI (a whole multiple of time.dt; written at the end of every cycle; "
+            "0 = off; docs/output.md)."},
     /* [inlet] */
     {.section = "inlet", .key = "type", .type = K_ENUM, .unit = "", .def = "pulse", .choices = INLET_TYPES,
      .offset = OFF(inlet.type),

@@ -126,6 +126,9 @@ typedef struct config_output {
   char directory[CONFIG_PATH_MAX]; /* output directory (relative to the working directory) */
   int every;                       /* write every n-th step */
   int log_level;                   /* UTIL_LOG_ERROR .. UTIL_LOG_DEBUG */
+  bool strain;                     /* wall strain cell fields (fsi/post.h) */
+  bool wss;                        /* wall shear stress cell fields on Gamma (fsi/post.h) */
+  double cycle;                    /* TAWSS/OSI period [s], a multiple of time.dt; 0 = off (fsi/post.h) */
 } config_output;
 
 typedef struct config_inlet {
