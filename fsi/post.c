@@ -4,140 +4,8 @@
 #include <string.h>
 
 #include "fe/fe.h"
-#include "fluid.h"
 #include "post.h"
 #include "util/util.h"
-
-/* ---- kernels ------------------------------------------------------------------------------------- */
-/* One Jacobi rotation zeroing a[p][r] (Numerical Recipes' convention): a <- J^T a J, v <- v J with
- * J_pp = J_rr = c, J_pr = s, J_rp = -s, t = tan of the rotation angle, the smaller root of
- * t^2 + 2 theta t - 1 = 0, theta = (a_rr - a_pp) / (2 a_pr). */
-static void jacobi_rotate(double a[3][3], double v[3][3], int p, int r) {
-  double theta = (a[r][r] - a[p][p]) / (2 * a[p][r]);
-  double t = fabs(theta) > 1e150 ? 0.5 / theta : (theta >= 0 ? 1 : -1) / (fabs(theta) + sqrt(theta * theta + 1));
-  double c = 1 / sqrt(t * t + 1), s = t * c;
-  double J[3][3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}}, tmp[3][3];
-  J[p][p] = c, J[r][r] = c, J[p][r] = s, J[r][p] = -s;
-  fe_mat3_tmul(J, a, tmp); /* J^T a */
-  fe_mat3_mul(tmp, J, a);
-  a[p][r] = a[r][p] = 0;   /* exact by construction; keeps the sweep monotone */
-  for (int i = 0; i < 3; i++)
-    for (int j = i + 1; j < 3; j++) a[j][i] = a[i][j] = 0.5 * (a[i][j] + a[j][i]);
-  fe_mat3_mul(v, J, tmp);
-  memcpy(v, tmp, sizeof tmp);
-}
-
-/* Cyclic Jacobi (Golub & Van Loan 8.5): sweeps over (0,1), (0,2), (1,2) until the off-diagonal part is
- * below 1e-18 of the Frobenius norm (quadratic convergence: 3-6 sweeps), then a descending sort. */
-int fsi_post_eig_sym3(const double ain[3][3], double lam[3], double q[3][3]) {
-  double a[3][3], v[3][3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
-  for (int i = 0; i < 3; i++)
-    for (int j = 0; j < 3; j++) a[i][j] = 0.5 * (ain[i][j] + ain[j][i]);
-  int sweep = 0;
-  for (; sweep < 50; sweep++) {
-    double off = a[0][1] * a[0][1] + a[0][2] * a[0][2] + a[1][2] * a[1][2];
-    double all = 2 * off + a[0][0] * a[0][0] + a[1][1] * a[1][1] + a[2][2] * a[2][2];
-    if (off == 0 || off <= 1e-36 * all) break;
-    static const int pr[3][2] = {{0, 1}, {0, 2}, {1, 2}};
-    for (int k = 0; k < 3; k++)
-      if (a[pr[k][0]][pr[k][1]] != 0) jacobi_rotate(a, v, pr[k][0], pr[k][1]);
-  }
-  int idx[3] = {0, 1, 2};
-  for (int i = 0; i < 2; i++)
-    for (int j = 0; j < 2 - i; j++)
-      if (a[idx[j]][idx[j]] < a[idx[j + 1]][idx[j + 1]]) {
-        int t = idx[j];
-        idx[j] = idx[j + 1], idx[j + 1] = t;
-      }
-  for (int k = 0; k < 3; k++) {
-    lam[k] = a[idx[k]][idx[k]];
-    if (q)
-      for (int i = 0; i < 3; i++) q[i][k] = v[i][idx[k]];
-  }
-  return sweep;
-}
-
-/* eps = 1/2 (grad d + grad d^T) at the centroid xi = (1/4, 1/4, 1/4), grad d = sum_a d_a (x) grad phi_a
- * (docs/output.md "Wall strain"; grad d is linear on the tet: centroid value = cell average). */
-int fsi_post_strain_tet(const double xv[4][3], const double d[10][3], double eps[3][3]) {
-  fe_tet_geom g;
-  UTIL_CHECK(fe_tet_geometry(xv, &g));
-  static const double xi[3] = {0.25, 0.25, 0.25};
-  double phi[10], dphi[10][3], gd[3][3] = {{0}};
-  fe_tet_p2_basis(xi, phi, dphi);
-  for (int a = 0; a < 10; a++) {
-    double G[3];
-    fe_tet_grad(&g, dphi[a], G);
-    for (int i = 0; i < 3; i++)
-      for (int j = 0; j < 3; j++) gd[i][j] += d[a][i] * G[j];
-  }
-  for (int i = 0; i < 3; i++)
-    for (int j = 0; j < 3; j++) eps[i][j] = 0.5 * (gd[i][j] + gd[j][i]);
-  return UTIL_OK;
-}
-
-void fsi_post_principal(const double eps[3][3], double pr[3], double *gamma_max) {
-  (void)fsi_post_eig_sym3(eps, pr, NULL);
-  *gamma_max = pr[0] - pr[2];
-}
-
-/* tau_w = sigma n - (n . sigma n) n at the face centroid s = (1/3, 1/3) (fluid_face_traction: sigma and
- * the deformed normal of the ALE map x + d_f; docs/output.md "Wall shear stress"). */
-int fsi_post_wss_face(const double xv[4][3], int f, const double u[10][3], const double p[4],
-                      const double df[10][3], double mu, double tau[3]) {
-  fe_tet_geom g;
-  UTIL_CHECK(fe_tet_geometry(xv, &g));
-  fluid_params prm = {0.0, mu, 1.0, 1.0}; /* only mu enters the stress */
-  static const double s[2] = {1.0 / 3.0, 1.0 / 3.0};
-  UTIL_CHECK(fluid_face_traction(&prm, &g, f, s, u, p, df, NULL, NULL, tau));
-  return UTIL_OK;
-}
-
-/* ---- cycle accumulator --------------------------------------------------------------------------- */
-int fsi_post_cycle_create(int n, fsi_post_cycle *c) {
-  memset(c, 0, sizeof *c);
-  c->n = n;
-  UTIL_CALLOC(c->acc, FSI_POST_NACC * n + 1);
-  UTIL_CALLOC(c->tawss, n + 1);
-  UTIL_CALLOC(c->osi, n + 1);
-  return UTIL_OK;
-}
-
-void fsi_post_cycle_free(fsi_post_cycle *c) {
-  free(c->acc), free(c->tawss), free(c->osi);
-  memset(c, 0, sizeof *c);
-}
-
-void fsi_post_cycle_begin(fsi_post_cycle *c, const double *tau) {
-  for (int e = 0; e < c->n; e++) {
-    double *a = &c->acc[FSI_POST_NACC * e];
-    a[0] = a[1] = a[2] = a[3] = 0;
-    a[4] = tau[3 * e], a[5] = tau[3 * e + 1], a[6] = tau[3 * e + 2];
-  }
-}
-
-/* Trapezoid: int_{t-dt}^{t} g dt ~ dt/2 (g(t-dt) + g(t)) for g = tau_w and g = |tau_w|. */
-void fsi_post_cycle_add(fsi_post_cycle *c, const double *tau, double dt) {
-  for (int e = 0; e < c->n; e++) {
-    double *a = &c->acc[FSI_POST_NACC * e];
-    const double *t = &tau[3 * e];
-    double m0 = sqrt(a[4] * a[4] + a[5] * a[5] + a[6] * a[6]), m1 = sqrt(t[0] * t[0] + t[1] * t[1] + t[2] * t[2]);
-    for (int k = 0; k < 3; k++) a[k] += 0.5 * dt * (a[4 + k] + t[k]);
-    a[3] += 0.5 * dt * (m0 + m1);
-    a[4] = t[0], a[5] = t[1], a[6] = t[2];
-  }
-}
-
-/* TAWSS = (1/T) int |tau| dt, OSI = 1/2 (1 - |int tau dt| / int |tau| dt) (docs/output.md "TAWSS and OSI"). */
-void fsi_post_cycle_finish(fsi_post_cycle *c, double T) {
-  for (int e = 0; e < c->n; e++) {
-    double *a = &c->acc[FSI_POST_NACC * e];
-    double iv = sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]), im = a[3];
-    c->tawss[e] = im / T;
-    c->osi[e] = im > 0 ? 0.5 * (1 - fmin(1.0, iv / im)) : 0.0;
-    a[0] = a[1] = a[2] = a[3] = 0;
-  }
-}
 
 /* ---- the work list: interface triangles whose fluid tet is local ----------------------------------- */
 static int tet_index(const dof_mesh *dm, int64_t gid) {
@@ -301,30 +169,33 @@ int fsi_post_step(fsi_post *o, fsi_problem *P, const fsi_state *S, int *done) {
 
 /* ---- XDMF ------------------------------------------------------------------------------------------ */
 /* Strain, principal strains and gamma_max of every local solid tet (the wall block's cell order). */
-static int wall_strain(const fsi_problem *P, double *e9, double *pr3, double *gm) {
+int fsi_post_wall_strain(fsi_problem *P, la_vec X, double *e9, double *pr3, double *gm) {
+  UTIL_CHECK(fsi_mono_get(P, X, FSI_DS, P->own[FSI_DS]));
+  UTIL_CHECK(la_vec_import(P->ovl[FSI_DS], P->own[FSI_DS], P->field[FSI_DS].import));
   const dof_mesh *dm = &P->dm;
   const double *dso = la_vec_data(P->ovl[FSI_DS]);
-  int nc = 0;
-  for (int t = 0; t < dm->ntet; t++) {
+  int nc = 0, st = UTIL_OK;
+  for (int t = 0; t < dm->ntet && !st; t++) {
     if (dm->tet_kind[t] != MESH_KIND_SOLID) continue;
     double xv[4][3], d[10][3], eps[3][3];
     tet_xv(dm, t, xv);
     gather(&P->field[FSI_DS], &dm->tet_lnode[10 * t], 10, dso, &d[0][0]);
-    UTIL_CHECK(fsi_post_strain_tet(xv, d, eps));
+    st = fsi_post_strain_tet(xv, d, eps);
     memcpy(&e9[9 * nc], eps, sizeof eps);
     fsi_post_principal(eps, &pr3[3 * nc], &gm[nc]);
     nc++;
   }
+  UTIL_CHECK(util_agree(st));
   return UTIL_OK;
 }
 
-int fsi_post_write_wall(const fsi_post *o, const fsi_problem *P, io_xdmf *w) {
+int fsi_post_write_wall(const fsi_post *o, fsi_problem *P, la_vec X, io_xdmf *w) {
   if (!o->strain) return UTIL_OK;
   int nc = 0;
   for (int t = 0; t < P->dm.ntet; t++) nc += P->dm.tet_kind[t] == MESH_KIND_SOLID;
   double *e9 = util_malloc((size_t)(13 * nc + 1), sizeof(double));
-  int st = e9 ? wall_strain(P, e9, e9 + 9 * nc, e9 + 12 * nc) : UTIL_ERR_MEMORY;
-  st = util_agree(st);
+  int st = util_agree(e9 ? UTIL_OK : UTIL_ERR_MEMORY);
+  if (!st) st = fsi_post_wall_strain(P, X, e9, e9 + 9 * nc, e9 + 12 * nc);
   if (!st) st = io_xdmf_cell_field(w, "strain", 9, e9);
   if (!st) st = io_xdmf_cell_field(w, "principal_strain", 3, e9 + 9 * nc);
   if (!st) st = io_xdmf_cell_field(w, "max_shear_strain", 1, e9 + 12 * nc);

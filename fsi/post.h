@@ -23,42 +23,9 @@
 #include <stdint.h>
 
 #include "fsi.h"
+#include "post_kernel.h"
 #include "io/checkpoint.h"
 #include "io/xdmf.h"
-
-/* ---- kernels (pure, no MPI) --------------------------------------------------------------------- */
-/* Eigen-decomposition of the symmetric 3x3 matrix a (only its symmetric part a + a^T / 2 is used) by
- * cyclic Jacobi rotations: lam[0] >= lam[1] >= lam[2], q[:][k] the unit eigenvector of lam[k] (q may
- * be NULL), a = q diag(lam) q^T to rounding. Returns the number of sweeps (<= 50). */
-int fsi_post_eig_sym3(const double a[3][3], double lam[3], double q[3][3]);
-/* eps = sym grad d at the centroid of the P2 tet with vertex coordinates xv and nodal values d.
- * UTIL_ERR_MESH for an inverted or degenerate tet. */
-__attribute__((warn_unused_result)) int fsi_post_strain_tet(const double xv[4][3], const double d[10][3],
-                                                            double eps[3][3]);
-/* principal strains pr[0..2] (descending) and gamma_max = pr[0] - pr[2] of eps. */
-void fsi_post_principal(const double eps[3][3], double pr[3], double *gamma_max);
-/* tau_w at the centroid of local face f of the fluid tet xv (reference coordinates) with velocity u,
- * pressure p, mesh displacement df and viscosity mu (see the header comment). */
-__attribute__((warn_unused_result)) int fsi_post_wss_face(const double xv[4][3], int f, const double u[10][3],
-                                                          const double p[4], const double df[10][3], double mu,
-                                                          double tau[3]);
-
-/* ---- cycle accumulator over n triangles (trapezoidal rule in time) ----------------------------- */
-enum { FSI_POST_NACC = 7 }; /* per triangle: int tau dt (3), int |tau| dt (1), tau at the last sample (3) */
-typedef struct fsi_post_cycle {
-  int n;
-  double *acc;          /* FSI_POST_NACC * n */
-  double *tawss, *osi;  /* n each: the last completed cycle */
-} fsi_post_cycle;
-__attribute__((warn_unused_result)) int fsi_post_cycle_create(int n, fsi_post_cycle *c);
-void fsi_post_cycle_free(fsi_post_cycle *c);
-/* Start a cycle at the sample tau (3 n values): integrals zero, last sample = tau. */
-void fsi_post_cycle_begin(fsi_post_cycle *c, const double *tau);
-/* Add the trapezoid of [last sample, tau] over dt; tau becomes the last sample. */
-void fsi_post_cycle_add(fsi_post_cycle *c, const double *tau, double dt);
-/* Close the cycle of length T: tawss, osi from the integrals; the integrals restart from zero at the
- * last sample. */
-void fsi_post_cycle_finish(fsi_post_cycle *c, double T);
 
 /* ---- outputs of a run ---------------------------------------------------------------------------- */
 typedef struct fsi_post {
@@ -90,10 +57,14 @@ __attribute__((warn_unused_result)) int fsi_post_start(fsi_post *o, fsi_problem 
  * at a cycle end (step a multiple of cycle_steps) TAWSS/OSI and done_step = S->step. *done = 1 if this
  * step completed a cycle (0 with cycle = 0). */
 __attribute__((warn_unused_result)) int fsi_post_step(fsi_post *o, fsi_problem *P, const fsi_state *S, int *done);
+/* [collective] Refresh P->ovl[FSI_DS] from X; then per local solid tet (dm order, the wall block's
+ * cells): e9 the strain (9), pr3 the principal strains (3), gm gamma_max (1). */
+__attribute__((warn_unused_result)) int fsi_post_wall_strain(fsi_problem *P, la_vec X, double *e9, double *pr3,
+                                                             double *gm);
 /* [collective] Cell fields of the current step (P->ovl must hold X: xdmf_write imports them):
  * strain, principal_strain, max_shear_strain on the wall block (output.strain); wss, wss_magnitude on
  * the interface block (output.wss), plus tawss, osi when step == done_step. */
-__attribute__((warn_unused_result)) int fsi_post_write_wall(const fsi_post *o, const fsi_problem *P, io_xdmf *w);
+__attribute__((warn_unused_result)) int fsi_post_write_wall(const fsi_post *o, fsi_problem *P, la_vec X, io_xdmf *w);
 __attribute__((warn_unused_result)) int fsi_post_write_interface(fsi_post *o, fsi_problem *P, la_vec X,
                                                                  int64_t step, io_xdmf *w);
 /* [collective] The accumulators (cycle > 0 only): attributes post.cycle, post.started, post.done_step and

@@ -210,7 +210,7 @@ static int xdmf_write(fsi_problem *P, const fsi_state *S, xdmf_out *o) {
   if (!st) st = io_xdmf_node_field(o->wall, "displacement", 3, la_vec_data(S->h[FSI_H_DS][0]));
   if (!st) st = io_xdmf_node_field(o->wall, "velocity", 3, la_vec_data(S->h[FSI_H_VS][0]));
   if (!st) st = io_xdmf_cell_field_int(o->wall, "region", region);
-  if (!st && o->post) st = fsi_post_write_wall(o->post, P, o->wall);
+  if (!st && o->post) st = fsi_post_write_wall(o->post, P, S->X, o->wall);
   if (!st) st = io_xdmf_end_step(o->wall);
   if (!st) st = io_xdmf_begin_step(o->iface, S->time);
   if (!st) st = io_xdmf_node_field(o->iface, "displacement", 3, gd);
