@@ -2,10 +2,11 @@
 # 2N steps = N + restart + N on 1 and 2 ranks (1e-12, identical iteration counts, no gap or duplicate
 # output row); a 2-rank checkpoint restarted on 1 rank; SIGTERM mid-run -> checkpoint, exit 3, restart
 # reproduces the run; truncated / foreign / missing checkpoints refused with exit 2 on all ranks.
+# TAWSS/OSI (output.cycle) across a restart inside a cycle equal the uninterrupted run (fsi/post.h).
 if(TARGET lamina)
   set(LAMINA_RESTART_CHECK /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/restart/check_restart.py
       $<TARGET_FILE:lamina> ${CMAKE_SOURCE_DIR}/data/tube.ini)
-  foreach(t "equal;1" "equal;2" "ranks;2" "sigterm;2" "sigusr1;2" "refuse;2")
+  foreach(t "equal;1" "equal;2" "ranks;2" "sigterm;2" "sigusr1;2" "refuse;2" "tawss;2")
     list(GET t 0 mode)
     list(GET t 1 np)
     set(name restart_${mode})

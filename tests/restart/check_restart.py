@@ -11,6 +11,9 @@ usage: check_restart.py LAMINA DATAFILE MODE [RANKS]
                   docs/running.md "Signals"): exit status 3, a checkpoint of the last step, the restart
                   hint; restarting from it reproduces the uninterrupted run (1e-12)
   sigusr1         the same with SIGUSR1 sent to mpiexec (which forwards it to the ranks)
+  tawss RANKS     output.cycle = 2 steps, restart at step 3 (inside a cycle): TAWSS/OSI of the cycles ending at
+                  steps 2, 4, 6 equal the uninterrupted run's (1e-12) and the trapezoid of the written wss fields;
+                  a checkpoint with another output.cycle or without the accumulators is refused inside a cycle
   refuse          a truncated checkpoint, a checkpoint of another mesh, another time.dt: refused with their
                   message and exit status 2 on 2 ranks within 60 s
 Each run uses a short tube (data/tube.ini with mesh.length = 1, n_axial = 4) and its own directory."""
@@ -232,7 +235,60 @@ def test_refuse():
                    "no checkpoint", "no checkpoint for latest")
 
 
-{"equal": lambda: test_equal(RANKS), "ranks": test_ranks, "sigterm": lambda: test_signal("SIGTERM"),
+def interface_step(outdir, k):
+    with h5py.File(os.path.join(outdir, "interface_%06d.h5" % k), "r") as f:
+        return {n: f[n][()] for n in f.keys()}
+
+
+def test_tawss(ranks):
+    a, b = "restart_tawss_np%d_a" % ranks, "restart_tawss_np%d_b" % ranks
+    for d in (a, b):
+        shutil.rmtree(d, ignore_errors=True)
+    n, cyc = 3, 2
+    extra = ["-s", "checkpoint.every=%d" % n, "-s", "output.cycle=%.10g" % (cyc * DT)]
+    run(ranks, a, 2 * n, extra)
+    run(ranks, b, n, extra)
+    run(ranks, b, 2 * n, extra, restart="latest")
+    compare_checkpoints(checkpoint(a, 2 * n), checkpoint(b, 2 * n), 1e-12, "TAWSS/OSI: 2N vs N + N")
+    for k in range(1, 2 * n + 1):  # output.every = 1: XDMF step k is time step k
+        fa, fb = interface_step(a, k), interface_step(b, k)
+        if k % cyc:
+            expect("tawss" not in fa and "tawss" not in fb, "step %d (not a cycle end) has tawss" % k)
+            continue
+        if not expect("tawss" in fa and "osi" in fa and "tawss" in fb and "osi" in fb, "step %d: no tawss/osi" % k):
+            continue
+        # the trapezoid of the written wss fields over the cycle's steps (independent of the accumulator)
+        w = [interface_step(a, j)["wss"] for j in range(k - cyc, k + 1)]
+        wt = [0.5 if j in (0, cyc) else 1.0 for j in range(cyc + 1)]
+        iv = sum(c * x for c, x in zip(wt, w)) * DT
+        im = sum(c * np.linalg.norm(x, axis=1) for c, x in zip(wt, w)) * DT
+        tawss, osi = im / (cyc * DT), 0.5 * (1 - np.linalg.norm(iv, axis=1) / im)
+        for name, ref in (("tawss", tawss), ("osi", osi)):
+            scale = max(np.max(np.abs(fa["tawss"])), 1e-300)
+            da = np.max(np.abs(fa[name] - fb[name])) / (scale if name == "tawss" else 1.0)
+            dr = np.max(np.abs(fa[name] - ref)) / (scale if name == "tawss" else 1.0)
+            print("step %d: %s in [%.4g, %.4g], restarted vs uninterrupted %.2e, vs trapezoid of wss %.2e" %
+                  (k, name, np.min(fa[name]), np.max(fa[name]), da, dr))
+            expect(da <= 1e-12, "step %d: %s of the restarted run differs by %.3e" % (k, name, da))
+            expect(dr <= 1e-12, "step %d: %s differs from the trapezoid of the wss fields by %.3e" % (k, name, dr))
+        expect(np.min(fa["tawss"]) > 0 and np.min(fa["osi"]) >= 0 and np.max(fa["osi"]) <= 0.5,
+               "step %d: tawss/osi out of range" % k)
+    ck = checkpoint(b, n)
+    base = mpi(ranks) + [LAMINA, "run", DATA] + SMALL + ["-s", "time.end=%.10g" % (2 * n * DT), "-s",
+                                                         "output.directory=" + b]
+    expect_refused(base + ["-s", "output.cycle=%.10g" % (4 * DT), "--restart", ck], "was written with [output] cycle",
+                   "another output.cycle inside a cycle")
+    old = os.path.join(b, "no_accumulators.h5")  # a checkpoint of a run with output.cycle = 0 / an older version
+    shutil.copy(ck, old)
+    with h5py.File(old, "r+") as f:
+        del f["post.cycle_acc"]
+        for name in ("post.cycle", "post.started", "post.done_step"):
+            del f.attrs[name]
+    expect_refused(base + ["-s", "output.cycle=%.10g" % (cyc * DT), "--restart", old], "holds no TAWSS/OSI",
+                   "a checkpoint without the accumulators inside a cycle")
+
+
+{"equal": lambda: test_equal(RANKS), "tawss": lambda: test_tawss(RANKS), "ranks": test_ranks, "sigterm": lambda: test_signal("SIGTERM"),
  "sigusr1": lambda: test_signal("SIGUSR1"), "refuse": test_refuse}[MODE]()
 print("check_restart %s: %s" % (MODE, "FAILED (%d)" % len(fails) if fails else "passed"))
 sys.exit(1 if fails else 0)
