@@ -13,5 +13,6 @@ lamina_test(NAME verify_fluid_moving_np1_vs_np2 EXE test_fluid_mms
 set_tests_properties(verify_fluid_moving_np1_vs_np2 PROPERTIES
                      FIXTURES_REQUIRED "fluid_moving_np1;fluid_moving_np2")
 lamina_test(NAME verify_fluid_time_np1 EXE test_fluid_mms RANKS 1 ARGS time fluid_time_np1.txt)
-lamina_add_exe(test_wall_lame SOURCES verify/test_wall_lame.c ../fsi/wall.c LIBS ${VERIFY_FSI_LIBS})
+lamina_add_exe(test_wall_lame SOURCES verify/test_wall_lame.c ../fsi/wall.c ../fsi/post_kernel.c ../fsi/fluid.c
+               LIBS ${VERIFY_FSI_LIBS})
 lamina_test(NAME verify_wall_lame_np1 EXE test_wall_lame RANKS 1 ARGS wall_lame_np1.txt)

@@ -1,6 +1,7 @@
 /* Tests of the derived outputs (fsi/post.h, docs/output.md "Derived fields", docs/verification-physics.md
  * "Derived outputs").
  *
+ *   test_post input    output.cycle not a multiple of time.dt: UTIL_ERR_INPUT naming the key and values
  *   test_post eig      symmetric 3x3 eigen-solver: 2000 random matrices over 12 decades of scale,
  *                      ||Q L Q^T - A||_F <= 1e-12 ||A||_F, ||Q^T Q - I|| <= 1e-12, descending order; matrices
  *                      with known double / triple / near-double eigenvalues to 1e-12 ||A||
@@ -354,6 +355,29 @@ static void test_wss(void) {
   if (util_size() > 1) EXPECT(remote > 0, "no interface triangle with a remote fluid tet: the exchange is not tested");
 }
 
+/* output.cycle must be a whole multiple of time.dt: refused with UTIL_ERR_INPUT naming the key and both values;
+ * a multiple is accepted with cycle_steps = T / dt. */
+static void test_input(void) {
+  static fsi_problem P;
+  fsi_state S;
+  EXTRA = "output.cycle=0.0013";
+  tube(1, &P, &S);
+  fsi_post o;
+  int st = fsi_post_create(&P, &o);
+  const char *cause = util_error_cause();
+  if (util_rank() == 0) printf("input: output.cycle = 0.0013 s with time.dt = %g s: status %d: %s\n", P.cfg.time.dt, st, cause);
+  EXPECT(st == UTIL_ERR_INPUT, "status %d, expected UTIL_ERR_INPUT (%d)", st, UTIL_ERR_INPUT);
+  EXPECT(strstr(cause, "[output] cycle = 0.0013 s") && strstr(cause, "dt = 0.001 s"), "message: %s", cause);
+  util_error_clear();
+  if (!st) fsi_post_free(&o);
+  P.cfg.output.cycle = 0.003;
+  CHECK(fsi_post_create(&P, &o));
+  EXPECT(o.cycle_steps == 3, "cycle_steps %lld for T = 3 dt", (long long)o.cycle_steps);
+  fsi_post_free(&o);
+  fsi_state_free(&S);
+  fsi_problem_free(&P);
+}
+
 int main(int argc, char **argv) {
   if (argc != 2 && argc != 3) {
     fprintf(stderr, "usage: test_post eig|cycle|strain|wss [section.key=value]\n");
@@ -366,6 +390,7 @@ int main(int argc, char **argv) {
   else if (!strcmp(argv[1], "cycle")) test_cycle();
   else if (!strcmp(argv[1], "strain")) test_strain();
   else if (!strcmp(argv[1], "wss")) test_wss();
+  else if (!strcmp(argv[1], "input")) test_input();
   else EXPECT(0, "unknown mode %s", argv[1]);
   int total = fails;
   util_finalize();
