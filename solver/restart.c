@@ -6,7 +6,8 @@
  * per component; the step, time, BDF order, number of XDMF steps written; and the case it belongs to:
  * the mesh fingerprint (FNV-1a of the global mesh), the global DoF count of every field, and every
  * configuration key as "section.key=value" lines; with solver_checkpoint_write_control also the time-step
- * control and the Newton state that affect the next step (control.*). A restart refuses another mesh, other DoF counts,
+ * control and the Newton state that affect the next step (control.*), and with output.cycle > 0 the
+ * TAWSS/OSI accumulators (post.*, fsi/post.h; docs/checkpoint-format.md). A restart refuses another mesh, other DoF counts,
  * another time.dt or time.scheme; it allows the end time, output, solver, Newton, FaCSI and checkpoint
  * settings to change and warns about any other changed key. */
 #define _POSIX_C_SOURCE 200809L
