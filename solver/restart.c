@@ -6,7 +6,8 @@
  * per component; the step, time, BDF order, number of XDMF steps written; and the case it belongs to:
  * the mesh fingerprint (FNV-1a of the global mesh), the global DoF count of every field, and every
  * configuration key as "section.key=value" lines; with solver_checkpoint_write_control also the time-step
- * control and the Newton state that affect the next step (control.*). A restart refuses another mesh, other DoF counts,
+ * control and the Newton state that affect the next step (control.*), and with output.cycle > 0 the
+ * TAWSS/OSI accumulators (post.*, fsi/post.h; docs/checkpoint-format.md). A restart refuses another mesh, other DoF counts,
  * another time.dt or time.scheme; it allows the end time, output, solver, Newton, FaCSI and checkpoint
  * settings to change and warns about any other changed key. */
 #define _POSIX_C_SOURCE 200809L
@@ -16,6 +17,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "fsi/post.h"
 #include "io/checkpoint.h"
 #include "solver.h"
 #include "util/util.h"
@@ -136,6 +138,7 @@ int solver_checkpoint_write_control(const fsi_problem *P, const fsi_state *S, co
   if (!st) st = io_ckpt_put_string(c, "configuration", text);
   free(text);
   if (!st) st = state_rows(P, c, S, 0);
+  if (!st && s && s->post) st = fsi_post_checkpoint_write(s->post, P, c); /* TAWSS/OSI accumulators */
   if (st) {
     io_ckpt_discard(&c);
     return util_error_trace(st, __func__, __FILE__, __LINE__);
@@ -231,6 +234,7 @@ int solver_checkpoint_read_control(const fsi_problem *P, fsi_state *S, const cha
   if (!st) st = io_ckpt_get_double(c, "time", &time);
   if (!st) st = io_ckpt_get_int(c, "xdmf_steps", xdmf_steps);
   if (!st) st = state_rows(P, c, S, 1);
+  if (!st && s && s->post) st = fsi_post_checkpoint_read(s->post, P, c, step); /* TAWSS/OSI accumulators */
   io_ckpt_close(&c);
   UTIL_CHECK(st);
   S->step = step;
