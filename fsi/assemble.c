@@ -4,6 +4,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "backflow.h"
 #include "fluid.h"
 #include "fsi.h"
 #include "geometry.h"
@@ -80,6 +81,24 @@ static int robin_face(const fsi_problem *P, int f, double *ks, double *cs) {
 
 /* ---- fluid: residual, Jacobian blocks, Neumann loads ----------------------------------------- */
 static int assemble_sections(fsi_problem *P, int jac);
+
+/* fluid_element failed on local tet t (an inverted ALE map, J <= 0): the same status with a message that
+ * names the element (global id), its region, its centroid in the reference configuration and the time being
+ * solved (the run adds the step and a hint, docs/running.md "Robust solves"). */
+static int fluid_element_failed(const fsi_problem *P, int t, int st, const double xv[4][3]) {
+  const dof_mesh *dm = &P->dm;
+  char cause[512];
+  snprintf(cause, sizeof cause, "%s", util_error_cause());
+  util_error_clear();
+  const fsi_registry_region_info *reg = fsi_registry_region(&P->reg, dm->tet_region[t]);
+  double c[3];
+  for (int k = 0; k < 3; k++) c[k] = 0.25 * (xv[0][k] + xv[1][k] + xv[2][k] + xv[3][k]);
+  return util_error(st, __func__, __FILE__, __LINE__,
+                    "%s in fluid element %lld (region %s, centroid (%.4g, %.4g, %.4g) cm) at t = %.6g s (dt = %.4g s)",
+                    cause, (long long)dm->tet_gid[t],
+                    reg ? reg->name : "?", c[0], c[1], c[2], P->time, P->bdf.dt);
+}
+
 static int assemble_fluid(fsi_problem *P, int jac) {
   const dof_mesh *dm = &P->dm;
   fluid_params prm = {P->cfg.fluid.density, P->cfg.fluid.viscosity, P->bdf.a[0], P->bdf.dt};
@@ -101,7 +120,8 @@ static int assemble_fluid(fsi_problem *P, int jac) {
     gather(&P->field[FSI_U], ln, 10, uh, &uhist[0][0]);
     gather(&P->field[FSI_DF], ln, 10, dh, &dhist[0][0]);
     int st = fluid_element(&prm, &W->tet, u, p, df, uhist, dhist, Ru, Rp, jac ? &W->fjac : NULL, P->shape_derivatives);
-    if (st) return util_error_trace(st, __func__, __FILE__, __LINE__); /* names J <= 0 */
+    if (st == UTIL_ERR_SOLVER) return fluid_element_failed(P, t, st, xv); /* J <= 0 */
+    if (st) return util_error_trace(st, __func__, __FILE__, __LINE__);
     int64_t gu[30], gp[4], gd[30];
     node_gids(&P->field[FSI_U], ln, 10, gu);
     node_gids(&P->field[FSI_P], ln, 4, gp);
@@ -124,7 +144,21 @@ static int assemble_fluid(fsi_problem *P, int jac) {
 /* Inlet/outlet loads on the fluid momentum rows (d_f = 0 on the sections: reference geometry):
  *   kind = normal_stress   sigma n = -p n:            R_u += int p n.v
  *   kind = total_pressure  paper eq. 24:             R_u += int (p - rho/2 |u|^2) n.v,
- *     with its Jacobian dR[a,c]/du[b,j] = -rho int u_j phi_b n_c phi_a added to F. */
+ *     with its Jacobian dR[a,c]/du[b,j] = -rho int u_j phi_b n_c phi_a added to F;
+ *   and on a boundary with backflow = beta > 0 the backflow stabilisation (assemble_backflow). */
+/* Backflow stabilisation of one section face (backflow.h, docs/formulation-fluid.md "Backflow
+ * stabilisation"): R_u += -(beta rho/2) int min(u.n, 0) u.v added to Rf, its exact Jacobian to F. The face
+ * table W->tri is evaluated; d_f = 0 on the sections, so no shape derivative. */
+static int assemble_backflow(fsi_problem *P, double beta, const int *ln, const int64_t g[18], double Rf[18], int jac) {
+  fsi_scratch *W = P->ws;
+  double ue[6][3];
+  gather(&P->field[FSI_U], ln, 6, la_vec_data(P->ovl[FSI_U]), &ue[0][0]);
+  if (jac) memset(W->a18, 0, sizeof W->a18);
+  fsi_backflow_face(&W->tri, beta, P->cfg.fluid.density, ue, Rf, jac ? W->a18 : NULL);
+  if (jac) UTIL_CHECK(la_mat_sum_block(P->blk[FSI_BLK_F].mat, 18, g, 18, g, &W->a18[0][0]));
+  return UTIL_OK;
+}
+
 static int assemble_sections(fsi_problem *P, int jac) {
   const dof_mesh *dm = &P->dm;
   fe_quad q2;
@@ -137,7 +171,7 @@ static int assemble_sections(fsi_problem *P, int jac) {
     if (!b || !fsi_registry_condition_is_fluid(b->condition)) continue;
     int total = b->condition == CONFIG_COND_TOTAL_PRESSURE;
     double pv = fsi_registry_pressure(b, P->time), xv[3][3], Rf[18];
-    if (pv == 0.0 && !total) continue;
+    if (pv == 0.0 && !total && !(b->backflow > 0)) continue;
     const int *ln = &dm->face_lnode[6 * f];
     tri_xv(dm, ln, xv);
     UTIL_CHECK(fe_tri_p2_eval(xv, &q2, &W->tri));
@@ -164,6 +198,7 @@ static int assemble_sections(fsi_problem *P, int jac) {
       }
       if (jac) UTIL_CHECK(la_mat_sum_block(P->blk[FSI_BLK_F].mat, 18, g, 18, g, &A[0][0]));
     }
+    if (b->backflow > 0) UTIL_CHECK(assemble_backflow(P, b->backflow, ln, g, Rf, jac));
     UTIL_CHECK(la_vec_sum_values(P->res[FSI_U], 18, g, Rf));
   }
   return UTIL_OK;

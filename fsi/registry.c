@@ -200,7 +200,7 @@ typedef struct {
   int condition;      /* CONFIG_COND_*, -1 = none yet */
   int auto_robin;     /* outer_wall default: robin if a Robin coefficient is > 0, else free */
   int waveform;
-  double pressure, amplitude, duration, ks, cs;
+  double pressure, amplitude, duration, ks, cs, backflow;
   int periodic;
   char file[CONFIG_PATH_MAX];
   char file_origin[2 * CONFIG_PATH_MAX + 256]; /* the key that gave `file` (messages) */
@@ -216,10 +216,11 @@ static void reg_boundary_default(const config *c, const char *name, reg_bnd *e) 
     e->condition = c->inlet.kind;
     e->waveform = c->inlet.type >= 0 && c->inlet.type <= 2 ? wave_of_type[c->inlet.type] : -1;
     e->amplitude = c->inlet.amplitude, e->duration = c->inlet.duration, e->periodic = c->inlet.periodic;
+    e->backflow = c->inlet.backflow;
     snprintf(e->file, sizeof e->file, "%s", c->inlet.file);
     snprintf(e->file_origin, sizeof e->file_origin, "[inlet] file = %s", c->inlet.file);
   } else if (!strcmp(name, "outlet")) {
-    e->condition = c->outlet.kind, e->pressure = c->outlet.pressure;
+    e->condition = c->outlet.kind, e->pressure = c->outlet.pressure, e->backflow = c->outlet.backflow;
   } else if (!strcmp(name, "wall_inlet") || !strcmp(name, "wall_outlet")) {
     e->condition = CONFIG_COND_CLAMPED;
   } else if (!strcmp(name, "outer_wall")) {
@@ -240,6 +241,7 @@ static void reg_boundary_apply(const config *c, const config_boundary *s, reg_bn
   if (set & CONFIG_BOUNDARY_PERIODIC) e->periodic = s->periodic;
   if (set & CONFIG_BOUNDARY_ROBIN_STIFFNESS) e->ks = s->robin_stiffness;
   if (set & CONFIG_BOUNDARY_ROBIN_DAMPING) e->cs = s->robin_damping;
+  if (set & CONFIG_BOUNDARY_BACKFLOW) e->backflow = s->backflow;
   if (set & CONFIG_BOUNDARY_FILE) {
     char where[CONFIG_PATH_MAX + 32];
     reg_where(c, s->line, where, sizeof where);
@@ -254,7 +256,7 @@ static unsigned reg_keys_applying(int condition, int waveform) {
   unsigned a = CONFIG_BOUNDARY_CONDITION;
   if (condition == CONFIG_COND_ROBIN) a |= CONFIG_BOUNDARY_ROBIN_STIFFNESS | CONFIG_BOUNDARY_ROBIN_DAMPING;
   if (!fsi_registry_condition_is_fluid(condition)) return a;
-  a |= CONFIG_BOUNDARY_WAVEFORM;
+  a |= CONFIG_BOUNDARY_WAVEFORM | CONFIG_BOUNDARY_BACKFLOW;
   if (waveform == CONFIG_WAVE_CONSTANT) a |= CONFIG_BOUNDARY_PRESSURE;
   if (waveform == CONFIG_WAVE_PULSE || waveform == CONFIG_WAVE_SINE2) a |= CONFIG_BOUNDARY_AMPLITUDE | CONFIG_BOUNDARY_DURATION;
   if (waveform == CONFIG_WAVE_CSV) a |= CONFIG_BOUNDARY_FILE | CONFIG_BOUNDARY_PERIODIC;
@@ -273,6 +275,7 @@ static const struct {
     {CONFIG_BOUNDARY_PERIODIC, "periodic", "condition normal_stress or total_pressure with waveform = csv"},
     {CONFIG_BOUNDARY_ROBIN_STIFFNESS, "robin_stiffness", "condition = robin"},
     {CONFIG_BOUNDARY_ROBIN_DAMPING, "robin_damping", "condition = robin"},
+    {CONFIG_BOUNDARY_BACKFLOW, "backflow", "condition normal_stress or total_pressure"},
 };
 
 /* A given key that the effective condition/waveform does not use is an error (a likely typo). */
@@ -358,6 +361,7 @@ static int reg_boundary(const config *c, const mesh_boundary *b, fsi_registry_bo
   if (s) UTIL_CHECK(reg_boundary_keys(c, s, &e));
   out->condition = e.condition;
   if (e.condition == CONFIG_COND_ROBIN) out->robin_stiffness = e.ks, out->robin_damping = e.cs;
+  if (fsi_registry_condition_is_fluid(e.condition)) out->backflow = e.backflow;
   UTIL_CHECK(reg_boundary_waveform(b, &e, out));
   return UTIL_OK;
 }
@@ -463,9 +467,9 @@ static void reg_log_boundary(const fsi_registry_boundary_info *b) {
              fsi_registry_condition_name(b->condition), reg_from(b->from));
   else
     util_log(UTIL_LOG_INFO, "  boundary %-12s (tag %2d, %s): %s, waveform %s (p %g, amplitude %g, duration %g, "
-             "%d csv rows%s) (%s)", b->name, b->tag, reg_kind_faces(b->kind), fsi_registry_condition_name(b->condition),
-             reg_wave_name(w->type), w->value, w->amplitude, w->duration, w->n, w->periodic ? ", periodic" : "",
-             reg_from(b->from));
+             "%d csv rows%s), backflow %g (%s)", b->name, b->tag, reg_kind_faces(b->kind),
+             fsi_registry_condition_name(b->condition), reg_wave_name(w->type), w->value, w->amplitude, w->duration,
+             w->n, w->periodic ? ", periodic" : "", b->backflow, reg_from(b->from));
 }
 
 void fsi_registry_log(const fsi_registry *r) {

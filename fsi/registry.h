@@ -11,8 +11,8 @@
  *             atheroma -> [atheroma]
  *             fluid regions carry no wall material; any other solid region needs [region NAME] young
  *   boundaries: inlet       -> [inlet] (condition from kind, waveform from type, amplitude, duration,
- *                              file, periodic)
- *               outlet      -> [outlet] (condition from kind, constant pressure)
+ *                              file, periodic, backflow)
+ *               outlet      -> [outlet] (condition from kind, constant pressure, backflow)
  *               wall_inlet, wall_outlet -> clamped
  *               outer_wall  -> robin with [wall] robin_stiffness/robin_damping, free when both are 0
  *               any other group needs [boundary NAME] (condition defaults to normal_stress on a fluid
@@ -54,6 +54,7 @@ typedef struct fsi_registry_boundary_info {
   fsi_waveform pressure;          /* normal_stress, total_pressure: p(t) (fsi_registry_pressure); else zero */
   double robin_stiffness;         /* robin: traction = -k_s d - c_s v  [dyne/cm^3] */
   double robin_damping;           /*                                   [dyne s/cm^3] */
+  double backflow;                /* fluid faces: backflow stabilisation beta >= 0 (fsi/backflow.h); else 0 */
   int from;                       /* FSI_REGISTRY_FROM_* bits */
 } fsi_registry_boundary_info;
 

@@ -83,17 +83,11 @@ static int newton_linear_solve(solver *s, la_vec R, la_vec dX) {
   return UTIL_OK;
 }
 
-/* ---- settings not (yet) in the data file: accessors with the built-in default ----------------------- */
-/* Round-off floor of the scaled residual, rho_floor = C eps (docs/running.md "Robust solves"). */
-static double newton_floor(const config *c) {
-  (void)c;
-  return 1e3 * DBL_EPSILON;
-}
-/* A GMRES breakdown with rho_k <= this factor times the floor accepts X as converged. */
-static double newton_breakdown_floor_factor(const config *c) {
-  (void)c;
-  return 100.0;
-}
+/* ---- robustness settings (docs/running.md "Robust solves") ---------------------------------------------- */
+/* Round-off floor of the scaled residual, rho_floor = newton.floor_factor eps. */
+static double newton_floor(const config *c) { return c->newton.floor_factor * DBL_EPSILON; }
+/* A GMRES breakdown with rho_k <= newton.breakdown_floor times the floor accepts X as converged. */
+static double newton_breakdown_floor_factor(const config *c) { return c->newton.breakdown_floor; }
 /* ---- FaCSI-GMRES ----------------------------------------------------------------------------------- */
 /* Create FaCSI once (structure and geometry preconditioners) and rebuild the structure block when the
  * BDF coefficients changed since (the BDF set-up rebuilt S). */
@@ -433,23 +427,28 @@ static int newton_correction(solver *s, int k, la_vec X, la_vec R, la_vec dX, do
   return UTIL_OK;
 }
 
-/* Newton stagnates: no decrease of rho over the last 3 iterations (k >= 4), rho_k >= rho_{k-3}. An exact
- * Newton iteration that has not converged within a few iterations and stopped making progress will not
- * (the retry of solver_run cuts the time step instead of spending the remaining iterations). */
-static int newton_stagnates(const solver_newton_result *res, int k) {
-  return k >= 4 && k < SOLVER_NEWTON_HIST && res->rho[k] >= res->rho[k - 3];
+/* Newton stagnates: no decrease of rho over the last m = newton.stagnation iterations (k > m),
+ * rho_k >= rho_{k-m} (default m = 3; m = 0: never). An exact Newton iteration that has not converged within a
+ * few iterations and stopped making progress will not (the retry of solver_run cuts the time step instead of
+ * spending the remaining iterations). */
+static int newton_stagnates(const config *c, const solver_newton_result *res, int k) {
+  int m = c->newton.stagnation;
+  return m > 0 && k > m && k < SOLVER_NEWTON_HIST && res->rho[k] >= res->rho[k - m];
 }
 
 /* newton.max_iterations reached or stagnation: the message names the worst field and where. */
 static int newton_fail(const solver *s, int k, solver_newton_result *res) {
   const fsi_problem *P = s->P;
   res->failure = SOLVER_FAIL_NEWTON;
+  char what[96];
+  if (res->stagnated) snprintf(what, sizeof what, "stagnates (no progress in %d iterations)", P->cfg.newton.stagnation);
+  else snprintf(what, sizeof what, "did not converge");
   return UTIL_ERROR(UTIL_ERR_SOLVER,
                     "Newton %s at t = %g s (step %lld): scaled residual %.3e after %d iterations "
                     "(initial %.3e, target %.3e = newton.abstol + newton.reltol rho_0, round-off floor %.1e; |R|inf "
                     "%.3e), worst in the %s rows (%s component %d) at (%.4g, %.4g, %.4g) cm; raise "
                     "newton.max_iterations, reduce time.dt or check the case",
-                    res->stagnated ? "stagnates (no progress in 3 iterations)" : "did not converge", P->time,
+                    what, P->time,
                     (long long)s->step, rho_at(res, k), k, res->rho[0], res->rho_target, res->rho_floor,
                     res->rfinal, solver_field_rows(res->worst_field), solver_field_name(res->worst_field),
                     res->worst_comp, res->worst_xyz[0], res->worst_xyz[1], res->worst_xyz[2]);
@@ -465,7 +464,7 @@ static int newton_loop(solver *s, la_vec X, la_vec R, la_vec dX, solver_newton_r
     UTIL_CHECK(newton_residual(s, k, X, R, res));
     if (k == 0) res->rho_target = nc->abstol + nc->reltol * res->rho[0];
     if (rho_at(res, k) <= fmax(res->rho_target, res->rho_floor)) break;
-    if (newton_stagnates(res, k)) res->stagnated = 1;
+    if (newton_stagnates(&P->cfg, res, k)) res->stagnated = 1;
     if (k >= nc->max_iterations || res->stagnated) UTIL_CHECK(newton_fail(s, k, res));
     int accept = 0;
     UTIL_CHECK(newton_correction(s, k, X, R, dX, &eta, &r2_prev, res, &accept));

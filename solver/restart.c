@@ -98,9 +98,11 @@ static int control_read(io_ckpt *c, solver_step_control *ctl, solver *s) {
   if (!io_ckpt_has(c, "control.level")) return UTIL_OK; /* written before the step control existed */
   int64_t v = 0;
   UTIL_CHECK(io_ckpt_get_int(c, "control.level", &v));
-  if (v < 0 || v > SOLVER_MAX_CUTS)
-    return UTIL_ERROR(UTIL_ERR_INPUT, "checkpoint '%s': control.level = %lld outside 0..%d", io_ckpt_file(c),
-                      (long long)v, SOLVER_MAX_CUTS);
+  const int max_cuts = s->P->cfg.time.max_cuts;
+  if (v < 0 || v > max_cuts)
+    return UTIL_ERROR(UTIL_ERR_INPUT, "checkpoint '%s': control.level = %lld outside 0..%d; allowed: a cut level up to "
+                      "time.max_cuts = %d (restart with time.max_cuts >= %lld)", io_ckpt_file(c), (long long)v,
+                      max_cuts, max_cuts, (long long)v);
   ctl->level = (int)v;
   UTIL_CHECK(io_ckpt_get_int(c, "control.good", &v));
   ctl->good = (int)v;

@@ -403,7 +403,8 @@ static int run_after_step(run_ctx *r, int *stop) {
 }
 
 /* ---- robust stepping: retries and sub-steps (docs/running.md "Robust solves") ---------------------- */
-#define RUN_TICKS (1 << SOLVER_MAX_CUTS) /* a time.dt step in units of the smallest sub-step */
+/* A time.dt step in units of the smallest sub-step, time.dt / 2^time.max_cuts. */
+static int run_ticks(const config *c) { return 1 << c->time.max_cuts; }
 
 /* Sum the sub-step result nr into the step's result a (first: a = nr). */
 static void run_sum(solver_newton_result *a, const solver_newton_result *nr, int first) {
@@ -425,16 +426,16 @@ static void run_sum(solver_newton_result *a, const solver_newton_result *nr, int
  * solver.rtol (once per sub-step, FaCSI, after a GMRES failure, or a Newton failure with an unconverged
  * GMRES solve or with the Eisenstat-Walker forcing: a stale or poor preconditioner and a too loose
  * forcing term are the cheap causes to rule out), 2 = cut dt (at once for other Newton failures, a
- * non-finite residual or an inverted ALE map, which neither changes), 0 = give up (dt is already
- * time.dt / 2^SOLVER_MAX_CUTS). */
+ * non-finite residual or an inverted ALE map, which neither changes; at once for every failure with
+ * solver.retry_rebuild = false), 0 = give up (dt is already time.dt / 2^time.max_cuts). */
 static int run_retry_action(const run_ctx *r, const solver_newton_result *nr, int rebuilt) {
   const config *c = &r->P->cfg;
   int failure = nr->failure;
   int loose = c->solver.eisenstat_walker && !r->s.fixed_forcing;
   int linear = failure == SOLVER_FAIL_GMRES || failure == SOLVER_FAIL_BREAKDOWN ||
                (failure == SOLVER_FAIL_NEWTON && (nr->gmres_unconverged > 0 || loose));
-  if (linear && !rebuilt && c->solver.type == CONFIG_SOLVER_FACSI) return 1;
-  return r->ctl.level < SOLVER_MAX_CUTS ? 2 : 0;
+  if (linear && !rebuilt && c->solver.type == CONFIG_SOLVER_FACSI && c->solver.retry_rebuild) return 1;
+  return r->ctl.level < c->time.max_cuts ? 2 : 0;
 }
 
 /* Settings that may help, by the cause of the last failure. */
@@ -449,8 +450,8 @@ static const char *run_failure_hint(int failure) {
     return "check the materials (a vanishing wall.young makes the system singular), try another [facsi] variant "
            "or solver.type = direct";
   default:
-    return "reduce time.dt; check the mesh quality and the loads (an inverted ALE map means the wall moved farther "
-           "than the fluid mesh can follow: [geometry] extension = elastic may help)";
+    return "reduce the load (e.g. [inlet] amplitude) or time.dt; check the mesh quality (an inverted ALE map means the "
+           "wall moved farther than the fluid mesh can follow: geometry.extension = elastic may help)";
   }
 }
 
@@ -492,9 +493,9 @@ static int run_substep(run_ctx *r, int t0, int substep, solver_newton_result *nr
   int rebuilt = 0;
   UTIL_CHECK(fsi_state_copy(&r->saved, &r->S));
   for (;;) {
-    int size = RUN_TICKS >> r->ctl.level;
+    int size = run_ticks(c) >> r->ctl.level;
     double dt = c->time.dt / (double)(1 << r->ctl.level);
-    double t_new = ((double)r->good.step + (double)(t0 + size) / RUN_TICKS) * c->time.dt;
+    double t_new = ((double)r->good.step + (double)(t0 + size) / run_ticks(c)) * c->time.dt;
     int st = solver_step_dt(&r->s, &r->S, dt, t_new, nr);
     if (r->newton) UTIL_CHECK(newton_rows(r->newton, r->good.step + 1, nr, *retries, substep, dt));
     if (!st) {
@@ -518,7 +519,7 @@ static int run_substep(run_ctx *r, int t0, int substep, solver_newton_result *nr
 }
 
 /* Step n -> n+1 of time.dt as sub-steps of time.dt / 2^level: the level rises on a failure (run_substep)
- * and drops by one after SOLVER_REGROW_AFTER good sub-steps where the doubled sub-step stays aligned, so
+ * and drops by one after time.regrow_after good sub-steps where the doubled sub-step stays aligned, so
  * every step ends exactly at t = (n+1) time.dt. */
 static int run_one_step(run_ctx *r, solver_newton_result *sum, int *retries, double *dt_min, int *substeps) {
   const config *c = &r->P->cfg;
@@ -527,20 +528,21 @@ static int run_one_step(run_ctx *r, solver_newton_result *sum, int *retries, dou
   memcpy(r->good_s_ref, r->s.s_ref, sizeof r->good_s_ref);
   memset(sum, 0, sizeof *sum);
   *retries = 0, *substeps = 0, *dt_min = c->time.dt;
-  for (int tick = 0; tick < RUN_TICKS;) {
-    int size = RUN_TICKS >> r->ctl.level;
-    if (r->ctl.level > 0 && r->ctl.good >= SOLVER_REGROW_AFTER && tick % (2 * size) == 0)
+  const int ticks = run_ticks(c);
+  for (int tick = 0; tick < ticks;) {
+    int size = ticks >> r->ctl.level;
+    if (r->ctl.level > 0 && r->ctl.good >= c->time.regrow_after && tick % (2 * size) == 0)
       r->ctl.level--, r->ctl.good = 0;
     solver_newton_result nr;
     UTIL_CHECK(run_substep(r, tick, *substeps, &nr, retries));
-    size = RUN_TICKS >> r->ctl.level;
+    size = ticks >> r->ctl.level;
     double dt = c->time.dt / (double)(1 << r->ctl.level);
     if (dt < *dt_min) *dt_min = dt;
     run_sum(sum, &nr, *substeps == 0);
     (*substeps)++;
     tick += size;
     if (r->ctl.level > 0) r->ctl.good++;
-    if (tick < RUN_TICKS) r->S.step = r->good.step; /* sub-steps keep the step number */
+    if (tick < ticks) r->S.step = r->good.step; /* sub-steps keep the step number */
   }
   return UTIL_OK;
 }

@@ -63,10 +63,8 @@ typedef struct solver_newton_result {
 } solver_newton_result;
 
 /* Time-step control of solver_run (docs/running.md "Robust solves"): a time.dt step is cut into 2^level
- * sub-steps of dt / 2^level (level <= SOLVER_MAX_CUTS); the level drops by one after
- * SOLVER_REGROW_AFTER good sub-steps at a sub-step boundary that is a multiple of the doubled size. */
-#define SOLVER_MAX_CUTS 4
-#define SOLVER_REGROW_AFTER 4
+ * sub-steps of dt / 2^level (level <= time.max_cuts, default 4); the level drops by one after
+ * time.regrow_after (default 4) good sub-steps at a sub-step boundary that is a multiple of the doubled size. */
 typedef struct solver_step_control {
   int level;        /* current cut level: sub-step = time.dt / 2^level */
   int good;         /* good sub-steps since the last cut or regrowth */

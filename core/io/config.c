@@ -190,6 +190,14 @@ static const key_entry KEYS[] = {
     {.section = "time", .key = "scheme", .type = K_ENUM, .unit = "", .def = "bdf2", .choices = TIME_SCHEMES,
      .offset = OFF(time.scheme),
      .doc = "Backward differentiation formula: `bdf2` (second order; BDF1 on the first step) or `bdf1`."},
+    {.section = "time", .key = "max_cuts", .type = K_INT, .unit = "", .def = "4", .flags = GE | LE, .min = 0,
+     .max = 20, .offset = OFF(time.max_cuts),
+     .doc = "A failed step is retried with the time step halved, down to dt / 2^max_cuts; 0 = no cut (a failed "
+            "step stops the run after the preconditioner rebuild). docs/running.md \"Robust solves\"."},
+    {.section = "time", .key = "regrow_after", .type = K_INT, .unit = "", .def = "4", .flags = GE, .min = 1,
+     .offset = OFF(time.regrow_after),
+     .doc = "Good sub-steps of a cut time step before it is doubled again (where the doubled sub-step stays "
+            "aligned with the time.dt grid)."},
     /* [output] */
     {.section = "output", .key = "directory", .type = K_STRING, .unit = "", .def = "out",
      .flags = F_NONEMPTY, .offset = OFF(output.directory), .size = CAP(output.directory),
@@ -217,11 +225,17 @@ static const key_entry KEYS[] = {
      .offset = OFF(inlet.kind),
      .doc = "`normal_stress`: sigma n = -p_in n; `total_pressure`: the paper's eq. 24 load "
             "-int (p_in - rho/2 |u|^2) v.n (dynamic pressure, exact Jacobian)."},
+    {.section = "inlet", .key = "backflow", .type = K_DOUBLE, .unit = "", .def = "0", .flags = GE,
+     .offset = OFF(inlet.backflow),
+     .doc = "Backflow stabilisation beta: R_u += -(beta rho/2) int min(u.n, 0) u.v on the inlet (dissipates the "
+            "kinetic energy that flows in; docs/formulation-fluid.md \"Backflow stabilisation\"); 0 = off."},
     /* [outlet] */
     {.section = "outlet", .key = "pressure", .type = K_DOUBLE, .unit = "dyne/cm^2", .def = "0",
      .offset = OFF(outlet.pressure), .doc = "Constant outlet pressure p_out."},
     {.section = "outlet", .key = "kind", .type = K_ENUM, .unit = "", .def = "normal_stress", .choices = BC_KINDS,
      .offset = OFF(outlet.kind), .doc = "As [inlet] kind, with p_out."},
+    {.section = "outlet", .key = "backflow", .type = K_DOUBLE, .unit = "", .def = "0", .flags = GE,
+     .offset = OFF(outlet.backflow), .doc = "As [inlet] backflow, on the outlet."},
     /* [newton] */
     {.section = "newton", .key = "abstol", .type = K_DOUBLE, .unit = "", .def = "0", .flags = GE,
      .offset = OFF(newton.abstol),
@@ -238,6 +252,18 @@ static const key_entry KEYS[] = {
             "Newton); false gives a quasi-Newton method."},
     {.section = "newton", .key = "extrapolate", .type = K_BOOL, .unit = "", .def = "true",
      .offset = OFF(newton.extrapolate), .doc = "Initial guess 2 X^n - X^(n-1) instead of X^n."},
+    {.section = "newton", .key = "floor_factor", .type = K_DOUBLE, .unit = "", .def = "1000", .flags = GT,
+     .offset = OFF(newton.floor_factor),
+     .doc = "Round-off floor of the scaled residual: Newton has converged at rho_k <= floor_factor * DBL_EPSILON "
+            "even above the tolerance (docs/running.md \"Robust solves\")."},
+    {.section = "newton", .key = "stagnation", .type = K_INT, .unit = "", .def = "3", .flags = GE, .min = 0,
+     .offset = OFF(newton.stagnation),
+     .doc = "Newton stops early (and the step is retried) when rho_k >= rho_(k-stagnation) for k > stagnation: "
+            "no progress in that many iterations; 0 = only newton.max_iterations stops it."},
+    {.section = "newton", .key = "breakdown_floor", .type = K_DOUBLE, .unit = "", .def = "100", .flags = GE,
+     .min = 1, .offset = OFF(newton.breakdown_floor),
+     .doc = "A GMRES breakdown at rho_k <= breakdown_floor x the round-off floor accepts the iterate as "
+            "converged (no GMRES restart, no retry)."},
     /* [solver] */
     {.section = "solver", .key = "type", .type = K_ENUM, .unit = "", .def = "facsi", .choices = SOLVER_TYPES,
      .offset = OFF(solver.type), .doc = "`direct`: factorise the whole monolithic Jacobian (reference solver); `facsi`: the FaCSI "
@@ -262,6 +288,11 @@ static const key_entry KEYS[] = {
      .offset = OFF(solver.on_failure),
      .doc = "facsi: GMRES not reaching its tolerance: `error` stops the run (all ranks), `continue` logs a "
             "warning and Newton goes on with the inexact correction."},
+    {.section = "solver", .key = "retry_rebuild", .type = K_BOOL, .unit = "", .def = "true",
+     .offset = OFF(solver.retry_rebuild),
+     .doc = "facsi: the first retry of a step that failed for a linear cause (GMRES failure or breakdown, "
+            "unconverged or Eisenstat-Walker GMRES solves) rebuilds the preconditioner and solves GMRES to rtol "
+            "before the time step is cut; false = cut at once."},
     /* [facsi] */
     {.section = "facsi", .key = "variant", .type = K_ENUM, .unit = "", .def = "facsi", .choices = FACSI_VARIANTS,
      .offset = OFF(facsi.variant),
@@ -390,6 +421,10 @@ static const key_entry BOUNDARY_KEYS[] = {
     {.section = "boundary", .key = "robin_damping", .type = K_DOUBLE, .unit = "dyne s/cm^3", .def = "0",
      .flags = GE, .offset = BOFF(robin_damping), .setbit = CONFIG_BOUNDARY_ROBIN_DAMPING,
      .doc = "condition = robin: traction = -damping * velocity."},
+    {.section = "boundary", .key = "backflow", .type = K_DOUBLE, .unit = "", .def = "0", .flags = GE,
+     .offset = BOFF(backflow), .setbit = CONFIG_BOUNDARY_BACKFLOW,
+     .doc = "Fluid faces: backflow stabilisation beta (as [inlet] backflow). Not given: the group's default "
+            "([inlet]/[outlet] backflow), else 0."},
 };
 
 /* A family of named sections: [word NAME] entries stored in an array of config. */

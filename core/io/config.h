@@ -62,7 +62,8 @@ enum { CONFIG_REGION_DENSITY = 1u << 0, CONFIG_REGION_YOUNG = 1u << 1, CONFIG_RE
 enum {
   CONFIG_BOUNDARY_CONDITION = 1u << 0, CONFIG_BOUNDARY_PRESSURE = 1u << 1, CONFIG_BOUNDARY_WAVEFORM = 1u << 2,
   CONFIG_BOUNDARY_AMPLITUDE = 1u << 3, CONFIG_BOUNDARY_DURATION = 1u << 4, CONFIG_BOUNDARY_FILE = 1u << 5,
-  CONFIG_BOUNDARY_PERIODIC = 1u << 6, CONFIG_BOUNDARY_ROBIN_STIFFNESS = 1u << 7, CONFIG_BOUNDARY_ROBIN_DAMPING = 1u << 8
+  CONFIG_BOUNDARY_PERIODIC = 1u << 6, CONFIG_BOUNDARY_ROBIN_STIFFNESS = 1u << 7, CONFIG_BOUNDARY_ROBIN_DAMPING = 1u << 8,
+  CONFIG_BOUNDARY_BACKFLOW = 1u << 9
 };
 #define CONFIG_MAX_PROBES 16      /* maximum entries of probe.angles */
 /* output.log_level stores UTIL_LOG_ERROR/WARN/INFO/DEBUG (0..3) from util/util.h. */
@@ -120,6 +121,8 @@ typedef struct config_time {
   double dt;                       /* time step [s] */
   double end;                      /* final time [s] */
   int scheme;                      /* CONFIG_TIME_BDF2 | CONFIG_TIME_BDF1 */
+  int max_cuts;                    /* failed-step retries halve dt down to dt / 2^max_cuts (0 = no cut) */
+  int regrow_after;                /* good sub-steps before a cut dt is doubled again */
 } config_time;
 
 typedef struct config_output {
@@ -135,11 +138,13 @@ typedef struct config_inlet {
   char file[CONFIG_PATH_MAX];      /* csv: columns time,pressure (resolved against the data file) */
   bool periodic;                   /* csv: repeat the waveform with its period (last time - first time) */
   int kind;                        /* CONFIG_BC_NORMAL_STRESS | CONFIG_BC_TOTAL_PRESSURE */
+  double backflow;                 /* backflow stabilisation beta >= 0 (docs/formulation-fluid.md) */
 } config_inlet;
 
 typedef struct config_outlet {
   double pressure;                 /* constant outlet normal stress p_out [dyne/cm^2] */
   int kind;                        /* CONFIG_BC_NORMAL_STRESS | CONFIG_BC_TOTAL_PRESSURE */
+  double backflow;                 /* backflow stabilisation beta >= 0 */
 } config_outlet;
 
 typedef struct config_newton {
@@ -147,6 +152,9 @@ typedef struct config_newton {
   int max_iterations;
   bool shape_derivatives;          /* exact Jacobian (true) or quasi-Newton without dR/dd_f */
   bool extrapolate;                /* initial guess 2 X^n - X^(n-1) */
+  double floor_factor;             /* round-off floor of the scaled residual: floor_factor * DBL_EPSILON */
+  int stagnation;                  /* stop when rho_k >= rho_{k-stagnation} (k > stagnation); 0 = never */
+  double breakdown_floor;          /* GMRES breakdown at rho <= breakdown_floor * floor: converged */
 } config_newton;
 
 typedef struct config_solver {
@@ -157,6 +165,7 @@ typedef struct config_solver {
   int max_iterations;              /* facsi: GMRES iterations per Newton step */
   bool eisenstat_walker;           /* facsi: adaptive forcing term (Eisenstat-Walker 1996, choice 2) */
   int on_failure;                  /* CONFIG_ON_FAILURE_ERROR | CONTINUE (GMRES not converged) */
+  bool retry_rebuild;              /* a failed step's first retry rebuilds the preconditioner (linear causes) */
 } config_solver;
 
 /* One FaCSI block sub-solver (docs/facsi.md). */
@@ -223,6 +232,7 @@ typedef struct config_boundary {
   bool periodic;                   /* csv: repeat with period (last time - first time) */
   double robin_stiffness;          /* robin [dyne/cm^3] */
   double robin_damping;            /* robin [dyne s/cm^3] */
+  double backflow;                 /* fluid faces: backflow stabilisation beta >= 0 */
 } config_boundary;
 
 typedef struct config {
