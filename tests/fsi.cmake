@@ -1,5 +1,5 @@
 # fsi: the monolithic problem (fsi/fsi.h): Jacobian vs finite differences, Newton convergence,
-# 1 vs 2 ranks, energy after the inlet pulse.
+# 1 vs 2 ranks, energy after the inlet pulse, the backflow stabilisation.
 if(TARGET lamina_fsi AND EXISTS ${CMAKE_SOURCE_DIR}/fsi/fsi.h)
   lamina_test(NAME fsi_jacobian_fd EXE test_fsi SOURCES fsi/test_fsi.c LIBS lamina_solver RANKS 1 ARGS fd)
   lamina_test(NAME fsi_jacobian_fd_2ranks EXE test_fsi RANKS 2 ARGS fd)
@@ -11,6 +11,10 @@ if(TARGET lamina_fsi AND EXISTS ${CMAKE_SOURCE_DIR}/fsi/fsi.h)
   lamina_test(NAME fsi_norms_1 EXE test_fsi RANKS 1 ARGS norms fsi_norms_1.txt)
   lamina_test(NAME fsi_norms_2 EXE test_fsi RANKS 2 ARGS norms fsi_norms_2.txt)
   lamina_test(NAME fsi_ranks_compare EXE test_fsi ARGS compare fsi_norms_1.txt fsi_norms_2.txt)
+  # backflow stabilisation (fsi/backflow.h): the kernel (FD Jacobian, energy identity, analytic load), and the
+  # whole monolithic Jacobian with backflow on the inlet ([inlet] key) and on the outlet ([boundary outlet] key)
+  lamina_test(NAME fsi_backflow_kernel EXE test_backflow SOURCES fsi/test_backflow.c LIBS lamina_fsi LABELS serial)
+  lamina_test(NAME fsi_jacobian_fd_backflow EXE test_fsi RANKS 1 ARGS fd inlet.backflow=20 boundary.outlet.backflow=20)
   set_tests_properties(fsi_norms_1 fsi_norms_2 PROPERTIES FIXTURES_SETUP fsi_norms)
   set_tests_properties(fsi_ranks_compare PROPERTIES FIXTURES_REQUIRED fsi_norms)
 endif()

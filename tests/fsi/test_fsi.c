@@ -1,5 +1,5 @@
 /* fsi tests (tests/fsi.cmake): the monolithic problem on a small tube.
- *   test_fsi fd [KEY=VAL]    finite-difference check of the whole monolithic Jacobian and of every block
+ *   test_fsi fd [KEY=VAL [KEY=VAL]]  finite-difference check of the whole monolithic Jacobian and of every block
  *   test_fsi newton [KEY=VAL] Newton convergence (quadratic, <= 4 iterations) with and without shape derivatives
  *                            (KEY=VAL: one extra setting, e.g. geometry.extension=elastic)
  *   test_fsi norms OUT       3 steps, per-field norms written to OUT
@@ -19,16 +19,16 @@
 
 static const char *FIELD[FSI_NFIELDS] = {"u", "p", "d_s", "lambda", "d_f"};
 
-/* Extra setting from the command line (e.g. geometry.extension=elastic), applied to every config. */
-static const char *EXTRA = NULL;
+/* Extra settings from the command line (e.g. geometry.extension=elastic), applied to every config. */
+static const char *EXTRA = NULL, *EXTRA2 = NULL;
 
 /* Small tube: L = 1, 8 x 4 cells, one radial cell per region; 1 and 2 ranks. */
 static void small_config(config *c, const char *extra0, const char *extra1) {
   const char *sets[] = {"mesh.length=1", "mesh.n_circ=8", "mesh.n_axial=4", "mesh.n_radial_lumen=1",
                         "mesh.n_radial_layer=1", "output.directory=out_fsi", "output.log_level=warn",
                         extra0 ? extra0 : "time.dt=5e-4", extra1 ? extra1 : "time.dt=5e-4",
-                        EXTRA ? EXTRA : "time.dt=5e-4"};
-  CHECK(config_init(NULL, 10, sets, c));
+                        EXTRA ? EXTRA : "time.dt=5e-4", EXTRA2 ? EXTRA2 : "time.dt=5e-4"};
+  CHECK(config_init(NULL, 11, sets, c));
 }
 
 static double urand(void) { return 2.0 * rand() / RAND_MAX - 1.0; }
@@ -263,6 +263,7 @@ int main(int argc, char **argv) {
   CHECK(util_init(&argc, &argv));
   const char *mode = argc > 1 ? argv[1] : "fd";
   if ((!strcmp(mode, "fd") || !strcmp(mode, "newton")) && argc > 2) EXTRA = argv[2]; /* e.g. geometry.extension=elastic */
+  if ((!strcmp(mode, "fd") || !strcmp(mode, "newton")) && argc > 3) EXTRA2 = argv[3];
   if (!strcmp(mode, "fd")) test_fd();
   else if (!strcmp(mode, "newton")) test_newton();
   else if (!strcmp(mode, "norms") && argc > 2) test_norms(argv[2]);
