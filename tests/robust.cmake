@@ -2,6 +2,8 @@
 # `lamina run`: the steady run converges (scaled Newton test at the round-off floor), the GMRES breakdown
 # of wall.young = 1e-10 is recognised as such, a forced failure is retried with a cut time step and the
 # run finishes with the retries in steps.csv, a tiny mesh on more ranks than it can use exits cleanly,
+# the retry keys (time.max_cuts, newton.stagnation, solver.retry_rebuild) change that behaviour as documented,
+# an inverted ALE map stops with a message naming step, element, region, centroid and a hint,
 # and the Gmsh tube of tests/mesh/cylinder.geo either runs to the end or stops cleanly after step 11 (inlet
 # backflow, docs/running.md "Robust solves"; to be tightened when a backflow term exists) (label `long`: several minutes, outside the
 # CI command; run it with `ctest -L long`).
@@ -10,7 +12,7 @@ lamina_test(NAME robust_bdf2_variable EXE test_timeint_variable SOURCES robust/t
 if(TARGET lamina AND EXISTS /usr/bin/python3)
   set(LAMINA_ROBUST_CHECK /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/robust/check_robust.py $<TARGET_FILE:lamina>
       ${CMAKE_SOURCE_DIR}/data/tube.ini)
-  foreach(t "steady;2;900" "young;2;1200" "retry;1;600" "ranks;8;60")
+  foreach(t "steady;2;900" "young;2;1200" "retry;1;600" "keys;1;600" "ale;2;300" "ranks;8;60")
     list(GET t 0 mode)
     list(GET t 1 np)
     list(GET t 2 limit)

@@ -12,6 +12,15 @@ retry   a forced failure (a soft wall, wall.young = 1.2e5, on the short tube, 1 
         substeps are counted in steps.csv, failed attempts are in newton.csv, times are exactly n time.dt;
         a restart from the checkpoint of the cut step (cut level active) reproduces the following steps.
 ranks   the 120-tet tube on 8 ranks: a clean run (ML's empty-rank fallback) within the ctest timeout.
+keys    the retry keys (docs/running.md "Robust solves") on the forced failure of `retry` (1 rank):
+        time.max_cuts = 0 stops at step 11 with the documented message (exit 1, "time.dt/1, the smallest
+        allowed", 10 steps in steps.csv, the checkpoint of step 10); newton.stagnation = 0 with it runs the
+        failed attempt to newton.max_iterations ("did not converge ... after 10 iterations", not "stagnates");
+        solver.retry_rebuild = false completes with one retry fewer per failed step (a cut at once, no
+        rebuilt preconditioner) than the default (2 at steps 11 and 12).
+ale     [inlet] amplitude = 1e12 (2 ranks): the inverted ALE map stops the run (exit 1, one message) naming
+        the step and time, the element (global id), its region and centroid, and the hint (load/amplitude
+        or time.dt, geometry.extension = elastic).
 gmsh    the tube of tests/mesh/cylinder.geo (gmsh -3 -format msh41, length 1) with data/tube.ini physics
         (2 ranks): runs to time.end, or, without a backflow stabilisation of the open sections, gets past step
         10 by retries and stops cleanly (message with location, failed attempts in newton.csv, checkpoint)."""
@@ -137,6 +146,57 @@ def retry():
                          if r["retries"] != "0" or r["substeps"] != "1"])
 
 
+def keys():
+    end = ["-s", "time.end=%g" % (NFORCED * 5e-4)]
+    out = "robust_keys_cuts0"
+    shutil.rmtree(out, ignore_errors=True)
+    rc, log = run(1, out, FORCED + end + ["-s", "time.max_cuts=0"])
+    expect(rc == 1, "time.max_cuts = 0: exit %d, expected 1 (the run's failure status)" % rc)
+    m = re.search(r"lamina: error: step 11 \(t = 0.0055 s\) failed after (\d+) attempt\(s\) \(preconditioner rebuilt, "
+                  r"time step down to 0.0005 s = time.dt/1, the smallest allowed\): Newton stagnates", log)
+    expect(m and int(m.group(1)) == 2, "time.max_cuts = 0: no documented stop at step 11 after 2 attempts: %s" % log[-900:])
+    s = rows(os.path.join(out, "steps.csv"))
+    expect(len(s) == 10, "time.max_cuts = 0: %d steps in steps.csv, expected 10" % len(s))
+    expect(os.path.exists(os.path.join(out, "checkpoint_%08d.h5" % 10)), "time.max_cuts = 0: no checkpoint of step 10")
+    out = "robust_keys_stag0"
+    shutil.rmtree(out, ignore_errors=True)
+    rc, log = run(1, out, FORCED + end + ["-s", "time.max_cuts=0", "-s", "newton.stagnation=0"])
+    expect(rc == 1 and re.search(r"step 11 .*Newton did not converge at t = 0.0055 s \(step 11\): .* after 10 iterations", log)
+           and "stagnates" not in log, "newton.stagnation = 0: exit %d, no 'did not converge after 10 iterations': %s"
+           % (rc, log[-900:]))
+    out = "robust_keys_norebuild"
+    shutil.rmtree(out, ignore_errors=True)
+    rc, log = run(1, out, FORCED + end + ["-s", "solver.retry_rebuild=false"])
+    expect(rc == 0, "solver.retry_rebuild = false: exit %d: %s" % (rc, log[-600:]))
+    s = rows(os.path.join(out, "steps.csv")) if rc == 0 else []
+    retried = [(r["step"], int(float(r["retries"])), int(float(r["substeps"]))) for r in s if r["retries"] != "0"]
+    expect(retried == [("11", 1, 2), ("12", 1, 3)], "solver.retry_rebuild = false: retried steps %s, expected "
+           "[('11', 1, 2), ('12', 1, 3)] (default: 2 retries each, the first a rebuild)" % retried)
+    expect("rebuilt preconditioner" not in log, "solver.retry_rebuild = false still rebuilt the preconditioner")
+    print("keys: max_cuts=0 stops at step 11; stagnation=0 runs 10 iterations; retry_rebuild=false retried %s" % retried)
+
+
+def ale():
+    out = "robust_ale"
+    shutil.rmtree(out, ignore_errors=True)
+    rc, log = run(2, out, ["-s", "mesh.length=1", "-s", "mesh.n_axial=2", "-s", "time.end=1e-3", "-s",
+                           "inlet.amplitude=1e12"], timeout=300)
+    expect(rc == 1, "inlet.amplitude = 1e12: exit %d, expected 1 (the run's failure status)" % rc)
+    errs = [l for l in log.splitlines() if l.startswith("lamina: error:")]
+    expect(len(errs) == 1, "%d error lines (expected one, from rank 0): %s" % (len(errs), log[-600:]))
+    e = errs[0] if errs else ""
+    m = re.search(r"step 1 \(t = 0.0005 s\) failed after \d+ attempt\(s\).*ALE map inverted \(J = -?[0-9.e+-]+ at quadrature "
+                  r"point \d+\) in fluid element (\d+) \(region fluid, centroid \(([-0-9.e+]+), ([-0-9.e+]+), ([-0-9.e+]+)\) cm\) "
+                  r"at t = [0-9.e+-]+ s \(dt = [0-9.e+-]+ s\)", e)
+    expect(m, "the message lacks step, time, element, region or centroid: %s" % e)
+    if m:
+        x, y, z = (float(m.group(k)) for k in (2, 3, 4))
+        expect(x * x + y * y <= 0.25 + 1e-9 and 0 <= z <= 1, "centroid (%g, %g, %g) outside the lumen" % (x, y, z))
+    for hint in ("reduce the load (e.g. [inlet] amplitude) or time.dt", "geometry.extension = elastic"):
+        expect(hint in e, "the message lacks the hint '%s'" % hint)
+    print("ale: exit %d: %s" % (rc, e[:400]))
+
+
 def ranks():
     out = "robust_ranks"
     shutil.rmtree(out, ignore_errors=True)
@@ -181,7 +241,7 @@ def gmsh():
                                                          if r["retries"] != "0"]))
 
 
-{"steady": steady, "young": young, "retry": retry, "ranks": ranks, "gmsh": gmsh}[MODE]()
+{"steady": steady, "young": young, "retry": retry, "keys": keys, "ale": ale, "ranks": ranks, "gmsh": gmsh}[MODE]()
 if fails:
     print("FAIL:\n  " + "\n  ".join(fails))
     sys.exit(1)
