@@ -21,6 +21,11 @@ if(TARGET lamina AND EXISTS /usr/bin/python3)
       "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1"
       WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR} PROCESSORS ${np} TIMEOUT ${limit})
   endforeach()
+  # soak: 300 steps of a periodic physiological load, zero retries (label `soak`; in CI, about a minute)
+  add_test(NAME robust_soak COMMAND ${LAMINA_ROBUST_CHECK} soak ${CMAKE_CURRENT_SOURCE_DIR}/robust/soak.ini)
+  set_tests_properties(robust_soak PROPERTIES ENVIRONMENT
+    "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1"
+    WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR} PROCESSORS 2 TIMEOUT 900 LABELS soak)
   find_program(LAMINA_GMSH gmsh)
   if(LAMINA_GMSH)
     add_test(NAME robust_gmsh COMMAND ${LAMINA_ROBUST_CHECK} gmsh ${CMAKE_SOURCE_DIR}/tests/mesh/cylinder.geo)

@@ -21,6 +21,10 @@ keys    the retry keys (docs/running.md "Robust solves") on the forced failure o
 ale     [inlet] amplitude = 1e12 (2 ranks): the inverted ALE map stops the run (exit 1, one message) naming
         the step and time, the element (global id), its region and centroid, and the hint (load/amplitude
         or time.dt, geometry.extension = elastic).
+soak    tests/robust/soak.ini (2 ranks): 300 steps (3 periods of 0.8 s) of a physiological pressure wave,
+        80-120 mmHg, on a coarse tube with backflow stabilisation: every step in steps.csv at t = n dt, zero
+        retries, one sub-step each, at most 4 Newton iterations per step, the inlet pressure reached its
+        peak, and the energy of the third period stays within 1.5x that of the second (no growth).
 gmsh    the tube of tests/mesh/cylinder.geo (gmsh -3 -format msh41, length 1) with data/tube.ini physics
         (2 ranks): runs to time.end, or, without a backflow stabilisation of the open sections, gets past step
         10 by retries and stops cleanly (message with location, failed attempts in newton.csv, checkpoint)."""
@@ -197,6 +201,33 @@ def ale():
     print("ale: exit %d: %s" % (rc, e[:400]))
 
 
+def soak():
+    ini = sys.argv[4]
+    out = "robust_soak"
+    shutil.rmtree(out, ignore_errors=True)
+    cmd = mpi(2) + [LAMINA, "run", ini, "-s", "output.directory=" + out]
+    p = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, timeout=1500)
+    expect(p.returncode == 0, "soak run failed (exit %d): %s" % (p.returncode, p.stdout[-800:]))
+    s = rows(os.path.join(out, "steps.csv")) if p.returncode == 0 else []
+    n, dt = 300, 0.008
+    expect([int(r["step"]) for r in s] == list(range(1, n + 1)), "steps.csv has %d rows, expected steps 1..%d" % (len(s), n))
+    for r in s:
+        k = int(r["step"])
+        expect(abs(float(r["time"]) - k * dt) <= 1e-9, "step %d at t = %s, not n dt" % (k, r["time"]))
+        expect(int(float(r["retries"])) == 0 and int(float(r["substeps"])) == 1,
+               "step %d: %s retries, %s sub-steps (expected 0 and 1)" % (k, r["retries"], r["substeps"]))
+        expect(int(r["newton_iterations"]) <= 4, "step %d: %s Newton iterations (> 4)" % (k, r["newton_iterations"]))
+    if len(s) == n:
+        pin = max(float(r["inlet_pressure"]) for r in s)
+        expect(abs(pin - 40 * 1333.22) <= 0.01 * 40 * 1333.22, "peak inlet pressure %g, expected 40 mmHg gauge" % pin)
+        e2 = max(float(r["energy"]) for r in s[100:200])
+        e3 = max(float(r["energy"]) for r in s[200:300])
+        expect(0 < e3 <= 1.5 * e2, "energy peak of period 3 %.4e vs period 2 %.4e: grows" % (e3, e2))
+        its = [int(r["newton_iterations"]) for r in s]
+        print("soak: %d steps, Newton per step %d..%d (mean %.2f), GMRES total %d, energy peaks %.4e %.4e" %
+              (n, min(its), max(its), sum(its) / n, sum(int(r["linear_iterations"]) for r in s), e2, e3))
+
+
 def ranks():
     out = "robust_ranks"
     shutil.rmtree(out, ignore_errors=True)
@@ -241,7 +272,7 @@ def gmsh():
                                                          if r["retries"] != "0"]))
 
 
-{"steady": steady, "young": young, "retry": retry, "keys": keys, "ale": ale, "ranks": ranks, "gmsh": gmsh}[MODE]()
+{"steady": steady, "young": young, "retry": retry, "keys": keys, "ale": ale, "soak": soak, "ranks": ranks, "gmsh": gmsh}[MODE]()
 if fails:
     print("FAIL:\n  " + "\n  ".join(fails))
     sys.exit(1)
