@@ -4,9 +4,9 @@
 # run finishes with the retries in steps.csv, a tiny mesh on more ranks than it can use exits cleanly,
 # the retry keys (time.max_cuts, newton.stagnation, solver.retry_rebuild) change that behaviour as documented,
 # an inverted ALE map stops with a message naming step, element, region, centroid and a hint,
-# and the Gmsh tube of tests/mesh/cylinder.geo either runs to the end or stops cleanly after step 11 (inlet
-# backflow, docs/running.md "Robust solves"; to be tightened when a backflow term exists) (label `long`: several minutes, outside the
-# CI command; run it with `ctest -L long`).
+# and the Gmsh tube of tests/mesh/cylinder.geo with backflow stabilisation (tests/robust/cylinder.ini) runs
+# every step to the end without a retry (label `long`: several minutes, outside the CI command; run it
+# with `ctest -L long`).
 lamina_test(NAME robust_bdf2_variable EXE test_timeint_variable SOURCES robust/test_timeint_variable.c
             LIBS lamina_fsi LABELS serial)
 if(TARGET lamina AND EXISTS /usr/bin/python3)
@@ -28,7 +28,8 @@ if(TARGET lamina AND EXISTS /usr/bin/python3)
     WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR} PROCESSORS 2 TIMEOUT 900 LABELS soak)
   find_program(LAMINA_GMSH gmsh)
   if(LAMINA_GMSH)
-    add_test(NAME robust_gmsh COMMAND ${LAMINA_ROBUST_CHECK} gmsh ${CMAKE_SOURCE_DIR}/tests/mesh/cylinder.geo)
+    add_test(NAME robust_gmsh COMMAND ${LAMINA_ROBUST_CHECK} gmsh ${CMAKE_SOURCE_DIR}/tests/mesh/cylinder.geo
+             ${CMAKE_CURRENT_SOURCE_DIR}/robust/cylinder.ini)
     set_tests_properties(robust_gmsh PROPERTIES ENVIRONMENT
       "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1;PATH=$ENV{PATH}"
       WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR} PROCESSORS 2 TIMEOUT 3600 LABELS long)

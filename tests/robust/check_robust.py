@@ -25,9 +25,9 @@ soak    tests/robust/soak.ini (2 ranks): 300 steps (3 periods of 0.8 s) of a phy
         80-120 mmHg, on a coarse tube with backflow stabilisation: every step in steps.csv at t = n dt, zero
         retries, one sub-step each, at most 4 Newton iterations per step, the inlet pressure reached its
         peak, and the energy of the third period stays within 1.5x that of the second (no growth).
-gmsh    the tube of tests/mesh/cylinder.geo (gmsh -3 -format msh41, length 1) with data/tube.ini physics
-        (2 ranks): runs to time.end, or, without a backflow stabilisation of the open sections, gets past step
-        10 by retries and stops cleanly (message with location, failed attempts in newton.csv, checkpoint)."""
+gmsh    the tube of tests/mesh/cylinder.geo (gmsh -3 -format msh41) with tests/robust/cylinder.ini
+        (data/tube.ini physics, length 1, backflow = 1 on inlet and outlet; 2 ranks): runs every step to
+        time.end = 0.01 s with no retry, no sub-step and at most 5 Newton iterations per step."""
 import csv
 import os
 import re
@@ -241,35 +241,28 @@ def ranks():
 
 
 def gmsh():
-    geo = sys.argv[4]
+    geo, ini = sys.argv[4], sys.argv[5]
     msh = "robust_cylinder.msh"
     p = subprocess.run(["gmsh", "-3", "-format", "msh41", geo, "-o", msh], stdout=subprocess.PIPE,
                        stderr=subprocess.STDOUT, text=True)
     expect(p.returncode == 0, "gmsh failed: %s" % p.stdout[-400:])
     out = "robust_gmsh"
     shutil.rmtree(out, ignore_errors=True)
-    rc, log = run(2, out, ["-s", "mesh.type=gmsh", "-s", "mesh.file=" + os.path.abspath(msh), "-s", "mesh.length=1"],
-                  timeout=3000)
-    s = rows(os.path.join(out, "steps.csv"))
-    n = rows(os.path.join(out, "newton.csv"))
-    if rc == 0:
-        expect(len(s) == 20 and float(s[-1]["time"]) == 20 * 5e-4, "%d steps, expected 20 (time.end = 0.01)" % len(s))
-    else:
-        # Without a backflow stabilisation of the open sections (fsi/assemble.c, docs/running.md "Robust
-        # solves") the inflow at the inlet becomes unstable after t = 5.5 ms: the run must get past the step
-        # that used to stop it (step 10, now retried with dt/2) and stop cleanly: message with step, time,
-        # field and coordinates, the failed attempts in newton.csv, the checkpoint of the last good step.
-        expect(len(s) >= 11, "stopped after %d steps: the retries did not get past step 10" % len(s))
-        m = re.search(r"lamina: error: step (\d+) \(t = [0-9.e+-]+ s\) failed after \d+ attempt.*at \(", log)
-        expect(m, "no clean failure message with the step, time and location: %s" % log[-800:])
-        last = len(s)
-        expect(os.path.exists(os.path.join(out, "checkpoint_%08d.h5" % last)), "no checkpoint of the last good step %d" % last)
-        failed = [r for r in n if int(r["step"]) == last + 1]
-        expect(len(failed) >= 4 and any(int(float(r["attempt"])) > 0 for r in failed),
-               "newton.csv does not record the failed attempts of step %d (%d rows)" % (last + 1, len(failed)))
-    expect(any(int(float(r["retries"])) > 0 for r in s), "no retried step: the case no longer exercises the retries")
-    print("gmsh: exit %d, %d steps, retried %s" % (rc, len(s), [(r["step"], r["retries"], r["substeps"]) for r in s
-                                                         if r["retries"] != "0"]))
+    # tests/robust/cylinder.ini: data/tube.ini physics with backflow = 1 on inlet and outlet; without the
+    # stabilisation the inflow at the inlet grew until Newton stagnated after t = 5.5 ms (step 11/12)
+    cmd = mpi(2) + [LAMINA, "run", ini, "-s", "output.directory=" + out, "-s", "output.every=1000", "-s",
+                    "mesh.file=" + os.path.abspath(msh)]
+    p = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, timeout=3000)
+    rc, log = p.returncode, p.stdout
+    expect(rc == 0, "the Gmsh tube did not run to time.end (exit %d): %s" % (rc, log[-800:]))
+    s = rows(os.path.join(out, "steps.csv")) if rc == 0 else []
+    expect([int(r["step"]) for r in s] == list(range(1, 21)), "%d steps, expected 1..20 (time.end = 0.01)" % len(s))
+    for r in s:
+        expect(abs(float(r["time"]) - int(r["step"]) * 5e-4) <= 1e-12, "step %s at t = %s" % (r["step"], r["time"]))
+        expect(r["retries"] == "0" and r["substeps"] == "1", "step %s: %s retries, %s sub-steps (expected none)" %
+               (r["step"], r["retries"], r["substeps"]))
+        expect(int(r["newton_iterations"]) <= 5, "step %s: %s Newton iterations" % (r["step"], r["newton_iterations"]))
+    print("gmsh: exit %d, %d steps, Newton per step %s" % (rc, len(s), [r["newton_iterations"] for r in s]))
 
 
 {"steady": steady, "young": young, "retry": retry, "keys": keys, "ale": ale, "soak": soak, "ranks": ranks, "gmsh": gmsh}[MODE]()
