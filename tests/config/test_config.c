@@ -328,7 +328,8 @@ static const char NAMED_INI[] =
     "condition = total_pressure\n"
     "waveform = sine2\n"
     "amplitude = 2.5e4\n"
-    "duration = 0.004\n";
+    "duration = 0.004\n"
+    "backflow = 0.75\n";
 
 /* Named entries equal in everything but the line (provenance, not a value). */
 static int regions_equal(const config_region *a, const config_region *b) {
@@ -339,7 +340,7 @@ static int boundaries_equal(const config_boundary *a, const config_boundary *b) 
   return !strcmp(a->name, b->name) && a->set == b->set && a->condition == b->condition &&
          a->pressure == b->pressure && a->waveform == b->waveform && a->amplitude == b->amplitude &&
          a->duration == b->duration && !strcmp(a->file, b->file) && a->periodic == b->periodic &&
-         a->robin_stiffness == b->robin_stiffness && a->robin_damping == b->robin_damping;
+         a->robin_stiffness == b->robin_stiffness && a->robin_damping == b->robin_damping && a->backflow == b->backflow;
 }
 static int named_equal(const config *a, const config *b) {
   if (a->nregion != b->nregion || a->nboundary != b->nboundary) return 0;
@@ -378,7 +379,7 @@ static void test_named_load_and_roundtrip(void) {
   EXPECT(c.boundary[3].set == 0 && !strcmp(c.boundary[3].name, "wall_inlet") && c.boundary[3].line == 18);
   b = &c.boundary[4];
   EXPECT(strlen(b->name) == 63 && b->condition == CONFIG_COND_TOTAL_PRESSURE && b->waveform == CONFIG_WAVE_SINE2 &&
-         b->amplitude == 2.5e4 && b->duration == 0.004);
+         b->amplitude == 2.5e4 && b->duration == 0.004 && b->backflow == 0.75 && (b->set & CONFIG_BOUNDARY_BACKFLOW));
   char buf[64];
   EXPECT(config_get(&c, "boundary.outlet_b.pressure", buf, sizeof buf) == 0 && !strcmp(buf, "1e+02"));
   EXPECT(config_get(&c, "region.media.poisson", buf, sizeof buf) == 0 && !strcmp(buf, "0.45"));

@@ -327,6 +327,9 @@ static const bad_registry BAD[] = {
      {"amplitude does not apply to condition = normal_stress, waveform = constant", "waveform = pulse or sine2"}},
     {"pressure key on a solid group", BASE_ALL, "[boundary outer_wall]\npressure = 5\n",
      {"[boundary outer_wall]", "pressure does not apply to condition = robin"}},
+    {"backflow on a solid group", BASE_ALL, "[boundary wall_inlet]\nbackflow = 1\n",
+     {"[boundary wall_inlet] (registry_bad.ini:", "backflow does not apply to condition = clamped",
+      "allowed: backflow only with condition normal_stress or total_pressure"}},
     {"material of a fluid region", BASE_ALL, "[region fluid]\nyoung = 1e6\n",
      {"[region fluid] (registry_bad.ini:", "'fluid' is a fluid region"}},
 };
@@ -471,8 +474,9 @@ static void test_defaults(void) {
   /* two layers with per-layer lists, Robin support, total pressure, sine2 inlet */
   const char *sets[] = {"mesh.wall_thickness=0.06,0.04", "wall.young=3e6,5e6", "wall.poisson=0.3,0.4",
                         "wall.robin_stiffness=1e4", "wall.robin_damping=3", "inlet.kind=total_pressure",
-                        "inlet.type=sine2", "outlet.pressure=50", "outlet.kind=total_pressure"};
-  EXPECT_OK(build_tube(sets, 9, &c, &m, &r));
+                        "inlet.type=sine2", "outlet.pressure=50", "outlet.kind=total_pressure",
+                        "inlet.backflow=1.5", "outlet.backflow=0.5"};
+  EXPECT_OK(build_tube(sets, 11, &c, &m, &r));
   const fsi_registry_region_info *w1 = fsi_registry_region(&r, MESH_REGION_WALL + 1);
   EXPECT(w1 && !strcmp(w1->name, "wall1") && w1->material.E == 5e6 && w1->material.nu == 0.4 && w1->material.rho == 1.2);
   EXPECT(fsi_registry_region(&r, MESH_REGION_WALL)->material.E == 3e6);
@@ -483,6 +487,12 @@ static void test_defaults(void) {
   EXPECT(fsi_registry_pressure(in, 0.001) == legacy_inlet(&c, 0.001) && fsi_registry_pressure(in, 0.0015) > 0);
   EXPECT(fsi_registry_boundary(&r, MESH_FACE_OUTLET)->condition == CONFIG_COND_TOTAL_PRESSURE);
   EXPECT(fsi_registry_pressure(fsi_registry_boundary(&r, MESH_FACE_OUTLET), 1) == 50);
+  /* backflow: the [inlet]/[outlet] defaults; solid groups carry none */
+  EXPECT(in->backflow == 1.5 && fsi_registry_boundary(&r, MESH_FACE_OUTLET)->backflow == 0.5 && o->backflow == 0);
+  fsi_registry_free(&r);
+  EXPECT_OK(config_set(&c, "boundary.outlet.backflow=2")); /* the section overrides the [outlet] default */
+  EXPECT_OK(fsi_registry_build(&c, m.region, m.nregion, m.boundary, m.nboundary, &r));
+  EXPECT(fsi_registry_boundary(&r, MESH_FACE_OUTLET)->backflow == 2 && fsi_registry_boundary(&r, MESH_FACE_INLET)->backflow == 1.5);
   fsi_registry_free(&r);
   mesh_free(&m);
   /* [inlet] csv whose file is missing: the message names [inlet] file */
