@@ -141,11 +141,6 @@ static int assemble_fluid(fsi_problem *P, int jac) {
   return UTIL_OK;
 }
 
-/* Inlet/outlet loads on the fluid momentum rows (d_f = 0 on the sections: reference geometry):
- *   kind = normal_stress   sigma n = -p n:            R_u += int p n.v
- *   kind = total_pressure  paper eq. 24:             R_u += int (p - rho/2 |u|^2) n.v,
- *     with its Jacobian dR[a,c]/du[b,j] = -rho int u_j phi_b n_c phi_a added to F;
- *   and on a boundary with backflow = beta > 0 the backflow stabilisation (assemble_backflow). */
 /* Backflow stabilisation of one section face (backflow.h, docs/formulation-fluid.md "Backflow
  * stabilisation"): R_u += -(beta rho/2) int min(u.n, 0) u.v added to Rf, its exact Jacobian to F. The face
  * table W->tri is evaluated; d_f = 0 on the sections, so no shape derivative. */
@@ -159,6 +154,11 @@ static int assemble_backflow(fsi_problem *P, double beta, const int *ln, const i
   return UTIL_OK;
 }
 
+/* Inlet/outlet loads on the fluid momentum rows (d_f = 0 on the sections: reference geometry):
+ *   kind = normal_stress   sigma n = -p n:            R_u += int p n.v
+ *   kind = total_pressure  paper eq. 24:             R_u += int (p - rho/2 |u|^2) n.v,
+ *     with its Jacobian dR[a,c]/du[b,j] = -rho int u_j phi_b n_c phi_a added to F;
+ *   and on a boundary with backflow = beta > 0 the backflow stabilisation (assemble_backflow). */
 static int assemble_sections(fsi_problem *P, int jac) {
   const dof_mesh *dm = &P->dm;
   fe_quad q2;
