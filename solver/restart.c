@@ -148,8 +148,8 @@ int solver_checkpoint_write_control(const fsi_problem *P, const fsi_state *S, co
 
 /* Keys a restart may change without a warning (prefixes of "section.key"). */
 static int key_may_change(const char *name) {
-  static const char *const ok[] = {"time.end", "output.", "solver.", "newton.", "facsi.", "checkpoint.", "probe.",
-                                   "partition."};
+  static const char *const ok[] = {"time.end", "time.max_cuts", "time.regrow_after", "output.", "solver.", "newton.",
+                                   "facsi.", "checkpoint.", "probe.", "partition."};
   for (size_t i = 0; i < sizeof ok / sizeof ok[0]; i++)
     if (!strncmp(name, ok[i], strlen(ok[i]))) return 1;
   return 0;
