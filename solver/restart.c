@@ -100,9 +100,11 @@ static int control_read(io_ckpt *c, solver_step_control *ctl, solver *s) {
   if (!io_ckpt_has(c, "control.level")) return UTIL_OK; /* written before the step control existed */
   int64_t v = 0;
   UTIL_CHECK(io_ckpt_get_int(c, "control.level", &v));
-  if (v < 0 || v > SOLVER_MAX_CUTS)
-    return UTIL_ERROR(UTIL_ERR_INPUT, "checkpoint '%s': control.level = %lld outside 0..%d", io_ckpt_file(c),
-                      (long long)v, SOLVER_MAX_CUTS);
+  const int max_cuts = s->P->cfg.time.max_cuts;
+  if (v < 0 || v > max_cuts)
+    return UTIL_ERROR(UTIL_ERR_INPUT, "checkpoint '%s': control.level = %lld outside 0..%d; allowed: a cut level up to "
+                      "time.max_cuts = %d (restart with time.max_cuts >= %lld)", io_ckpt_file(c), (long long)v,
+                      max_cuts, max_cuts, (long long)v);
   ctl->level = (int)v;
   UTIL_CHECK(io_ckpt_get_int(c, "control.good", &v));
   ctl->good = (int)v;
@@ -149,8 +151,8 @@ int solver_checkpoint_write_control(const fsi_problem *P, const fsi_state *S, co
 
 /* Keys a restart may change without a warning (prefixes of "section.key"). */
 static int key_may_change(const char *name) {
-  static const char *const ok[] = {"time.end", "output.", "solver.", "newton.", "facsi.", "checkpoint.", "probe.",
-                                   "partition."};
+  static const char *const ok[] = {"time.end", "time.max_cuts", "time.regrow_after", "output.", "solver.", "newton.",
+                                   "facsi.", "checkpoint.", "probe.", "partition."};
   for (size_t i = 0; i < sizeof ok / sizeof ok[0]; i++)
     if (!strncmp(name, ok[i], strlen(ok[i]))) return 1;
   return 0;

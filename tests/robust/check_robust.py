@@ -12,9 +12,22 @@ retry   a forced failure (a soft wall, wall.young = 1.2e5, on the short tube, 1 
         substeps are counted in steps.csv, failed attempts are in newton.csv, times are exactly n time.dt;
         a restart from the checkpoint of the cut step (cut level active) reproduces the following steps.
 ranks   the 120-tet tube on 8 ranks: a clean run (ML's empty-rank fallback) within the ctest timeout.
-gmsh    the tube of tests/mesh/cylinder.geo (gmsh -3 -format msh41, length 1) with data/tube.ini physics
-        (2 ranks): runs to time.end, or, without a backflow stabilisation of the open sections, gets past step
-        10 by retries and stops cleanly (message with location, failed attempts in newton.csv, checkpoint)."""
+keys    the retry keys (docs/running.md "Robust solves") on the forced failure of `retry` (1 rank):
+        time.max_cuts = 0 stops at step 11 with the documented message (exit 1, "time.dt/1, the smallest
+        allowed", 10 steps in steps.csv, the checkpoint of step 10); newton.stagnation = 0 with it runs the
+        failed attempt to newton.max_iterations ("did not converge ... after 10 iterations", not "stagnates");
+        solver.retry_rebuild = false completes with one retry fewer per failed step (a cut at once, no
+        rebuilt preconditioner) than the default (2 at steps 11 and 12).
+ale     [inlet] amplitude = 1e12 (2 ranks): the inverted ALE map stops the run (exit 1, one message) naming
+        the step and time, the element (global id), its region and centroid, and the hint (load/amplitude
+        or time.dt, geometry.extension = elastic).
+soak    tests/robust/soak.ini (2 ranks): 300 steps (3 periods of 0.8 s) of a physiological pressure wave,
+        80-120 mmHg, on a coarse tube with backflow stabilisation: every step in steps.csv at t = n dt, zero
+        retries, one sub-step each, at most 4 Newton iterations per step, the inlet pressure reached its
+        peak, and the energy of the third period stays within 1.5x that of the second (no growth).
+gmsh    the tube of tests/mesh/cylinder.geo (gmsh -3 -format msh41) with tests/robust/cylinder.ini
+        (data/tube.ini physics, length 1, backflow = 1 on inlet and outlet; 2 ranks): runs every step to
+        time.end = 0.01 s with no retry, no sub-step and at most 5 Newton iterations per step."""
 import csv
 import os
 import re
@@ -137,6 +150,84 @@ def retry():
                          if r["retries"] != "0" or r["substeps"] != "1"])
 
 
+def keys():
+    end = ["-s", "time.end=%g" % (NFORCED * 5e-4)]
+    out = "robust_keys_cuts0"
+    shutil.rmtree(out, ignore_errors=True)
+    rc, log = run(1, out, FORCED + end + ["-s", "time.max_cuts=0"])
+    expect(rc == 1, "time.max_cuts = 0: exit %d, expected 1 (the run's failure status)" % rc)
+    m = re.search(r"lamina: error: step 11 \(t = 0.0055 s\) failed after (\d+) attempt\(s\) \(preconditioner rebuilt, "
+                  r"time step down to 0.0005 s = time.dt/1, the smallest allowed\): Newton stagnates", log)
+    expect(m and int(m.group(1)) == 2, "time.max_cuts = 0: no documented stop at step 11 after 2 attempts: %s" % log[-900:])
+    s = rows(os.path.join(out, "steps.csv"))
+    expect(len(s) == 10, "time.max_cuts = 0: %d steps in steps.csv, expected 10" % len(s))
+    expect(os.path.exists(os.path.join(out, "checkpoint_%08d.h5" % 10)), "time.max_cuts = 0: no checkpoint of step 10")
+    out = "robust_keys_stag0"
+    shutil.rmtree(out, ignore_errors=True)
+    rc, log = run(1, out, FORCED + end + ["-s", "time.max_cuts=0", "-s", "newton.stagnation=0"])
+    expect(rc == 1 and re.search(r"step 11 .*Newton did not converge at t = 0.0055 s \(step 11\): .* after 10 iterations", log)
+           and "stagnates" not in log, "newton.stagnation = 0: exit %d, no 'did not converge after 10 iterations': %s"
+           % (rc, log[-900:]))
+    out = "robust_keys_norebuild"
+    shutil.rmtree(out, ignore_errors=True)
+    rc, log = run(1, out, FORCED + end + ["-s", "solver.retry_rebuild=false"])
+    expect(rc == 0, "solver.retry_rebuild = false: exit %d: %s" % (rc, log[-600:]))
+    s = rows(os.path.join(out, "steps.csv")) if rc == 0 else []
+    retried = [(r["step"], int(float(r["retries"])), int(float(r["substeps"]))) for r in s if r["retries"] != "0"]
+    expect(retried == [("11", 1, 2), ("12", 1, 3)], "solver.retry_rebuild = false: retried steps %s, expected "
+           "[('11', 1, 2), ('12', 1, 3)] (default: 2 retries each, the first a rebuild)" % retried)
+    expect("rebuilt preconditioner" not in log, "solver.retry_rebuild = false still rebuilt the preconditioner")
+    print("keys: max_cuts=0 stops at step 11; stagnation=0 runs 10 iterations; retry_rebuild=false retried %s" % retried)
+
+
+def ale():
+    out = "robust_ale"
+    shutil.rmtree(out, ignore_errors=True)
+    rc, log = run(2, out, ["-s", "mesh.length=1", "-s", "mesh.n_axial=2", "-s", "time.end=1e-3", "-s",
+                           "inlet.amplitude=1e12"], timeout=300)
+    expect(rc == 1, "inlet.amplitude = 1e12: exit %d, expected 1 (the run's failure status)" % rc)
+    errs = [l for l in log.splitlines() if l.startswith("lamina: error:")]
+    expect(len(errs) == 1, "%d error lines (expected one, from rank 0): %s" % (len(errs), log[-600:]))
+    e = errs[0] if errs else ""
+    m = re.search(r"step 1 \(t = 0.0005 s\) failed after \d+ attempt\(s\).*ALE map inverted \(J = -?[0-9.e+-]+ at quadrature "
+                  r"point \d+\) in fluid element (\d+) \(region fluid, centroid \(([-0-9.e+]+), ([-0-9.e+]+), ([-0-9.e+]+)\) cm\) "
+                  r"at t = [0-9.e+-]+ s \(dt = [0-9.e+-]+ s\)", e)
+    expect(m, "the message lacks step, time, element, region or centroid: %s" % e)
+    if m:
+        x, y, z = (float(m.group(k)) for k in (2, 3, 4))
+        expect(x * x + y * y <= 0.25 + 1e-9 and 0 <= z <= 1, "centroid (%g, %g, %g) outside the lumen" % (x, y, z))
+    for hint in ("reduce the load (e.g. [inlet] amplitude) or time.dt", "geometry.extension = elastic"):
+        expect(hint in e, "the message lacks the hint '%s'" % hint)
+    print("ale: exit %d: %s" % (rc, e[:400]))
+
+
+def soak():
+    ini = sys.argv[4]
+    out = "robust_soak"
+    shutil.rmtree(out, ignore_errors=True)
+    cmd = mpi(2) + [LAMINA, "run", ini, "-s", "output.directory=" + out]
+    p = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, timeout=1500)
+    expect(p.returncode == 0, "soak run failed (exit %d): %s" % (p.returncode, p.stdout[-800:]))
+    s = rows(os.path.join(out, "steps.csv")) if p.returncode == 0 else []
+    n, dt = 300, 0.008
+    expect([int(r["step"]) for r in s] == list(range(1, n + 1)), "steps.csv has %d rows, expected steps 1..%d" % (len(s), n))
+    for r in s:
+        k = int(r["step"])
+        expect(abs(float(r["time"]) - k * dt) <= 1e-9, "step %d at t = %s, not n dt" % (k, r["time"]))
+        expect(int(float(r["retries"])) == 0 and int(float(r["substeps"])) == 1,
+               "step %d: %s retries, %s sub-steps (expected 0 and 1)" % (k, r["retries"], r["substeps"]))
+        expect(int(r["newton_iterations"]) <= 4, "step %d: %s Newton iterations (> 4)" % (k, r["newton_iterations"]))
+    if len(s) == n:
+        pin = max(float(r["inlet_pressure"]) for r in s)
+        expect(abs(pin - 40 * 1333.22) <= 0.01 * 40 * 1333.22, "peak inlet pressure %g, expected 40 mmHg gauge" % pin)
+        e2 = max(float(r["energy"]) for r in s[100:200])
+        e3 = max(float(r["energy"]) for r in s[200:300])
+        expect(0 < e3 <= 1.5 * e2, "energy peak of period 3 %.4e vs period 2 %.4e: grows" % (e3, e2))
+        its = [int(r["newton_iterations"]) for r in s]
+        print("soak: %d steps, Newton per step %d..%d (mean %.2f), GMRES total %d, energy peaks %.4e %.4e" %
+              (n, min(its), max(its), sum(its) / n, sum(int(r["linear_iterations"]) for r in s), e2, e3))
+
+
 def ranks():
     out = "robust_ranks"
     shutil.rmtree(out, ignore_errors=True)
@@ -150,38 +241,31 @@ def ranks():
 
 
 def gmsh():
-    geo = sys.argv[4]
+    geo, ini = sys.argv[4], sys.argv[5]
     msh = "robust_cylinder.msh"
     p = subprocess.run(["gmsh", "-3", "-format", "msh41", geo, "-o", msh], stdout=subprocess.PIPE,
                        stderr=subprocess.STDOUT, text=True)
     expect(p.returncode == 0, "gmsh failed: %s" % p.stdout[-400:])
     out = "robust_gmsh"
     shutil.rmtree(out, ignore_errors=True)
-    rc, log = run(2, out, ["-s", "mesh.type=gmsh", "-s", "mesh.file=" + os.path.abspath(msh), "-s", "mesh.length=1"],
-                  timeout=3000)
-    s = rows(os.path.join(out, "steps.csv"))
-    n = rows(os.path.join(out, "newton.csv"))
-    if rc == 0:
-        expect(len(s) == 20 and float(s[-1]["time"]) == 20 * 5e-4, "%d steps, expected 20 (time.end = 0.01)" % len(s))
-    else:
-        # Without a backflow stabilisation of the open sections (fsi/assemble.c, docs/running.md "Robust
-        # solves") the inflow at the inlet becomes unstable after t = 5.5 ms: the run must get past the step
-        # that used to stop it (step 10, now retried with dt/2) and stop cleanly: message with step, time,
-        # field and coordinates, the failed attempts in newton.csv, the checkpoint of the last good step.
-        expect(len(s) >= 11, "stopped after %d steps: the retries did not get past step 10" % len(s))
-        m = re.search(r"lamina: error: step (\d+) \(t = [0-9.e+-]+ s\) failed after \d+ attempt.*at \(", log)
-        expect(m, "no clean failure message with the step, time and location: %s" % log[-800:])
-        last = len(s)
-        expect(os.path.exists(os.path.join(out, "checkpoint_%08d.h5" % last)), "no checkpoint of the last good step %d" % last)
-        failed = [r for r in n if int(r["step"]) == last + 1]
-        expect(len(failed) >= 4 and any(int(float(r["attempt"])) > 0 for r in failed),
-               "newton.csv does not record the failed attempts of step %d (%d rows)" % (last + 1, len(failed)))
-    expect(any(int(float(r["retries"])) > 0 for r in s), "no retried step: the case no longer exercises the retries")
-    print("gmsh: exit %d, %d steps, retried %s" % (rc, len(s), [(r["step"], r["retries"], r["substeps"]) for r in s
-                                                         if r["retries"] != "0"]))
+    # tests/robust/cylinder.ini: data/tube.ini physics with backflow = 1 on inlet and outlet; without the
+    # stabilisation the inflow at the inlet grew until Newton stagnated after t = 5.5 ms (step 11/12)
+    cmd = mpi(2) + [LAMINA, "run", ini, "-s", "output.directory=" + out, "-s", "output.every=1000", "-s",
+                    "mesh.file=" + os.path.abspath(msh)]
+    p = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, timeout=3000)
+    rc, log = p.returncode, p.stdout
+    expect(rc == 0, "the Gmsh tube did not run to time.end (exit %d): %s" % (rc, log[-800:]))
+    s = rows(os.path.join(out, "steps.csv")) if rc == 0 else []
+    expect([int(r["step"]) for r in s] == list(range(1, 21)), "%d steps, expected 1..20 (time.end = 0.01)" % len(s))
+    for r in s:
+        expect(abs(float(r["time"]) - int(r["step"]) * 5e-4) <= 1e-12, "step %s at t = %s" % (r["step"], r["time"]))
+        expect(r["retries"] == "0" and r["substeps"] == "1", "step %s: %s retries, %s sub-steps (expected none)" %
+               (r["step"], r["retries"], r["substeps"]))
+        expect(int(r["newton_iterations"]) <= 5, "step %s: %s Newton iterations" % (r["step"], r["newton_iterations"]))
+    print("gmsh: exit %d, %d steps, Newton per step %s" % (rc, len(s), [r["newton_iterations"] for r in s]))
 
 
-{"steady": steady, "young": young, "retry": retry, "ranks": ranks, "gmsh": gmsh}[MODE]()
+{"steady": steady, "young": young, "retry": retry, "keys": keys, "ale": ale, "soak": soak, "ranks": ranks, "gmsh": gmsh}[MODE]()
 if fails:
     print("FAIL:\n  " + "\n  ".join(fails))
     sys.exit(1)
