@@ -7,6 +7,7 @@
 #include <string.h>
 
 #include "fsi.h"
+#include "memcheck.h"
 #include "util/util.h"
 
 #ifndef M_PI
@@ -16,9 +17,10 @@
 int fsi_case_build_mesh(const config *c, mesh *m) {
   memset(m, 0, sizeof *m);
   if (c->mesh.type == CONFIG_MESH_GMSH) {
-    UTIL_CHECK(mesh_read_msh(c->mesh.file, m));
+    UTIL_CHECK(mesh_read_msh_checked(c->mesh.file, fsi_mem_check_msh, (void *)c, m)); /* memcheck.h */
     return UTIL_OK;
   }
+  UTIL_CHECK(fsi_mem_check_tube(c)); /* before generating: docs/running.md "Memory check" */
   mesh_tube_params p;
   mesh_tube_params_default(&p);
   p.radius = c->mesh.radius;

@@ -10,6 +10,7 @@
 
 #include <ctype.h>
 #include <errno.h>
+#include <float.h>
 #include <ini.h>
 #include <limits.h>
 #include <math.h>
@@ -134,6 +135,11 @@ static const key_entry KEYS[] = {
      .doc = "Refinement level: every cell count above is multiplied by this factor."},
     {.section = "mesh", .key = "stats", .type = K_BOOL, .unit = "", .def = "false",
      .offset = OFF(mesh.stats), .doc = "Print mesh statistics (cells, nodes, quality) after building."},
+    {.section = "mesh", .key = "memory_check", .type = K_BOOL, .unit = "", .def = "true",
+     .offset = OFF(mesh.memory_check),
+     .doc = "Before building the mesh, estimate the memory of the case (about 8 KB per DoF plus the mesh "
+            "arrays; docs/running.md \"Memory check\") and refuse it if the estimate exceeds the physical "
+            "memory of the machine. false skips the check."},
     /* [partition] */
     {.section = "partition", .key = "method", .type = K_ENUM, .unit = "", .def = "metis",
      .choices = PARTITION_METHODS, .offset = OFF(partition.method),
@@ -1084,6 +1090,7 @@ typedef struct parse_ctx {
   char raw[1024];                /* that line, trimmed */
   int status, err_line;          /* first error found by reader or handler */
   int read_errno;                /* errno of a failed read */
+  int nkeys;                     /* key = value lines seen (0: the empty-file warning) */
   char msg[MSG_MAX];
   int seen[NKEYS];               /* line where each key was set (0 = not yet) */
   char prev_section[128], prev_key[128];
@@ -1181,6 +1188,7 @@ static int handler_family_key(parse_ctx *p, const char *loc, const char *key, co
 static int config_handler(void *user, const char *section_raw, const char *key, const char *text) {
   parse_ctx *p = user;
   if (p->status) return 0;
+  p->nkeys++;
   char loc[CONFIG_PATH_MAX + 32], section[128], cause[CAUSE_MAX];
   snprintf(loc, sizeof loc, "%s:%d", p->path, p->lineno);
   trim_copy(section, sizeof section, section_raw, strlen(section_raw));
@@ -1268,18 +1276,20 @@ int config_load(const char *path, config *c) {
   config_defaults(c);
   parse_ctx *p;
   UTIL_CALLOC(p, 1);
-  p->f = fopen(path, "r");
-  if (!p->f) {
-    int err = errno;
+  int st = util_open_text(path, UTIL_LIMIT_DATA_FILE, "data file", &p->f, NULL); /* docs/running.md */
+  if (st) {
     free(p);
-    return UTIL_ERROR(UTIL_ERR_IO, "cannot open data file '%s': %s", path, strerror(err));
+    return util_error_trace(st, __func__, __FILE__, __LINE__);
   }
   p->path = path;
   p->c = c;
   directory_of(path, p->dir, sizeof p->dir);
   int ret = ini_parse_stream(config_reader, p, config_handler, p);
-  int st = parse_result(p, ret);
+  st = parse_result(p, ret);
   fclose(p->f);
+  if (!st && p->nkeys == 0)
+    util_log(UTIL_LOG_WARN, "data file '%s' sets no key (empty, or comments only): every key takes its default "
+             "(docs/data-file.md)", path);
   if (!st) {
     snprintf(c->source_file, sizeof c->source_file, "%s", path);
     snprintf(c->source_dir, sizeof c->source_dir, "%s", p->dir);
@@ -1320,6 +1330,27 @@ int config_set(config *c, const char *assignment) {
   return 0;
 }
 
+/* time.dt a normal double (not subnormal: 1e-310) and at most CONFIG_MAX_STEPS steps of it up to
+ * time.end (docs/running.md "Input limits"); the time loop counts steps in int64_t (solver/run.c). */
+static int config_validate_steps(const config *c) {
+  char a[32], b[32];
+  format_double(c->time.dt, b, sizeof b);
+  if (!isnormal(c->time.dt) || !isfinite(c->time.end))
+    return UTIL_ERROR(UTIL_ERR_INPUT,
+                      "invalid configuration: [time] dt = %s is not a normal positive number (subnormal or "
+                      "not finite); allowed: %g <= time.dt, with at most %.0f steps up to time.end",
+                      b, DBL_MIN, (double)CONFIG_MAX_STEPS);
+  double steps = c->time.end / c->time.dt;
+  if (!(steps <= (double)CONFIG_MAX_STEPS)) {
+    format_double(c->time.end, a, sizeof a);
+    return UTIL_ERROR(UTIL_ERR_INPUT,
+                      "invalid configuration: [time] end = %s with [time] dt = %s gives %.3g time steps; allowed: "
+                      "at most %.0f steps (time.dt >= time.end / %.0f): raise time.dt or lower time.end",
+                      a, b, steps, (double)CONFIG_MAX_STEPS, (double)CONFIG_MAX_STEPS);
+  }
+  return UTIL_OK;
+}
+
 int config_validate(const config *c) {
   value *v;
   UTIL_ALLOC(v, 1);
@@ -1334,6 +1365,7 @@ int config_validate(const config *c) {
   }
   free(v);
   UTIL_CHECK(fam_validate(c));
+  UTIL_CHECK(config_validate_steps(c));
   char a[32], b[32];
   if (!(c->time.end >= c->time.dt)) {
     format_double(c->time.end, a, sizeof a);

@@ -32,6 +32,7 @@
 #define CONFIG_NAME_MAX 64        /* capacity of the NAME of [region NAME] / [boundary NAME] (with the NUL) */
 #define CONFIG_MAX_REGIONS 64     /* [region NAME] sections per configuration */
 #define CONFIG_MAX_BOUNDARIES 64  /* [boundary NAME] sections per configuration */
+#define CONFIG_MAX_STEPS 100000000 /* time.end / time.dt at most 1e8 steps (docs/running.md "Input limits") */
 
 /* Enumerated values: the integer stored is the index of the name in the table's choice list. */
 enum { CONFIG_MESH_TUBE = 0, CONFIG_MESH_GMSH = 1 };
@@ -80,6 +81,7 @@ typedef struct config_mesh {
   int n_radial_layer;              /* cells across each wall layer */
   int refinement;                  /* uniform refinement factor applied to all cell counts */
   bool stats;                      /* print mesh statistics */
+  bool memory_check;               /* refuse a case whose memory estimate exceeds the machine's memory */
 } config_mesh;
 
 typedef struct config_partition {

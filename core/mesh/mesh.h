@@ -114,6 +114,12 @@ int mesh_tube_create(const mesh_tube_params *p, mesh *m) __attribute__((warn_unu
  * the element; a surface group on both fluid and solid tets is an error naming the group and the
  * Gmsh element tags (UTIL_ERR_INPUT). */
 int mesh_read_msh(const char *path, mesh *m) __attribute__((warn_unused_result));
+/* The same, calling check(user, nnode, nelem) with the $Nodes and $Elements header counts (header
+ * counts are first checked against the file's size) before the element arrays are allocated; a
+ * non-zero status of check stops the read (the memory check of a case, fsi/memcheck.h). */
+typedef int (*mesh_msh_check_fn)(void *user, int64_t nnode, int64_t nelem);
+int mesh_read_msh_checked(const char *path, mesh_msh_check_fn check, void *user, mesh *m)
+    __attribute__((warn_unused_result));
 
 /* Recompute iface, iface_tet and ring from tet, tet_region and face tags, and the boundary table's
  * kinds and counts (mesh_classify_boundaries with face indices in messages); idempotent. */

@@ -55,6 +55,9 @@ typedef struct {
   int64_t *map;
   int64_t *sorted; /* else: pairs (tag, index) sorted by tag */
   int64_t ntet, nface;
+  int64_t nelem_read; /* elements of every type read from the $Elements blocks */
+  mesh_msh_check_fn check; /* called with the header counts before the element arrays are allocated */
+  void *check_user;
   int64_t *tet, *face, *tet_gtag, *face_gtag;
   int *tet_region, *face_tag;
 } msh_ctx;
@@ -128,6 +131,24 @@ static int msh_count(msh_in *r, const char *what, int64_t *v) {
   return UTIL_OK;
 }
 
+/* A header count that sizes an allocation: refused above MSH_MAX_COUNT, or when the rest of the file is
+ * too short to hold that many entries of at least min_bytes bytes each (a wrong count or a truncated
+ * file), before anything is allocated (docs/running.md "Input limits"). */
+#define MSH_MAX_COUNT (INT64_C(1) << 31)
+static int msh_count_bounded(msh_in *r, const char *what, int64_t min_bytes, int64_t *v) {
+  UTIL_CHECK(msh_count(r, what, v));
+  if (*v > MSH_MAX_COUNT)
+    return UTIL_ERROR(UTIL_ERR_INPUT, "%s:%ld: %s = %lld; allowed: at most 2^31 = %lld", r->path, r->tok_line, what,
+                      (long long)*v, (long long)MSH_MAX_COUNT);
+  int64_t left = (int64_t)(r->len - r->pos);
+  if (*v > left / min_bytes)
+    return UTIL_ERROR(UTIL_ERR_INPUT, "%s:%ld: %s = %lld, but the rest of the file (%lld bytes) holds at most %lld "
+                      "(at least %lld bytes each): wrong count in the header or truncated file", r->path,
+                      r->tok_line, what, (long long)*v, (long long)left, (long long)(left / min_bytes),
+                      (long long)min_bytes);
+  return UTIL_OK;
+}
+
 static int msh_double(msh_in *r, const char *what, double *v) {
   UTIL_CHECK(msh_need(r, what));
   char b[64], *end;
@@ -157,18 +178,14 @@ static int msh_load(const char *path, msh_in *r) {
   memset(r, 0, sizeof *r);
   r->path = path;
   r->line = 1;
-  FILE *f = fopen(path, "rb");
-  if (!f) return UTIL_ERROR(UTIL_ERR_IO, "cannot open mesh file '%s': %s", path, strerror(errno));
-  long n = -1;
-  if (fseek(f, 0, SEEK_END) == 0) n = ftell(f);
-  if (n < 0 || fseek(f, 0, SEEK_SET) != 0) {
-    fclose(f);
-    return UTIL_ERROR(UTIL_ERR_IO, "cannot determine the size of '%s'", path);
-  }
+  FILE *f; /* a regular file (no size limit; docs/running.md "Input limits") */
+  int64_t n;
+  UTIL_CHECK(util_open_regular(path, 0, "mesh file", &f, &n));
   r->buf = util_malloc((size_t)n + 1, 1);
   if (!r->buf) {
     fclose(f);
-    return util_error_trace(UTIL_ERR_MEMORY, __func__, __FILE__, __LINE__);
+    return UTIL_ERROR(UTIL_ERR_MEMORY, "cannot allocate %lld bytes to read the mesh file '%s'", (long long)n + 1,
+                      path);
   }
   r->len = fread(r->buf, 1, (size_t)n, f);
   int bad = ferror(f);
@@ -202,7 +219,7 @@ static int msh_format(msh_ctx *c) {
 static int msh_physical_names(msh_ctx *c) {
   msh_in *r = &c->in;
   int64_t n;
-  UTIL_CHECK(msh_count(r, "number of physical names", &n));
+  UTIL_CHECK(msh_count_bounded(r, "number of physical names", 6, &n));
   free(c->pn);
   UTIL_CALLOC(c->pn, n > 0 ? n : 1);
   for (c->npn = 0; c->npn < n; c->npn++) {
@@ -230,7 +247,7 @@ static int msh_entity_line(msh_ctx *c, int dim, int64_t *nphys_total) {
   int64_t np, nb, dummy;
   UTIL_CHECK(msh_int32(r, "entity tag", &e->tag));
   for (int k = 0; k < (dim == 0 ? 3 : 6); k++) UTIL_CHECK(msh_double(r, "entity coordinates", &x));
-  UTIL_CHECK(msh_count(r, "number of physical tags", &np));
+  UTIL_CHECK(msh_count_bounded(r, "number of physical tags", 2, &np));
   e->dim = dim;
   e->nphys = (int)np;
   e->phys_off = *nphys_total;
@@ -239,7 +256,7 @@ static int msh_entity_line(msh_ctx *c, int dim, int64_t *nphys_total) {
   c->phys = ph;
   for (int64_t k = 0; k < np; k++) UTIL_CHECK(msh_int32(r, "physical tag", &c->phys[(*nphys_total)++]));
   if (dim > 0) {
-    UTIL_CHECK(msh_count(r, "number of bounding entities", &nb));
+    UTIL_CHECK(msh_count_bounded(r, "number of bounding entities", 2, &nb));
     for (int64_t k = 0; k < nb; k++) UTIL_CHECK(msh_int(r, "bounding entity tag", &dummy));
   }
   c->nent++;
@@ -250,7 +267,7 @@ static int msh_entities(msh_ctx *c) {
   msh_in *r = &c->in;
   int64_t n[4], tot = 0, nphys = 0;
   for (int d = 0; d < 4; d++) {
-    UTIL_CHECK(msh_count(r, "number of entities", &n[d]));
+    UTIL_CHECK(msh_count_bounded(r, "number of entities", 10, &n[d]));
     tot += n[d];
   }
   free(c->ent);
@@ -269,7 +286,7 @@ static int msh_node_block(msh_ctx *c, int64_t *filled) {
   UTIL_CHECK(msh_int(r, "node block entity dimension", &dim));
   UTIL_CHECK(msh_int(r, "node block entity tag", &tag));
   UTIL_CHECK(msh_int(r, "node block parametric flag", &param));
-  UTIL_CHECK(msh_count(r, "number of nodes in block", &n));
+  UTIL_CHECK(msh_count_bounded(r, "number of nodes in block", 8, &n));
   if (*filled + n > c->nnode)
     return UTIL_ERROR(UTIL_ERR_INPUT, "%s:%ld: node blocks hold more nodes than the %lld announced", r->path,
                       r->tok_line, (long long)c->nnode);
@@ -334,8 +351,8 @@ static int msh_nodes(msh_ctx *c) {
   msh_in *r = &c->in;
   if (c->have_nodes) return UTIL_ERROR(UTIL_ERR_INPUT, "%s:%ld: second $Nodes section", r->path, r->tok_line);
   int64_t nblock, tmin, tmax, filled = 0;
-  UTIL_CHECK(msh_count(r, "number of node blocks", &nblock));
-  UTIL_CHECK(msh_count(r, "number of nodes", &c->nnode));
+  UTIL_CHECK(msh_count_bounded(r, "number of node blocks", 8, &nblock));
+  UTIL_CHECK(msh_count_bounded(r, "number of nodes", 8, &c->nnode));
   UTIL_CHECK(msh_int(r, "minimum node tag", &tmin));
   UTIL_CHECK(msh_int(r, "maximum node tag", &tmax));
   UTIL_ALLOC(c->node_tag, c->nnode > 0 ? c->nnode : 1);
@@ -521,16 +538,17 @@ static int msh_element_block(msh_ctx *c, mesh *m, int64_t nelem_total) {
   UTIL_CHECK(msh_int(r, "element block entity tag", &etag));
   UTIL_CHECK(msh_int(r, "element type", &type));
   long bline = r->tok_line;
-  UTIL_CHECK(msh_count(r, "number of elements in block", &n));
+  UTIL_CHECK(msh_count_bounded(r, "number of elements in block", 4, &n));
   int nn = msh_type_nodes(type);
   if (nn == 0) return UTIL_ERROR(UTIL_ERR_INPUT, "%s:%ld: unknown element type %lld", r->path, bline, (long long)type);
   if ((dim == 3 && type != 4 && type != 11) || (dim == 2 && type != 2 && type != 9))
     return UTIL_ERROR(UTIL_ERR_INPUT, "%s:%ld: element type %lld in a %lld-dimensional block is not supported (only "
                       "tetrahedra 4/11 and triangles 2/9)", r->path, bline, (long long)type, (long long)dim);
-  if (c->ntet + c->nface + n > nelem_total)
+  if (c->nelem_read + n > nelem_total)
     return UTIL_ERROR(UTIL_ERR_INPUT, "%s:%ld: element blocks hold more elements than the %lld announced", r->path,
                       bline, (long long)nelem_total);
   int value = -1;
+  c->nelem_read += n;
   for (int64_t i = 0; i < n; i++) {
     UTIL_CHECK(msh_element(c, nn, dim == 3 ? 4 : dim == 2 ? 3 : 0, &g, v));
     if (i == 0 && dim >= 2) UTIL_CHECK(msh_entity_value(c, m, (int)dim, (int)etag, g, &value));
@@ -553,10 +571,19 @@ static int msh_elements(msh_ctx *c, mesh *m) {
     return UTIL_ERROR(UTIL_ERR_INPUT, "%s:%ld: $Elements before $Nodes", r->path, r->tok_line);
   if (c->have_elements) return UTIL_ERROR(UTIL_ERR_INPUT, "%s:%ld: second $Elements section", r->path, r->tok_line);
   int64_t nblock, ne, tmin, tmax;
-  UTIL_CHECK(msh_count(r, "number of element blocks", &nblock));
-  UTIL_CHECK(msh_count(r, "number of elements", &ne));
+  UTIL_CHECK(msh_count_bounded(r, "number of element blocks", 8, &nblock));
+  UTIL_CHECK(msh_count_bounded(r, "number of elements", 4, &ne));
+  long hline = r->tok_line;
   UTIL_CHECK(msh_int(r, "minimum element tag", &tmin));
   UTIL_CHECK(msh_int(r, "maximum element tag", &tmax));
+  if (c->check) {
+    int st = c->check(c->check_user, c->nnode, ne);
+    if (st) {
+      char where[64];
+      snprintf(where, sizeof where, "line %ld: $Nodes and $Elements header counts", hline);
+      return msh_prefix_error(st, r->path, where);
+    }
+  }
   int64_t cap = ne > 0 ? ne : 1;
   UTIL_ALLOC(c->tet, 4 * cap);
   UTIL_ALLOC(c->face, 3 * cap);
@@ -566,6 +593,10 @@ static int msh_elements(msh_ctx *c, mesh *m) {
   UTIL_ALLOC(c->face_tag, cap);
   for (int64_t b = 0; b < nblock; b++) UTIL_CHECK(msh_element_block(c, m, ne));
   UTIL_CHECK(msh_expect(r, "$EndElements"));
+  if (c->nelem_read != ne)
+    return UTIL_ERROR(UTIL_ERR_INPUT, "%s:%ld: $Elements announces %lld elements (line %ld) but its %lld blocks hold "
+                      "%lld", r->path, r->tok_line, (long long)ne, hline, (long long)nblock,
+                      (long long)c->nelem_read);
   c->have_elements = 1;
   return UTIL_OK;
 }
@@ -670,10 +701,13 @@ static void msh_ctx_free(msh_ctx *c) {
   free(c->face_tag);
 }
 
-int mesh_read_msh(const char *path, mesh *m) {
+int mesh_read_msh(const char *path, mesh *m) { return mesh_read_msh_checked(path, NULL, NULL, m); }
+
+int mesh_read_msh_checked(const char *path, mesh_msh_check_fn check, void *user, mesh *m) {
   memset(m, 0, sizeof *m);
   msh_ctx c;
   memset(&c, 0, sizeof c);
+  c.check = check, c.check_user = user;
   int st;
   UTIL_CHECK_GOTO(st, msh_load(path, &c.in), done);
   UTIL_CHECK_GOTO(st, msh_sections(&c, m), done);

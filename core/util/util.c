@@ -113,6 +113,7 @@ int util_init(int *argc, char ***argv) {
   }
   MPI_Comm_rank(util_world, &util_rank_);
   MPI_Comm_size(util_world, &util_size_);
+  if (util_node_ranks_init()) return util_error_trace(UTIL_ERR_MPI, __func__, __FILE__, __LINE__);
   util_argc_ = argc ? *argc : 0;
   util_argv_ = argv ? *argv : NULL;
   const char *lvl = getenv("LAMINA_LOG_LEVEL");

@@ -8,6 +8,7 @@
 
 #include <stddef.h>
 #include <stdint.h>
+#include <stdio.h>
 
 /* Status codes (0 = ok). The code names the kind of failure; the message names the cause. */
 enum {
@@ -143,5 +144,28 @@ __attribute__((warn_unused_result)) int util_sort_kv_uint64(uint64_t *key, int64
 void util_sort3_int64(int64_t *v);
 /* Make a directory and its parents (like mkdir -p); ok if it exists. */
 __attribute__((warn_unused_result)) int util_mkdir_p(const char *path);
+
+/* ---- input files (ufile.c; docs/running.md "Input limits") --------------------------------------
+ * util_open_regular opens path for reading if it is a regular file of at most max_bytes bytes
+ * (max_bytes <= 0: no limit); a missing or unreadable file, a directory, a device (/dev/zero), a FIFO
+ * or a socket, or a file above the limit is refused with UTIL_ERR_INPUT and a message naming `what`
+ * (e.g. "data file"), the path and the cause. *size (may be NULL) gets the file size. util_open_text
+ * also refuses a file containing a NUL byte, naming file:line. The limits per kind of file: */
+#define UTIL_LIMIT_DATA_FILE (INT64_C(16) << 20)  /* data file (INI): 16 MiB */
+#define UTIL_LIMIT_CSV_FILE (INT64_C(256) << 20)  /* CSV input (waveforms): 256 MiB */
+/* (mesh files: no size limit, but they must be regular files) */
+__attribute__((warn_unused_result)) int util_open_regular(const char *path, int64_t max_bytes, const char *what,
+                                                          FILE **f, int64_t *size);
+__attribute__((warn_unused_result)) int util_open_text(const char *path, int64_t max_bytes, const char *what,
+                                                       FILE **f, int64_t *size);
+
+/* ---- memory (umem.c; docs/running.md "Memory check") -----------------------------------------------
+ * util_phys_memory: the machine's physical memory in bytes (sysconf(_SC_PHYS_PAGES) x page size; 0 if
+ * unknown), or the value of the environment variable LAMINA_PHYS_MEMORY (bytes) if set: a fake limit
+ * for tests. util_node_ranks: the largest number of this run's ranks on one node (computed by
+ * util_init; 1 before). */
+int64_t util_phys_memory(void);
+int util_node_ranks(void);
+__attribute__((warn_unused_result)) int util_node_ranks_init(void); /* collective; called by util_init */
 
 #endif

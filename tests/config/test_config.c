@@ -209,11 +209,14 @@ static void test_bad_inputs(void) {
 static void test_io_errors(void) {
   config c;
   int st = config_load("no/such/dir/case.ini", &c);
-  EXPECT(st == UTIL_ERR_IO);
+  EXPECT(st == UTIL_ERR_INPUT); /* a missing input file is an input error (exit 2; docs/running.md) */
   EXPECT(has("no/such/dir/case.ini") && has(strerror(ENOENT)));
-  st = config_load(".", &c); /* a directory opens but cannot be read */
-  EXPECT(st == UTIL_ERR_IO);
-  EXPECT(has("cannot read data file '.'") && has(strerror(EISDIR)));
+  st = config_load(".", &c); /* a directory is refused before reading (util_open_text) */
+  EXPECT(st == UTIL_ERR_INPUT);
+  EXPECT(has("the data file '.' is a directory; allowed: a regular file"));
+  st = config_load("/dev/zero", &c); /* was read forever */
+  EXPECT(st == UTIL_ERR_INPUT);
+  EXPECT(has("the data file '/dev/zero' is a character device"));
 }
 
 /* Accepted syntax variants: BOM, CRLF, inline comments, ':' separator, case of booleans/choices,
@@ -272,6 +275,37 @@ static void test_overrides(void) {
   EXPECT(config_init(NULL, 2, ok, &c) == 0 && c.time.end == 0.5 && c.time.dt == 0.1);
   const char *bad[] = {"time.dt=0.1", "time.end=0.05"};
   EXPECT(config_init(NULL, 2, bad, &c) == UTIL_ERR_INPUT && has("[time] end = 0.05") && has("[time] dt = 0.1"));
+}
+
+/* Input limits (docs/running.md "Input limits"): at most CONFIG_MAX_STEPS steps, dt a normal double,
+ * NUL bytes and oversized data files refused naming the file (and line). */
+static void test_limits(void) {
+  config c;
+  config_defaults(&c);
+  c.time.dt = 0.5, c.time.end = 5e7; /* exactly 1e8 steps: the limit itself is allowed */
+  EXPECT(config_validate(&c) == 0);
+  c.time.end = 5e7 + 1; /* 1e8 + 2 steps */
+  EXPECT(config_validate(&c) == UTIL_ERR_INPUT && has("[time] end = ") && has("gives 1e+08 time steps") &&
+         has("at most 100000000 steps"));
+  c.time.end = 0.01, c.time.dt = 1e-12; /* 1e10 steps: more than an int holds */
+  EXPECT(config_validate(&c) == UTIL_ERR_INPUT && has("[time] dt = 1e-12") && has("1e+10 time steps"));
+  c.time.end = 1e300, c.time.dt = 0.001;
+  EXPECT(config_validate(&c) == UTIL_ERR_INPUT && has("[time] end = 1e+300") && has("1e+303 time steps"));
+  c.time.end = 0.01, c.time.dt = 1e-310; /* subnormal */
+  EXPECT(config_validate(&c) == UTIL_ERR_INPUT && has("[time] dt = 1e-310") && has("not a normal positive"));
+  const char nul_text[] = "[time]\ndt = 0.001\nend = 0.0\0001\n";
+  FILE *f = fopen("config_nul.ini", "wb");
+  if (!f) exit(1);
+  fwrite(nul_text, 1, sizeof nul_text - 1, f);
+  fclose(f);
+  EXPECT(config_load("config_nul.ini", &c) == UTIL_ERR_INPUT && has("config_nul.ini:3: the data file contains a NUL"));
+  f = fopen("config_big.ini", "wb"); /* sparse: 16 MiB + 1 byte, nothing written */
+  if (!f || fseek(f, (long)UTIL_LIMIT_DATA_FILE, SEEK_SET) != 0 || fputc('\n', f) != '\n') exit(1);
+  fclose(f);
+  EXPECT(config_load("config_big.ini", &c) == UTIL_ERR_INPUT && has("config_big.ini' has 16777217 bytes") &&
+         has("at most 16777216 bytes"));
+  remove("config_nul.ini");
+  remove("config_big.ini");
 }
 
 static void test_validate(void) {
@@ -474,6 +508,7 @@ int main(void) {
   test_valid_file(dir);
   test_bad_inputs();
   test_io_errors();
+  test_limits();
   test_syntax_variants();
   test_overrides();
   test_validate();

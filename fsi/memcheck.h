@@ -1,0 +1,42 @@
+/* memcheck: the memory estimate of a case, checked before the mesh is built (docs/running.md
+ * "Memory check"; key mesh.memory_check). */
+#ifndef LAMINA_FSI_MEMCHECK_H
+#define LAMINA_FSI_MEMCHECK_H
+
+#include <stdint.h>
+
+#include "io/config.h"
+
+/* Bytes per DoF of a run: measured 5.4-6.7 KB per DoF with the Cholesky factors of FaCSI's blocks
+ * (bench/results/README.md); 8 KB leaves a margin. */
+#define FSI_MEM_BYTES_PER_DOF 8192.0
+/* Bytes per vertex and per tetrahedron of the global mesh on rank 0 (coordinates, connectivity, tags,
+ * the partitioner's graph). */
+#define FSI_MEM_BYTES_PER_MESH_ENTITY 64.0
+
+typedef struct {
+  double dofs;        /* estimated DoFs of the five fields */
+  double dof_bytes;   /* FSI_MEM_BYTES_PER_DOF x dofs, over all ranks */
+  double mesh_bytes;  /* global mesh on rank 0 */
+  double node_bytes;  /* the most any node holds: dof_bytes x node_ranks / ranks + mesh_bytes */
+} fsi_mem_estimate;
+
+/* Estimate for a mesh of nv vertices and ntet tetrahedra, a fraction fluid_fraction of them fluid, run
+ * on `ranks` ranks with at most node_ranks on one node. P2 nodes ~ nv + edges ~ 2 nv + ntet (Euler's
+ * formula with ~2 faces per tet); fluid P2 nodes carry u and d_f (3 + 3), fluid vertices p, solid P2
+ * nodes d_s (3). Counts are doubles: the estimate must not overflow for absurd keys. */
+void fsi_mem_estimate_mesh(double nv, double ntet, double fluid_fraction, int ranks, int node_ranks,
+                           fsi_mem_estimate *e);
+/* Vertices, tets and fluid fraction of the built-in tube from the [mesh] keys (mesh_tube.c's counts). */
+void fsi_mem_tube_counts(const config *c, double *nv, double *ntet, double *fluid_fraction);
+/* UTIL_ERR_INPUT if e->node_bytes exceeds phys_bytes (> 0; 0 = unknown: no check); the message gives
+ * the estimate, the memory and `advice` (which keys to change). */
+__attribute__((warn_unused_result)) int fsi_mem_check(const fsi_mem_estimate *e, double phys_bytes,
+                                                      const char *source, const char *advice);
+/* The check of a case before its mesh is built, if mesh.memory_check: the tube from its keys; the
+ * Gmsh file from its $Nodes/$Elements header counts (fsi_mem_check_msh as mesh_read_msh_checked's
+ * callback, user = the config). Machine memory: util_phys_memory(). */
+__attribute__((warn_unused_result)) int fsi_mem_check_tube(const config *c);
+__attribute__((warn_unused_result)) int fsi_mem_check_msh(void *config_user, int64_t nnode, int64_t nelem);
+
+#endif
