@@ -408,12 +408,78 @@ static void expect_read_fails(const char *file, int code, const char *want1, con
   util_error_clear();
 }
 
+/* small_ok.msh with the first `old` replaced by `new`, written to `out` (in the working directory). */
+static void write_variant(const char *out, const char *old, const char *new) {
+  char path[1024], buf[8192];
+  snprintf(path, sizeof path, "%s/tests/mesh/small_ok.msh", src_dir());
+  FILE *f = fopen(path, "r");
+  size_t n = f ? fread(buf, 1, sizeof buf - 1, f) : 0;
+  if (f) fclose(f);
+  buf[n] = 0;
+  char *at = strstr(buf, old);
+  FILE *o = fopen(out, "w");
+  if (!at || !o) {
+    fprintf(stderr, "FAIL: cannot make %s ('%s' not in small_ok.msh?)\n", out, old);
+    exit(1);
+  }
+  fprintf(o, "%.*s%s%s", (int)(at - buf), buf, new, at + strlen(old));
+  fclose(o);
+}
+
+static void expect_variant_fails(const char *old, const char *new, int code, const char *want1, const char *want2) {
+  write_variant("variant.msh", old, new);
+  mesh m;
+  int st = mesh_read_msh("variant.msh", &m);
+  const char *msg = util_error_message();
+  int ok = st == code && strstr(msg, want1) && strstr(msg, want2) && m.ntet == 0 && m.xyz == NULL;
+  printf("variant '%s' -> '%s': %s: %.*s\n", old, new, util_error_name(st), (int)strcspn(msg, "\n"), msg);
+  if (!ok) {
+    fprintf(stderr, "FAIL variant: code %d (want %d), message must contain '%s' and '%s':\n%s\n", st, code, want1,
+            want2, msg);
+    fails++;
+  }
+  util_error_clear();
+  remove("variant.msh");
+}
+
+static int fake_memory_refusal(void *user, int64_t nnode, int64_t nelem) {
+  int64_t *seen = user;
+  seen[0] = nnode, seen[1] = nelem;
+  return UTIL_ERROR(UTIL_ERR_INPUT, "fake memory check refuses %lld nodes", (long long)nnode);
+}
+
+/* Header counts against the data present (docs/running.md "Input limits"), and the memory-check hook. */
+static void test_header_counts(void) {
+  expect_variant_fails("8 9 1 9\n", "8 10 1 9\n", UTIL_ERR_INPUT, "variant.msh:61:",
+                       "$Elements announces 10 elements (line 43) but its 8 blocks hold 9");
+  expect_variant_fails("8 9 1 9\n", "8 8 1 9\n", UTIL_ERR_INPUT, "variant.msh:", "more elements than the 8 announced");
+  expect_variant_fails("2 6 10 99\n", "2 4000000000 10 99\n", UTIL_ERR_INPUT, "variant.msh:26:",
+                       "number of nodes = 4000000000; allowed: at most 2^31");
+  expect_variant_fails("2 6 10 99\n", "2 600 10 99\n", UTIL_ERR_INPUT, "variant.msh:26:",
+                       "number of nodes = 600, but the rest of the file");
+  expect_variant_fails("2 6 10 99\n", "2 7 10 99\n", UTIL_ERR_INPUT, "variant.msh:", "$Nodes announces 7 nodes");
+  expect_variant_fails("8 9 1 9\n", "9 9 1 9\n", UTIL_ERR_INPUT, "variant.msh:61:", "found '$EndElements'");
+  expect_variant_fails("1 0 5 2\n", "1 0 500 2\n", UTIL_ERR_INPUT, "variant.msh:15:", "number of entities = 500");
+  mesh m;
+  EXPECT(mesh_read_msh(".", &m) == UTIL_ERR_INPUT && strstr(util_error_message(), "mesh file '.' is a directory"));
+  write_variant("variant.msh", "$MeshFormat", "$MeshFormat");
+  int64_t seen[2] = {0, 0};
+  EXPECT(mesh_read_msh_checked("variant.msh", fake_memory_refusal, seen, &m) == UTIL_ERR_INPUT);
+  EXPECT(seen[0] == 6 && seen[1] == 9 && m.ntet == 0);
+  EXPECT(strstr(util_error_message(), "variant.msh: line 43: $Nodes and $Elements header counts: fake memory check "
+                                      "refuses 6 nodes") != NULL);
+  remove("variant.msh");
+  util_error_clear();
+}
+
 static void test_bad_inputs(void) {
   test_small_ok();
-  expect_read_fails("does_not_exist.msh", UTIL_ERR_IO, "does_not_exist.msh", "cannot open");
+  expect_read_fails("does_not_exist.msh", UTIL_ERR_INPUT, "does_not_exist.msh", "cannot open");
+  test_header_counts();
   expect_read_fails("bad_binary.msh", UTIL_ERR_INPUT, "bad_binary.msh:2:", "binary");
   expect_read_fails("bad_version.msh", UTIL_ERR_INPUT, "bad_version.msh:2:", "version 2.2");
-  expect_read_fails("bad_truncated_nodes.msh", UTIL_ERR_INPUT, "bad_truncated_nodes.msh:38:", "end of file");
+  expect_read_fails("bad_truncated_nodes.msh", UTIL_ERR_INPUT, "bad_truncated_nodes.msh:30:",
+                    "number of nodes in block = 5, but the rest of the file (34 bytes) holds at most 4");
   expect_read_fails("bad_unknown_name.msh", UTIL_ERR_INPUT, "element 5:", "'lumen_end'");
   expect_read_fails("bad_inverted.msh", UTIL_ERR_MESH, "bad_inverted.msh:58:", "element 8: negative volume");
   expect_read_fails("bad_nonnumeric.msh", UTIL_ERR_INPUT, "bad_nonnumeric.msh:38:", "'x1'");
