@@ -3,3 +3,12 @@
 # `lamina run` on 1 and 2 ranks, each checked for its exit status, message and time to exit, plus a
 # SIGKILL of a 2-rank run while it writes XDMF/HDF5 steps (CI: about 2-3 minutes on 2 cores).
 lamina_test(NAME fault_memcheck EXE test_memcheck SOURCES fault/test_memcheck.c LIBS lamina_fsi LABELS serial)
+# h5_readback: reads back every dataset an XDMF file lists (the SIGKILL case of run_faults.py)
+lamina_add_exe(h5_readback SOURCES fault/h5_readback.c LIBS lamina_io)
+if(TARGET lamina AND EXISTS /usr/bin/python3)
+  add_test(NAME fault_inputs COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/fault/run_faults.py
+           $<TARGET_FILE:lamina> $<TARGET_FILE:h5_readback> ${CMAKE_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/fault)
+  set_tests_properties(fault_inputs PROPERTIES ENVIRONMENT
+    "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1"
+    WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR} PROCESSORS 2 TIMEOUT 600)
+endif()

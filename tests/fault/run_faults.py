@@ -1,0 +1,393 @@
+#!/usr/bin/python3
+"""Fault injection through `lamina run` (docs/running.md "Input limits", "Exit status", "Memory check").
+
+usage: run_faults.py LAMINA H5_READBACK SOURCE_DIR WORK_DIR [CASE-REGEX]
+
+Every case of CASES runs `lamina run` (under mpiexec for 2 ranks) in WORK_DIR/<case>/ on a hostile input
+and asserts
+  - the exit status (mpiexec's: non-zero if any rank failed),
+  - that rank 0's stderr matches the case's regex (the message names the cause: file, line, key, value),
+  - that the run ends within the case's limit (no rank hangs: the process group is killed at the limit
+    and the case fails).
+The case `sigkill_hdf5` kills a 2-rank run with SIGKILL once it has written XDMF steps, then checks that
+every step listed in each .xdmf reads back (H5_READBACK, tests/fault/h5_readback.c) and that steps.csv
+and newton.csv parse. WORK_DIR/faults.md gets a Markdown table of every case (bench/results/faults.md is
+one such table). Exit status 0 if every case passed.
+"""
+import os
+import re
+import signal
+import subprocess
+import sys
+import time
+import xml.etree.ElementTree as ET
+
+LAMINA, H5_READBACK, SRC, WORK = (os.path.abspath(a) for a in sys.argv[1:5])
+ONLY = re.compile(sys.argv[5]) if len(sys.argv) > 5 else None
+SMALL_MSH = os.path.join(SRC, "tests", "mesh", "small_ok.msh")
+WAVEFORM = "time,pressure\n0,0\n0.001,1000\n0.002,0\n"
+
+# The smallest tube that runs (2 axial cells, direct solver): about 2-5 s per step on a loaded machine.
+TINY = """[mesh]
+n_circ = 8
+n_axial = 2
+n_radial_lumen = 1
+n_radial_layer = 1
+[time]
+dt = 5e-4
+end = 5e-4
+[solver]
+type = direct
+[output]
+directory = out
+"""
+
+
+def msh_variant(old, new):
+    text = open(SMALL_MSH).read()
+    assert old in text, old
+    return text.replace(old, new, 1)
+
+
+def gmsh_ini(file):
+    return "[mesh]\ntype = gmsh\nfile = %s\n" % file
+
+
+# name, ranks, data file (str/bytes, None = none written), extra arguments (with {dir} = the case's
+# directory; the data file is {dir}/case.ini), set-up (files to create: name -> str/bytes/"FIFO"/
+# ("SPARSE", size)), environment, expected exit status, regex on rank 0's stderr, limit in seconds.
+def C(name, ranks, ini, args=(), files=None, env=None, status=2, regex="", limit=30, data="case.ini"):
+    return dict(name=name, ranks=ranks, ini=ini, args=list(args), files=files or {}, env=env or {}, status=status,
+                regex=regex, limit=limit, data=data)
+
+
+CASES = [
+    # --- the data file ---
+    C("data_dev_zero", 1, None, data="/dev/zero",
+      regex=r"the data file '/dev/zero' is a character device.*allowed: a regular file"),
+    C("data_directory", 2, None, data="{dir}", regex=r"the data file '.*' is a directory; allowed: a regular file"),
+    C("data_fifo", 1, None, data="{dir}/fifo.ini", files={"fifo.ini": "FIFO"},
+      regex=r"fifo\.ini' is a FIFO \(named pipe\); allowed: a regular file"),
+    C("data_too_big", 1, None, data="{dir}/big.ini", files={"big.ini": ("SPARSE", (16 << 20) + 1)},
+      regex=r"big\.ini' has 16777217 bytes .*allowed: at most 16777216 bytes \(16\.0 MiB\) for a data file"),
+    C("data_nul_in_value", 1, b"[time]\ndt = 0.001\nend = 0.0\x001\n",
+      regex=r"case\.ini:3: the data file contains a NUL byte"),
+    C("data_nul_in_value_2ranks", 2, b"[time]\ndt = 0.001\nend = 0.0\x001\n",
+      regex=r"case\.ini:3: the data file contains a NUL byte"),
+    C("data_missing", 1, None, data="{dir}/nosuch.ini",
+      regex=r"cannot open the data file '.*nosuch\.ini': No such file or directory"),
+    C("data_empty_warns", 1, "", args=["-s", "mesh.n_circ=8", "-s", "mesh.n_axial=2", "-s", "mesh.n_radial_lumen=1",
+                                       "-s", "mesh.n_radial_layer=1", "-s", "solver.type=direct",
+                                       "-s", "time.end=0.001", "-s", "output.directory={dir}/out"],
+      status=0, regex=r"warning: data file '.*case\.ini' sets no key \(empty, or comments only\)", limit=120),
+    C("unknown_key", 1, "[fluid]\ndensity = 1\nviscosty = 0.04\n",
+      regex=r"case\.ini:3: \[fluid\] viscosty = 0\.04: unknown key.*allowed: density, viscosity"),
+    C("bad_value", 2, "[fluid]\ndensity = -1\n", regex=r"case\.ini:2: \[fluid\] density = -1.*must be > 0"),
+    C("bad_override", 1, TINY, args=["-s", "mesh.n_axial=ten"], regex=r"-s mesh\.n_axial=ten.*not an integer"),
+    # --- time steps ---
+    C("dt_1e-12", 1, TINY, args=["-s", "time.dt=1e-12"],
+      regex=r"\[time\] end = 0\.0005 with \[time\] dt = 1e-12 gives 5e\+08 time steps; allowed: at most 100000000 "
+            r"steps"),
+    C("dt_1e-12_2ranks", 2, TINY, args=["-s", "time.dt=1e-12", "-s", "time.end=0.01"],
+      regex=r"\[time\] end = 0\.01 with \[time\] dt = 1e-12 gives 1e\+10 time steps"),
+    C("end_1e300", 1, TINY, args=["-s", "time.end=1e300"],
+      regex=r"\[time\] end = 1e\+300 with \[time\] dt = 0\.0005 gives 2e\+303 time steps"),
+    C("dt_1e-310", 1, TINY, args=["-s", "time.dt=1e-310"],
+      regex=r"\[time\] dt = 1e-310 is not a normal positive number"),
+    # --- memory ---
+    C("refinement_64", 1, TINY, args=["-s", "mesh.refinement=64"],
+      regex=r"memory check: \[mesh\] tube with refinement = 64 .* GiB .*physical memory; allowed: a coarser tube "
+            r"\(lower mesh\.refinement"),
+    C("memory_fake_limit_2ranks", 2, TINY, env={"LAMINA_PHYS_MEMORY": "1000000"},
+      regex=r"memory check: .*0\.000931 GiB of physical memory.*mesh\.memory_check = false"),
+    C("memory_check_off", 1, TINY, args=["-s", "mesh.memory_check=false"], env={"LAMINA_PHYS_MEMORY": "1000000"},
+      status=0, regex=r"^(?!.*memory check)", limit=120),
+    C("gmsh_memory_fake_limit", 1, gmsh_ini("small.msh"), files={"small.msh": open(SMALL_MSH).read()},
+      env={"LAMINA_PHYS_MEMORY": "100000"},
+      regex=r"small\.msh: line 43: \$Nodes and \$Elements header counts: memory check: 6 nodes, 9 elements"),
+    # --- Gmsh files ---
+    C("gmsh_elements_plus_one", 1, gmsh_ini("m.msh"), files={"m.msh": msh_variant("8 9 1 9\n", "8 10 1 9\n")},
+      regex=r"m\.msh:61: \$Elements announces 10 elements \(line 43\) but its 8 blocks hold 9"),
+    C("gmsh_elements_plus_one_2ranks", 2, gmsh_ini("m.msh"),
+      files={"m.msh": msh_variant("8 9 1 9\n", "8 10 1 9\n")}, regex=r"\$Elements announces 10 elements"),
+    C("gmsh_nodes_4e9", 1, gmsh_ini("m.msh"), files={"m.msh": msh_variant("2 6 10 99\n", "2 4000000000 10 99\n")},
+      regex=r"m\.msh:26: number of nodes = 4000000000; allowed: at most 2\^31"),
+    C("gmsh_nodes_too_many", 1, gmsh_ini("m.msh"), files={"m.msh": msh_variant("2 6 10 99\n", "2 600 10 99\n")},
+      regex=r"m\.msh:26: number of nodes = 600, but the rest of the file \(\d+ bytes\) holds at most"),
+    C("gmsh_directory", 1, gmsh_ini("."), regex=r"the mesh file '.*' is a directory; allowed: a regular file"),
+    C("gmsh_dev_zero", 1, gmsh_ini("/dev/zero"), regex=r"the mesh file '/dev/zero' is a character device"),
+    C("gmsh_missing", 2, gmsh_ini("nosuch.msh"),
+      regex=r"cannot open the mesh file '.*nosuch\.msh': No such file or directory"),
+    C("gmsh_syntax", 1, gmsh_ini(os.path.join(SRC, "tests", "mesh", "bad_nonnumeric.msh")),
+      regex=r"bad_nonnumeric\.msh:38: node coordinate: expected a number, found 'x1'"),
+    # --- boundaries and waveforms ---
+    C("unknown_boundary", 1, TINY + "[boundary nosuch]\npressure = 0\n",
+      regex=r"\[boundary nosuch\].*the mesh has no boundary group 'nosuch'"),
+    C("csv_missing", 1, TINY + "[inlet]\ntype = csv\nfile = nosuch.csv\n",
+      regex=r"\[inlet\] file = .*nosuch\.csv: cannot open the waveform file '.*nosuch\.csv': No such file or "
+            r"directory"),
+    C("csv_missing_2ranks", 2, TINY + "[inlet]\ntype = csv\nfile = nosuch.csv\n",
+      regex=r"\[inlet\] file = .*: cannot open the waveform file .*No such file or directory"),
+    C("csv_nul", 1, TINY + "[inlet]\ntype = csv\nfile = w.csv\n", files={"w.csv": WAVEFORM.encode() + b"0.003\x00,1\n"},
+      regex=r"w\.csv:5: the waveform file contains a NUL byte"),
+    C("csv_dev_zero", 1, TINY + "[inlet]\ntype = csv\nfile = /dev/zero\n",
+      regex=r"\[inlet\] file = /dev/zero: the waveform file '/dev/zero' is a character device"),
+]
+SIGKILL_CASE = "sigkill_hdf5"
+
+
+def mpi(n):
+    return ["mpiexec", "--oversubscribe", "-n", str(n)] if n > 1 else []
+
+
+def write_files(d, case):
+    for name, content in case["files"].items():
+        path = os.path.join(d, name)
+        if content == "FIFO":
+            os.mkfifo(path)
+        elif isinstance(content, tuple):
+            with open(path, "wb") as f:
+                f.truncate(content[1])
+        else:
+            with open(path, "wb") as f:
+                f.write(content if isinstance(content, bytes) else content.encode())
+    if case["ini"] is not None:
+        with open(os.path.join(d, "case.ini"), "wb") as f:
+            f.write(case["ini"] if isinstance(case["ini"], bytes) else case["ini"].encode())
+
+
+def kill_group(p):
+    try:
+        os.killpg(p.pid, signal.SIGKILL)
+    except ProcessLookupError:
+        pass
+
+
+def leftovers(tag):
+    """PIDs of processes whose command line contains tag (ranks that outlived mpiexec)."""
+    pids = []
+    for pid in filter(str.isdigit, os.listdir("/proc")):
+        try:
+            cmd = open("/proc/%s/cmdline" % pid, "rb").read().replace(b"\0", b" ").decode(errors="replace")
+        except OSError:
+            continue
+        if tag in cmd and int(pid) != os.getpid() and "run_faults.py" not in cmd:
+            pids.append(int(pid))
+    return pids
+
+
+def first_message(err):
+    lines = [l for l in err.splitlines() if l.strip()]
+    for l in lines:
+        if l.startswith("lamina: error:") or l.startswith("warning:"):
+            return l
+    return lines[0] if lines else ""
+
+
+def run_case(case):
+    d = os.path.join(WORK, case["name"])
+    subprocess.run(["rm", "-rf", d], check=True)
+    os.makedirs(d)
+    write_files(d, case)
+    data = case["data"].replace("{dir}", d)
+    if data == "case.ini":
+        data = os.path.join(d, "case.ini")
+    args = [a.replace("{dir}", d) for a in case["args"]]
+    if not any(a.startswith("output.directory") for a in args):
+        args += ["-s", "output.directory=" + os.path.join(d, "out")]
+    cmd = mpi(case["ranks"]) + [LAMINA, "run", data] + args
+    env = dict(os.environ, **case["env"])
+    t0 = time.time()
+    p = subprocess.Popen(cmd, cwd=d, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                         start_new_session=True)
+    try:
+        out, err = p.communicate(timeout=case["limit"])
+        status = p.returncode
+    except subprocess.TimeoutExpired:
+        kill_group(p)
+        out, err = p.communicate()
+        status = "timeout"
+    secs = time.time() - t0
+    err = err.decode(errors="replace")
+    problems = []
+    if status != case["status"]:
+        problems.append("exit status %s, expected %s" % (status, case["status"]))
+    if not re.search(case["regex"], err, re.S):
+        problems.append("stderr does not match /%s/" % case["regex"])
+    left = leftovers(d)
+    if left:
+        problems.append("processes left running: %s" % left)
+        for pid in left:
+            os.kill(pid, signal.SIGKILL)
+    with open(os.path.join(d, "stderr.txt"), "w") as f:
+        f.write(err)
+    return dict(case, status_got=status, secs=secs, message=first_message(err), problems=problems,
+                input=describe(case, data, args))
+
+
+def describe(case, data, args):
+    if case["ini"] is None:
+        what = "data file " + os.path.basename(data) if data != "/dev/zero" else "data file /dev/zero"
+    else:
+        text = case["ini"] if isinstance(case["ini"], str) else case["ini"].decode(errors="replace")
+        what = "data file: " + (repr(text[:60]) if text != TINY and not text.startswith(TINY) else
+                                "tiny tube" + (" + " + repr(text[len(TINY):][:50]) if text != TINY else ""))
+    extra = [a for a in args if a != "-s" and "output.directory" not in a]
+    if extra:
+        what += "; -s " + " -s ".join(extra)
+    if case["env"]:
+        what += "; " + " ".join("%s=%s" % kv for kv in case["env"].items())
+    if case["files"]:
+        what += "; files " + ", ".join(case["files"])
+    return what.replace("|", "\\|").replace("\\x00", "\\0")
+
+
+# --- SIGKILL while writing HDF5 steps ------------------------------------------------------------
+def xdmf_items(path):
+    """(h5 file, dataset, dims) of every HDF DataItem of every step (Grid) of an XDMF file."""
+    items = []
+    root = ET.parse(path).getroot()
+    steps = 0
+    for grid in root.iter("Grid"):
+        if grid.get("GridType") != "Uniform":
+            continue
+        steps += 1
+        for di in grid.iter("DataItem"):
+            if di.get("Format") == "HDF":
+                f, dset = di.text.strip().split(":", 1)
+                items.append("%s:%s:%s" % (os.path.join(os.path.dirname(path), f), dset,
+                                           "x".join(di.get("Dimensions").split())))
+    return steps, items
+
+
+def csv_problems(path):
+    """Rows of a CSV log that do not parse: every newline-terminated row has the header's column count
+    and a numeric first column (a last row cut by the kill, without newline, is allowed)."""
+    if not os.path.exists(path):
+        return ["%s missing" % os.path.basename(path)]
+    text = open(path, errors="replace").read()
+    lines = text.split("\n")
+    complete = lines[:-1]
+    if not complete:
+        return ["%s has no header" % os.path.basename(path)]
+    ncol = len(complete[0].split(","))
+    bad = []
+    for i, row in enumerate(complete[1:], 2):
+        cols = row.split(",")
+        if len(cols) != ncol or not cols[0].isdigit():
+            bad.append("%s:%d: %r" % (os.path.basename(path), i, row[:60]))
+    return bad
+
+
+def count_steps(path):
+    try:
+        return open(path).read().count('GridType="Uniform"')
+    except OSError:
+        return 0
+
+
+def run_sigkill():
+    name = SIGKILL_CASE
+    d = os.path.join(WORK, name)
+    subprocess.run(["rm", "-rf", d], check=True)
+    os.makedirs(d)
+    with open(os.path.join(d, "case.ini"), "w") as f:
+        f.write(TINY.replace("end = 5e-4", "end = 0.05").replace("type = direct", "type = facsi"))  # newton.csv
+    out = os.path.join(d, "out")
+    cmd = mpi(2) + [LAMINA, "run", os.path.join(d, "case.ini"), "-s", "output.directory=" + out]
+    t0 = time.time()
+    p = subprocess.Popen(cmd, cwd=d, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, start_new_session=True)
+    problems, steps_at_kill = [], 0
+    while time.time() - t0 < 150 and p.poll() is None:
+        steps_at_kill = count_steps(os.path.join(out, "fluid.xdmf"))
+        if steps_at_kill >= 3:
+            break
+        time.sleep(0.2)
+    if p.poll() is not None:
+        problems.append("the run ended (status %s) before it was killed" % p.returncode)
+    if steps_at_kill < 3:
+        problems.append("fewer than 3 XDMF steps after 150 s")
+    # a hard crash: SIGKILL to mpiexec's process group and to every rank (Open MPI puts the ranks in
+    # process groups of their own), then wait until all are gone
+    t_kill = time.time()
+    ranks = leftovers(d)
+    kill_group(p)
+    for pid in ranks:
+        try:
+            os.kill(pid, signal.SIGKILL)
+        except ProcessLookupError:
+            pass
+    p.communicate()
+    while leftovers(d) and time.time() - t_kill < 10:
+        time.sleep(0.1)
+    secs = time.time() - t_kill
+    if leftovers(d):
+        problems.append("processes still running 10 s after SIGKILL: %s" % leftovers(d))
+    total_steps, items = 0, []
+    for x in ("fluid.xdmf", "wall.xdmf", "interface.xdmf"):
+        path = os.path.join(out, x)
+        try:
+            s, it = xdmf_items(path)
+        except (OSError, ET.ParseError) as e:
+            problems.append("%s does not parse: %s" % (x, e))
+            continue
+        total_steps += s
+        items += it
+    r = subprocess.run([H5_READBACK] + items, stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
+    readback = r.stdout.decode(errors="replace").strip().splitlines()
+    if r.returncode != 0:
+        problems.append("XDMF steps that do not read back: " + "; ".join(readback[:5]))
+    for c in ("steps.csv", "newton.csv"):
+        problems += csv_problems(os.path.join(out, c))
+    msg = "killed after %d fluid steps; %d XDMF steps in 3 files, %s" % (
+        steps_at_kill, total_steps, readback[-1] if readback else "no readback output")
+    return dict(name=name, ranks=2, status=-9, status_got=p.returncode, secs=secs, message=msg, problems=problems,
+                input="tiny tube, FaCSI, 100 steps, output.every = 1; SIGKILL to mpiexec and both ranks after 3 "
+                      "XDMF steps")
+
+
+def table(results):
+    rows = ["| case | input | ranks | exit status (expected) | seconds | first line of the message | result |",
+            "|---|---|---|---|---|---|---|"]
+    for r in results:
+        msg = r["message"].replace("|", "\\|")
+        if len(msg) > 200:
+            msg = msg[:200] + "..."
+        rows.append("| %s | %s | %d | %s (%s) | %.1f | %s | %s |" % (
+            r["name"], r["input"], r["ranks"], r["status_got"], r["status"], r["secs"], msg,
+            "pass" if not r["problems"] else "FAIL: " + "; ".join(r["problems"]).replace("|", "\\|")))
+    return "\n".join(rows) + "\n"
+
+
+def main():
+    os.makedirs(WORK, exist_ok=True)
+    results = []
+    for case in CASES:
+        if ONLY and not ONLY.search(case["name"]):
+            continue
+        r = run_case(case)
+        results.append(r)
+        print("%-32s %-7s status %-7s %5.1f s  %s" % (r["name"], "ok" if not r["problems"] else "FAILED",
+                                                     r["status_got"], r["secs"], r["message"][:110]), flush=True)
+        for pr in r["problems"]:
+            print("    " + pr)
+    if not ONLY or ONLY.search(SIGKILL_CASE):
+        r = run_sigkill()
+        results.append(r)
+        print("%-32s %-7s %5.1f s to exit  %s" % (r["name"], "ok" if not r["problems"] else "FAILED", r["secs"],
+                                                 r["message"]), flush=True)
+        for pr in r["problems"]:
+            print("    " + pr)
+    with open(os.path.join(WORK, "faults.md"), "w") as f:
+        f.write("# Fault injection (tests/fault/run_faults.py)\n\n")
+        f.write("`lamina run` on hostile inputs; exit status 2 = input error (docs/running.md \"Exit status\"), "
+                "-9 = killed by SIGKILL. Seconds: wall time to exit (for sigkill_hdf5: from the kill to the exit "
+                "of mpiexec).\n\n")
+        f.write(table(results))
+    nfail = sum(1 for r in results if r["problems"])
+    print("%d case(s), %d failed; table in %s" % (len(results), nfail, os.path.join(WORK, "faults.md")))
+    return 1 if nfail else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
