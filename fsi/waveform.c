@@ -49,7 +49,7 @@ static int waveform_line(fsi_waveform *w, int *cap, const char *path, int lineno
 static int waveform_read_csv(const char *path, const char *origin, fsi_waveform *w) {
   FILE *f; /* regular, <= 256 MiB, no NUL byte (docs/running.md "Input limits") */
   if (util_open_text(path, UTIL_LIMIT_CSV_FILE, "waveform file", &f, NULL))
-    return UTIL_ERROR(UTIL_ERR_INPUT, "%s: %s", origin ? origin : "waveform file", util_error_cause());
+    return UTIL_ERROR(UTIL_ERR_IO, "%s: %s", origin ? origin : "waveform file", util_error_cause());
   char line[512];
   int cap = 0, lineno = 0, st = UTIL_OK;
   while (!st && fgets(line, sizeof line, f)) st = waveform_line(w, &cap, path, ++lineno, line);

@@ -366,6 +366,19 @@ void util_sort3_int64(int64_t *v) {
   if (v[0] > v[1]) t = v[0], v[0] = v[1], v[1] = t;
 }
 
+/* mkdir of one component; a file or device in the way is an input error (the user gave a path that
+ * cannot be a directory: exit status 2, docs/running.md "Exit status"); other failures are I/O errors. */
+static int util_mkdir_one(const char *dir, const char *path) {
+  if (!mkdir(dir, 0777)) return UTIL_OK;
+  int err = errno;
+  struct stat st;
+  if (err == EEXIST && !stat(dir, &st) && S_ISDIR(st.st_mode)) return UTIL_OK;
+  if (err == EEXIST || err == ENOTDIR)
+    return UTIL_ERROR(UTIL_ERR_INPUT, "cannot create directory '%s': '%s' exists and is not a directory; allowed: "
+                      "a directory or a path that does not exist yet", path, dir);
+  return UTIL_ERROR(UTIL_ERR_IO, "cannot create directory '%s': %s", dir, strerror(err));
+}
+
 int util_mkdir_p(const char *path) {
   char buf[4096];
   if (snprintf(buf, sizeof buf, "%s", path) >= (int)sizeof buf)
@@ -373,11 +386,9 @@ int util_mkdir_p(const char *path) {
   for (char *p = buf + 1; *p; p++) {
     if (*p != '/') continue;
     *p = 0;
-    if (mkdir(buf, 0777) && errno != EEXIST)
-      return UTIL_ERROR(UTIL_ERR_IO, "cannot create directory '%s': %s", buf, strerror(errno));
+    UTIL_CHECK(util_mkdir_one(buf, path));
     *p = '/';
   }
-  if (mkdir(buf, 0777) && errno != EEXIST)
-    return UTIL_ERROR(UTIL_ERR_IO, "cannot create directory '%s': %s", buf, strerror(errno));
+  UTIL_CHECK(util_mkdir_one(buf, path));
   return UTIL_OK;
 }

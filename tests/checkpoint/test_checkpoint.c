@@ -565,7 +565,7 @@ static void test_bad_files(const char *out) {
   char sub[PATH_LEN];
   join(sub, good, "x.h5"); /* the parent "directory" is a regular file */
   io_ckpt *bad = (io_ckpt *)&bad;
-  EXPECT_ERR(io_ckpt_create(sub, &bad), UTIL_ERR_IO, "is not a directory", good);
+  EXPECT_ERR(io_ckpt_create(sub, &bad), UTIL_ERR_INPUT, "is not a directory", good); /* util_mkdir_p */
   EXPECT(bad == NULL, "refused create leaves a NULL handle");
 }
 

@@ -84,6 +84,9 @@ CASES = [
       regex=r"case\.ini:3: \[fluid\] viscosty = 0\.04: unknown key.*allowed: density, viscosity"),
     C("bad_value", 2, "[fluid]\ndensity = -1\n", regex=r"case\.ini:2: \[fluid\] density = -1.*must be > 0"),
     C("bad_override", 1, TINY, args=["-s", "mesh.n_axial=ten"], regex=r"-s mesh\.n_axial=ten.*not an integer"),
+    C("data_long_line", 1, "[output]\ndirectory = " + "a" * 300 + "\n", regex=r"case\.ini:2: line longer than"),
+    C("output_dir_is_file_2ranks", 2, TINY, args=["-s", "output.directory={dir}/case.ini"],
+      regex=r"cannot create directory '.*case\.ini': '.*case\.ini' exists and is not a directory"),
     # --- time steps ---
     C("dt_1e-12", 1, TINY, args=["-s", "time.dt=1e-12"],
       regex=r"\[time\] end = 0\.0005 with \[time\] dt = 1e-12 gives 5e\+08 time steps; allowed: at most 100000000 "
@@ -116,6 +119,8 @@ CASES = [
       regex=r"m\.msh:26: number of nodes = 600, but the rest of the file \(\d+ bytes\) holds at most"),
     C("gmsh_directory", 1, gmsh_ini("."), regex=r"the mesh file '.*' is a directory; allowed: a regular file"),
     C("gmsh_dev_zero", 1, gmsh_ini("/dev/zero"), regex=r"the mesh file '/dev/zero' is a character device"),
+    C("gmsh_fifo", 1, gmsh_ini("fifo.msh"), files={"fifo.msh": "FIFO"},
+      regex=r"the mesh file '.*fifo\.msh' is a FIFO \(named pipe\); allowed: a regular file"),
     C("gmsh_missing", 2, gmsh_ini("nosuch.msh"),
       regex=r"cannot open the mesh file '.*nosuch\.msh': No such file or directory"),
     C("gmsh_syntax", 1, gmsh_ini(os.path.join(SRC, "tests", "mesh", "bad_nonnumeric.msh")),
@@ -130,6 +135,8 @@ CASES = [
       regex=r"\[inlet\] file = .*: cannot open the waveform file .*No such file or directory"),
     C("csv_nul", 1, TINY + "[inlet]\ntype = csv\nfile = w.csv\n", files={"w.csv": WAVEFORM.encode() + b"0.003\x00,1\n"},
       regex=r"w\.csv:5: the waveform file contains a NUL byte"),
+    C("csv_too_big", 1, TINY + "[inlet]\ntype = csv\nfile = big.csv\n", files={"big.csv": ("SPARSE", (256 << 20) + 1)},
+      regex=r"big\.csv' has 268435457 bytes .*allowed: at most 268435456 bytes \(256\.0 MiB\) for a waveform file"),
     C("csv_dev_zero", 1, TINY + "[inlet]\ntype = csv\nfile = /dev/zero\n",
       regex=r"\[inlet\] file = /dev/zero: the waveform file '/dev/zero' is a character device"),
 ]

@@ -319,7 +319,7 @@ static void test_errors(const char *dir, const test_mesh *m) {
   io_xdmf *w = NULL;
   /* a directory below a regular file cannot be created (even as root) */
   int st = io_xdmf_create(bad, "fluid", IO_CELL_TET10, p.nown, p.xyz_own, p.nc, p.conn, &w);
-  EXPECT(st == UTIL_ERR_IO && w == NULL);
+  EXPECT(st == UTIL_ERR_INPUT && w == NULL); /* a file in the way: an input error (util_mkdir_p) */
   EXPECT(strstr(util_error_message(), file) != NULL);
   /* /proc refuses new directories */
   st = io_xdmf_create("/proc/lamina_io_test", "fluid", IO_CELL_TET10, p.nown, p.xyz_own, p.nc,
