@@ -2,6 +2,7 @@
 # the memory estimator (unit test) and tests/fault/run_faults.py, a table of hostile inputs run through
 # `lamina run` on 1 and 2 ranks, each checked for its exit status, message and time to exit, plus a
 # SIGKILL of a 2-rank run while it writes XDMF/HDF5 steps (CI: about 2-3 minutes on 2 cores).
+lamina_test(NAME fault_ufile EXE test_ufile SOURCES fault/test_ufile.c LIBS lamina_util LABELS serial)
 lamina_test(NAME fault_memcheck EXE test_memcheck SOURCES fault/test_memcheck.c LIBS lamina_fsi LABELS serial)
 # h5_readback: reads back every dataset an XDMF file lists (the SIGKILL case of run_faults.py)
 lamina_add_exe(h5_readback SOURCES fault/h5_readback.c LIBS lamina_io)
