@@ -1335,10 +1335,10 @@ int config_set(config *c, const char *assignment) {
 static int config_validate_steps(const config *c) {
   char a[32], b[32];
   format_double(c->time.dt, b, sizeof b);
-  if (!isnormal(c->time.dt) || !isfinite(c->time.end))
+  if (!isnormal(c->time.dt)) /* end and dt are finite (parse_value) */
     return UTIL_ERROR(UTIL_ERR_INPUT,
-                      "invalid configuration: [time] dt = %s is not a normal positive number (subnormal or "
-                      "not finite); allowed: %g <= time.dt, with at most %.0f steps up to time.end",
+                      "invalid configuration: [time] dt = %s is not a normal positive number (subnormal); "
+                      "allowed: %g <= time.dt, with at most %.0f steps up to time.end",
                       b, DBL_MIN, (double)CONFIG_MAX_STEPS);
   double steps = c->time.end / c->time.dt;
   if (!(steps <= (double)CONFIG_MAX_STEPS)) {
