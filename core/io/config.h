@@ -32,6 +32,7 @@
 #define CONFIG_NAME_MAX 64        /* capacity of the NAME of [region NAME] / [boundary NAME] (with the NUL) */
 #define CONFIG_MAX_REGIONS 64     /* [region NAME] sections per configuration */
 #define CONFIG_MAX_BOUNDARIES 64  /* [boundary NAME] sections per configuration */
+#define CONFIG_MAX_STEPS 100000000 /* time.end / time.dt at most 1e8 steps (docs/running.md "Input limits") */
 
 /* Enumerated values: the integer stored is the index of the name in the table's choice list. */
 enum { CONFIG_MESH_TUBE = 0, CONFIG_MESH_GMSH = 1, CONFIG_MESH_STENOSIS = 2, CONFIG_MESH_STENTED = 3 };
@@ -89,6 +90,7 @@ typedef struct config_mesh {
   double plaque_angle;             /* angular extent of the support [deg], (0, 360] */
   double plaque_thickness;         /* maximum added thickness [cm] */
   int n_radial_plaque;             /* cells across the plaque (refinement 1) */
+  bool memory_check;               /* refuse a case whose memory estimate exceeds the machine's memory */
 } config_mesh;
 
 typedef struct config_partition {
