@@ -199,6 +199,9 @@ void facsi_destroy(facsi **pfc) {
 }
 
 void facsi_get_stats(const facsi *fc, facsi_stats *s) { *s = fc->st; }
+void facsi_get_parts(const facsi *fc, facsi_parts *p) {
+  *p = (facsi_parts){fc->Fh, fc->Bth, fc->Sp, fc->Aup, fc->ps, fc->pg, fc->pf, fc->pschur, fc->cs, fc->cg};
+}
 
 /* ---- exact fluid saddle point [F^ B^t; B 0] on the (u, p) map ------------------------------------- */
 /* (u, p) numbering: rank r owns its u block then its p block, so with ff = dof_mono.field_first,

@@ -133,6 +133,15 @@ FACSI_MUST_CHECK int facsi_block_apply(void *ctx, la_vec x, la_vec y);
  * facsi_apply). Non-convergence is reported in res->converged (not an error). */
 FACSI_MUST_CHECK int facsi_solve(facsi *fc, la_vec rhs, la_vec dx, const la_gmres_params *gp, la_gmres_result *res);
 void facsi_get_stats(const facsi *fc, facsi_stats *s);
+/* Read-only view of what one facsi_apply works with (bench/gmres_cost.c counts their non-zeros): F^, B^t,
+ * S_p and the (u, p) saddle-point matrix (NULL when not built), the ML or exact sub-solvers (NULL when not
+ * used) and the Cholesky factors of S and G (NULL unless their solver is cholesky). Owned by fc. */
+typedef struct facsi_parts {
+  la_mat Fh, Bth, Sp, Aup;
+  la_prec ps, pg, pf, pschur;
+  struct la_chol_s *cs, *cg;
+} facsi_parts;
+void facsi_get_parts(const facsi *fc, facsi_parts *p);
 void facsi_destroy(facsi **fc);
 
 #endif

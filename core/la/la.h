@@ -128,6 +128,9 @@ __attribute__((warn_unused_result)) int la_prec_direct_create(la_mat a, const ch
 __attribute__((warn_unused_result)) int la_prec_apply(la_prec p, la_vec x, la_vec y); /* y = P^-1 x */
 /* Seconds spent in the last create (set-up) of p. */
 double la_prec_setup_seconds(la_prec p);
+/* ML operator complexity sum_l nnz(A_l) / nnz(A_0) of p's hierarchy (as ML computed it at set-up) and its
+ * number of levels (levels may be NULL); 0 and 0 levels for an exact factorisation. Read-only, local. */
+double la_prec_ml_complexity(la_prec p, int *levels);
 void la_prec_destroy(la_prec *p);
 
 /* ---- GMRES (AztecOO, right preconditioning) ---------------------------------------------------- */

@@ -1002,6 +1002,13 @@ extern "C" int la_prec_apply(la_prec p, la_vec x, la_vec y) {
 
 extern "C" double la_prec_setup_seconds(la_prec p) { return p ? p->setup_seconds : 0.0; }
 
+extern "C" double la_prec_ml_complexity(la_prec p, int *levels) {
+  double c = 0.0, fine = 0.0;
+  if (p && p->ml) p->ml->Complexities(c, fine); /* reads ML_Aggregate's set-up statistics, no communication */
+  if (levels) *levels = p && p->ml && p->ml->GetML() ? p->ml->GetML()->ML_num_actual_levels : 0;
+  return c;
+}
+
 extern "C" void la_prec_destroy(la_prec *p) {
   if (!p || !*p) return;
   try {
