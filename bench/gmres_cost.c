@@ -84,6 +84,7 @@ typedef struct {
 typedef struct {
   double med, min, max; /* seconds (max over ranks of each repetition) */
   double bytes, bytes_serial, bound;
+  double working_set; /* bytes of one pass over each matrix and vector it touches (cache-residence test) */
 } gc_time;
 
 /* ---- source lines of the pass counts -------------------------------------------------------------- */
@@ -378,8 +379,8 @@ static int gc_time_orth(int n, int k, int reps, gc_time *r) {
 
 /* STREAM triad a = b + s c over three arrays of mb MB on every rank at once; median of GC_STREAM_REPS
  * (after a first-touch pass). Counted bytes: 24 per element (b, c read, a written; STREAM's convention).
- * bw[r] = bytes/s of rank r (all ranks filled). */
-static int gc_stream(double mb, double *bw) {
+ * bw[r] = bytes/s of rank r from the median (all ranks filled); *bw_best the sum over ranks from the minimum. */
+static int gc_stream(double mb, double *bw, double *bw_best) {
   size_t n = (size_t)(mb * 1048576.0 / 8.0);
   double *a = util_malloc(n, sizeof *a), *b = util_malloc(n, sizeof *b), *c = util_malloc(n, sizeof *c);
   if (!a || !b || !c) {
@@ -404,7 +405,27 @@ static int gc_stream(double mb, double *bw) {
   for (int i = 0; i < nr; i++) bw[i] = 0;
   bw[util_rank()] = 24.0 * (double)n / r.med;
   UTIL_CHECK(util_allreduce_sum_double(bw, nr));
+  *bw_best = 24.0 * (double)n / r.min; /* STREAM's own "best rate" (sum over ranks) */
+  UTIL_CHECK(util_allreduce_sum_double(bw_best, 1));
   return UTIL_OK;
+}
+
+/* Size of the largest cache level of cpu0 (/sys/devices/system/cpu/cpu0/cache/index<i>/size); 0 if unknown. */
+static double gc_llc_bytes(void) {
+  double best = 0;
+  for (int i = 0; i < 8; i++) {
+    char path[96], unit = 0;
+    snprintf(path, sizeof path, "/sys/devices/system/cpu/cpu0/cache/index%d/size", i);
+    FILE *f = fopen(path, "r");
+    if (!f) continue;
+    double v = 0;
+    if (fscanf(f, "%lf%c", &v, &unit) >= 1) {
+      v *= unit == 'K' ? 1024.0 : unit == 'M' ? 1048576.0 : 1.0;
+      if (v > best) best = v;
+    }
+    fclose(f);
+  }
+  return best;
 }
 
 /* ---- report ---------------------------------------------------------------------------------------- */
@@ -440,15 +461,17 @@ static void gc_print_passes(const gc_passes *t) {
   }
 }
 
-static void gc_print_time(const char *what, const gc_time *r) {
-  printf("| %s | %.4g | %.4g | %.4g | %.3f | %.4g | %.2f |\n", what, r->med, r->min, r->max,
-         (r->bytes + r->bytes_serial) / 1e6, r->bound, r->bound > 0 ? r->med / r->bound : 0.0);
+static void gc_print_time(const char *what, const gc_time *r, double llc) {
+  const char *fits = llc <= 0 ? "?" : (r->working_set <= llc ? "yes" : "no");
+  printf("| %s | %.4g | %.4g | %.4g | %.3f | %.3f | %s | %.4g | %.2f |\n", what, r->med, r->min, r->max,
+         (r->bytes + r->bytes_serial) / 1e6, r->working_set / 1e6, fits, r->bound, r->bound > 0 ? r->med / r->bound : 0.0);
 }
 
 /* ---- main steps ------------------------------------------------------------------------------------- */
 typedef struct {
   gc_time op, mono, prec, orth, total;
-  double bw_sum, bw_min, bw_rank0;
+  double bw_sum, bw_min, bw_rank0, bw_best;
+  double llc;              /* last-level cache bytes (sysfs; 0 = unknown) */
   int64_t n, nnz_J, nnz_sum;
 } gc_result;
 
@@ -462,7 +485,7 @@ static int gc_measure(const gc_args *a, gc_case *g, const gc_passes *t, gc_resul
   int nr = util_size();
   double *bw = util_calloc((size_t)nr, sizeof *bw);
   if (!bw) return UTIL_ERROR(UTIL_ERR_MEMORY, "gmres_cost: no memory");
-  int st = gc_stream(a->stream_mb, bw);
+  int st = gc_stream(a->stream_mb, bw, &r->bw_best);
   r->bw_sum = 0, r->bw_min = bw[0], r->bw_rank0 = bw[0];
   for (int i = 0; i < nr; i++) r->bw_sum += bw[i], r->bw_min = fmin(r->bw_min, bw[i]);
   free(bw);
@@ -481,6 +504,12 @@ static int gc_measure(const gc_args *a, gc_case *g, const gc_passes *t, gc_resul
     else r->prec.bytes += t->p[i].bytes;
   }
   r->orth.bytes = 8.0 * (double)r->n * (4.0 * a->depth + 9.0);
+  r->op.working_set = r->mono.working_set = r->op.bytes;
+  for (int i = 0; i < t->n; i++)
+    if (t->p[i].passes > 0) r->prec.working_set += t->p[i].bytes / t->p[i].passes;
+  r->orth.working_set = 8.0 * (double)r->n * (a->depth + 2.0);
+  r->total.working_set = r->op.working_set + r->prec.working_set + r->orth.working_set;
+  r->llc = gc_llc_bytes();
   gc_bound(&r->op, r), gc_bound(&r->mono, r), gc_bound(&r->prec, r), gc_bound(&r->orth, r);
   r->total.med = r->op.med + r->prec.med + r->orth.med;
   r->total.min = r->op.min + r->prec.min + r->orth.min;
@@ -494,23 +523,25 @@ static int gc_measure(const gc_args *a, gc_case *g, const gc_passes *t, gc_resul
 static void gc_print_results(const gc_args *a, const gc_case *g, const gc_result *r) {
   printf("\n## Memory bandwidth (STREAM triad, 3 x %g MB per rank, all %d rank(s) at once, median of %d)\n\n",
          a->stream_mb, util_size(), GC_STREAM_REPS);
-  printf("sum over ranks %.2f GB/s, slowest rank %.2f GB/s, rank 0 %.2f GB/s\n", r->bw_sum / 1e9, r->bw_min / 1e9,
-         r->bw_rank0 / 1e9);
+  printf("sum over ranks %.2f GB/s (from the median; STREAM's best rate %.2f GB/s), slowest rank %.2f GB/s, "
+         "rank 0 %.2f GB/s\n", r->bw_sum / 1e9, r->bw_best / 1e9, r->bw_min / 1e9, r->bw_rank0 / 1e9);
+  printf("largest cache (cpu0, sysfs): %.1f MB; an operation whose working set fits in it (all ranks together) "
+         "runs from cache and can beat the memory bound (measured/bound < 1)\n", r->llc / 1048576.0);
   printf("\n## One GMRES iteration (median of %d; seconds are the slowest rank's)\n\n", a->reps);
-  printf("| operation | median s | min s | max s | MB moved (bound) | bound s | measured/bound |\n"
-         "|---|---|---|---|---|---|---|\n");
-  gc_print_time("(a) J x, block operator (facsi_block_apply, what GMRES applies)", &r->op);
-  gc_print_time("(a') J x, monolithic CSR copy (la_mat_apply)", &r->mono);
-  gc_print_time("(b) P^-1 r, FaCSI (facsi_apply)", &r->prec);
+  printf("| operation | median s | min s | max s | MB moved (bound) | working set MB | fits in cache | bound s | "
+         "measured/bound |\n|---|---|---|---|---|---|---|---|---|\n");
+  gc_print_time("(a) J x, block operator (facsi_block_apply, what GMRES applies)", &r->op, r->llc);
+  gc_print_time("(a') J x, monolithic CSR copy (la_mat_apply)", &r->mono, r->llc);
+  gc_print_time("(b) P^-1 r, FaCSI (facsi_apply)", &r->prec, r->llc);
   char orth[96];
   snprintf(orth, sizeof orth, "(c) orthogonalisation, CGS2 at depth %d", a->depth);
-  gc_print_time(orth, &r->orth);
-  gc_print_time("(d) total a + b + c", &r->total);
+  gc_print_time(orth, &r->orth, r->llc);
+  gc_print_time("(d) total a + b + c", &r->total, r->llc);
   printf("\nCSV_HEADER,case,ranks,refinement,rows,nnz_J,nnz_blocks,bw_GBs,depth,reps,"
-         "a_s,a_bound_s,a_ratio,a_mono_s,a_mono_ratio,b_s,b_bound_s,b_ratio,c_s,c_bound_s,c_ratio,d_s,d_bound_s,d_ratio\n");
-  printf("CSV_ROW,%s,%d,%d,%lld,%lld,%lld,%.3f,%d,%d,%.5g,%.5g,%.3f,%.5g,%.3f,%.5g,%.5g,%.3f,%.5g,%.5g,%.3f,%.5g,%.5g,%.3f\n",
+         "llc_MB,J_MB,a_s,a_bound_s,a_ratio,a_mono_s,a_mono_ratio,b_s,b_bound_s,b_ratio,c_s,c_bound_s,c_ratio,d_s,d_bound_s,d_ratio\n");
+  printf("CSV_ROW,%s,%d,%d,%lld,%lld,%lld,%.3f,%d,%d,%.1f,%.3f,%.5g,%.5g,%.3f,%.5g,%.3f,%.5g,%.5g,%.3f,%.5g,%.5g,%.3f,%.5g,%.5g,%.3f\n",
          a->path, util_size(), g->c.mesh.refinement, (long long)r->n, (long long)r->nnz_J, (long long)r->nnz_sum,
-         r->bw_sum / 1e9, a->depth, a->reps, r->op.med, r->op.bound, r->op.med / r->op.bound, r->mono.med,
+         r->bw_sum / 1e9, a->depth, a->reps, r->llc / 1048576.0, r->op.working_set / 1e6, r->op.med, r->op.bound, r->op.med / r->op.bound, r->mono.med,
          r->mono.med / r->mono.bound, r->prec.med, r->prec.bound, r->prec.med / r->prec.bound, r->orth.med,
          r->orth.bound, r->orth.med / r->orth.bound, r->total.med, r->total.bound, r->total.med / r->total.bound);
 }
