@@ -9,7 +9,8 @@ and check its output, not its timings:
   - F^ has F's non-zeros and B^t^ has Bt's (facsi_update duplicates F and Bt and only changes row values);
   - every pass row names a source line found in the source tree (no NOT-FOUND), the default variant's
     passes (variant facsi: C1t and C1s_t never applied, the other ten blocks once, S and G by 2 triangular
-    solves) and the CSV row parses with positive times, bounds and a bandwidth.
+    solves, 9 passes per level of the F^ hierarchy) and the CSV row parses with positive times, bounds and a
+    bandwidth.
 usage: check_gmres_cost.py MPIEXEC GMRES_COST TUBE_INI"""
 import subprocess
 import sys
@@ -79,6 +80,8 @@ def check_one(ranks, blocks, passes, csv):
     check(passes["F^^-1"][2] == str(blocks["F"]), f"np{ranks}: F^ nnz {passes['F^^-1'][2]} != F nnz {blocks['F']}")
     check(passes["B^t^ (coupled rows 0)"][2] == str(blocks["Bt"]), f"np{ranks}: B^t^ nnz != Bt nnz")
     check("ML" in passes["F^^-1"][5] and "OC" in passes["F^^-1"][5], f"np{ranks}: F^ by ML with its operator complexity")
+    # ML NSSA, 1 V-cycle x 2 symmetric Gauss-Seidel sweeps: 2 x 2 pre + 2 x 2 post + 1 residual per level
+    check(float(passes["F^^-1"][3]) == 9, f"np{ranks}: F^ hierarchy swept 9 times per level ({passes['F^^-1'][3]})")
     for k in ["bw_GBs", "a_s", "a_bound_s", "b_s", "b_bound_s", "c_s", "c_bound_s", "d_s", "d_bound_s"]:
         check(float(csv[k]) > 0, f"np{ranks}: CSV {k} = {csv[k]} > 0")
     check(int(csv["ranks"]) == ranks, f"np{ranks}: CSV ranks {csv['ranks']}")
