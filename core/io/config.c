@@ -1447,6 +1447,8 @@ static int plaque_validate(const config *c) {
                       "invalid configuration: [mesh] type = stenosis: plaque_thickness = %s closes the lumen "
                       "(radius = %s); allowed: plaque_thickness < radius", a, b);
   return 0;
+}
+
 /* time.dt a normal double (not subnormal: 1e-310) and at most CONFIG_MAX_STEPS steps of it up to
  * time.end (docs/running.md "Input limits"); the time loop counts steps in int64_t (solver/run.c). */
 static int config_validate_steps(const config *c) {
