@@ -242,7 +242,9 @@ int lamina_cmd_mesh(int argc, char **argv) {
   if (!st) st = lamina_mesh_distribute_write(&c, &m, prov);
   else mesh_free(&m);
   st = util_agree(st);
-  int wst = io_prov_finish(prov, st ? UTIL_EXIT_FAILURE : UTIL_EXIT_OK, NULL);
+  if (st == UTIL_ERR_INPUT) lamina_usage_error = 1; /* a bad mesh file, the memory check: exit 2 (as lamina run) */
+  int wst = io_prov_finish(prov, st ? (st == UTIL_ERR_INPUT ? UTIL_EXIT_USAGE : UTIL_EXIT_FAILURE) : UTIL_EXIT_OK,
+                           NULL);
   io_prov_free(&prov);
   if (!st) st = wst;
   return st ? util_error_trace(st, __func__, __FILE__, __LINE__) : UTIL_OK;

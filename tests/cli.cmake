@@ -29,7 +29,7 @@ lamina_cli_test(cli_exit_bad_value_2ranks ${LAMINA_CLI_STATUS} 2 "poisson.*0\\.5
 lamina_cli_test(cli_exit_run_bad_key ${LAMINA_CLI_STATUS} 2 "unknown key"
   $<TARGET_FILE:lamina> run ${LAMINA_TUBE} -s time.colour=red)
 lamina_cli_test(cli_exit_unknown_command ${LAMINA_CLI_STATUS} 2 "unknown command" $<TARGET_FILE:lamina> frobnicate)
-lamina_cli_test(cli_exit_missing_mesh_2ranks ${LAMINA_CLI_STATUS} 1 "^lamina: error: cannot open mesh file .*nonexistent\\.msh"
+lamina_cli_test(cli_exit_missing_mesh_2ranks ${LAMINA_CLI_STATUS} 2 "^lamina: error: cannot open the mesh file .*nonexistent\\.msh"
   ${LAMINA_MPIRUN} -n 2 $<TARGET_FILE:lamina> mesh ${LAMINA_TUBE} -s mesh.type=gmsh -s mesh.file=nonexistent.msh
   -s output.directory=cli_exit_missing_mesh)
 lamina_cli_test(cli_debug_trace env LAMINA_LOG_LEVEL=debug ${LAMINA_CLI_STATUS} 2

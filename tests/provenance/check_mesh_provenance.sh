@@ -29,11 +29,11 @@ diff <(grep -v '^; source:' "$d1/run.ini" | sed "s#$d1#DIR#") <(grep -v '^; sour
   || fail "run.ini of the rerun differs"
 run "$lamina" mesh "$data" -s output.directory="$d3" -s mesh.type=gmsh -s mesh.file=nonexistent.msh >/dev/null 2>&1
 rc=$?
-[ "$rc" -eq 1 ] || fail "missing mesh: exit status $rc, expected 1"
+[ "$rc" -eq 2 ] || fail "missing mesh: exit status $rc, expected 2 (an input error, docs/running.md)"
 /usr/bin/python3 - "$d3/run.json" <<'PY' || exit 1
 import json, sys
 d = json.load(open(sys.argv[1]))
-if d["status"] != "failed" or d["exit_status"] != 1 or "nonexistent.msh" not in d.get("error", "") or d["end_time"] is None:
+if d["status"] != "input error" or d["exit_status"] != 2 or "nonexistent.msh" not in d.get("error", "") or d["end_time"] is None:
     sys.exit(f"FAIL: failed run.json: {d}")
 print("ok: failed run.json:", d["status"], d["exit_status"], d["error"])
 PY
