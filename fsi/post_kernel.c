@@ -82,15 +82,18 @@ void fsi_post_principal(const double eps[3][3], double pr[3], double *gamma_max)
   *gamma_max = pr[0] - pr[2];
 }
 
-/* tau_w = sigma n - (n . sigma n) n at the face centroid s = (1/3, 1/3) (fluid_face_traction: sigma and
- * the deformed normal of the ALE map x + d_f; docs/output.md "Wall shear stress"). */
+/* tau_w = -(sigma n - (n . sigma n) n) at the face centroid s = (1/3, 1/3) (fluid_face_traction: sigma and
+ * the deformed normal of the ALE map x + d_f, n out of the fluid): the shear the FLUID exerts on the wall,
+ * along the near-wall flow (docs/output.md "Wall shear stress"). */
 int fsi_post_wss_face(const double xv[4][3], int f, const double u[10][3], const double p[4],
                       const double df[10][3], double mu, double tau[3]) {
   fe_tet_geom g;
   UTIL_CHECK(fe_tet_geometry(xv, &g));
   fluid_params prm = {0.0, mu, 1.0, 1.0}; /* only mu enters the stress */
   static const double s[2] = {1.0 / 3.0, 1.0 / 3.0};
-  UTIL_CHECK(fluid_face_traction(&prm, &g, f, s, u, p, df, NULL, NULL, tau));
+  double t[3];
+  UTIL_CHECK(fluid_face_traction(&prm, &g, f, s, u, p, df, NULL, NULL, t));
+  for (int c = 0; c < 3; c++) tau[c] = -t[c]; /* sigma n is the wall's traction on the fluid */
   return UTIL_OK;
 }
 

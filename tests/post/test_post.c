@@ -14,7 +14,7 @@
  *   test_post wss      Poiseuille u_z = U (1 - r^2/R^2), p = p0 - 4 mu U z / R^2 interpolated into u, p on the
  *                      tube (refinement 1, 2, 3, 4): |tau_w| = (2 mu U / R) cos(pi / n_circ) on every triangle
  *                      (the polygonal Gamma; 1e-9), within 1% of 2 mu U / R at the finest level, error order
- *                      >= 1.9, tau_w along -e_z; d_f = s x scales tau_w by 1/(1+s) and d_f = const leaves it
+ *                      >= 1.9, tau_w along +e_z (the flow); d_f = s x scales tau_w by 1/(1+s) and d_f = const leaves it
  *                      unchanged (ALE, 1e-10); on 2 ranks with partition.method=block (fluid and wall
  *                      tets on different ranks) the same numbers through the cross-rank exchange */
 #define _POSIX_C_SOURCE 200809L
@@ -302,7 +302,7 @@ static void wss_level(int level, double *err, int *nremote) {
     const double *t = &tau0[3 * e];
     double m = sqrt(fe_vec3_dot(t, t));
     worst_poly = fmax(worst_poly, fabs(m - poly) / poly);
-    worst_dir = fmax(worst_dir, t[2] / m);
+    worst_dir = fmax(worst_dir, -t[2] / m); /* tau_w along +e_z: the flow direction */
     mean += m;
   }
   /* ALE: d_f = s x scales the configuration by 1 + s (tau / (1 + s)); d_f = c translates it (tau) */
@@ -333,7 +333,7 @@ static void wss_level(int level, double *err, int *nremote) {
            "%.6f; ALE scaling %.2e, translation %.2e\n",
            level, (int)v[3], *nremote, v[2] / v[3], exact, err[0], nn, v[0], v[1], v[4], v[5]);
   EXPECT(v[0] <= 1e-9, "refinement %d: |tau_w| differs from the polygonal value by %.3e", level, v[0]);
-  EXPECT(v[1] <= -0.999999, "refinement %d: tau_w not along -e_z (max tau_z/|tau| = %.9f)", level, v[1]);
+  EXPECT(v[1] <= -0.999999, "refinement %d: tau_w not along +e_z (min tau_z/|tau| = %.9f)", level, -v[1]);
   EXPECT(v[4] <= 1e-10 && v[5] <= 1e-10, "refinement %d: ALE: scaling %.3e, translation %.3e", level, v[4], v[5]);
   free(tau0);
   fsi_post_free(&o);
