@@ -72,16 +72,18 @@ static void test_pattern(void) {
   EXPECT(bad_in == 0, "%d centre-line / 0.49 width points outside", bad_in);
   EXPECT(bad_out == 0, "%d points at 0.51 width inside", bad_out);
   /* 2πR-periodic in s: the indicator and the distance agree at s and s ± 2πR, k 2πR */
-  int bad_per = 0;
+  int bad_per = 0, bad_cull = 0;
   double worst = 0;
   srand(5);
   for (int k = 0; k < 20000; k++) {
     const double z = c.start - 0.1 + (c.length + 0.2) * rand() / RAND_MAX, s = st.period * (rand() / (double)RAND_MAX - 0.5);
+    bad_cull += fsi_stent_contains_zs(&st, z, s) != (fsi_stent_distance(&st, z, s) <= 0.5 * w);
     for (int m = -2; m <= 2; m++) {
       bad_per += fsi_stent_contains_zs(&st, z, s) != fsi_stent_contains_zs(&st, z, s + m * st.period);
       worst = fmax(worst, fabs(fsi_stent_distance(&st, z, s) - fsi_stent_distance(&st, z, s + m * st.period)));
     }
   }
+  EXPECT(bad_cull == 0, "%d points where the culled test differs from distance <= width/2", bad_cull);
   EXPECT(bad_per == 0 && worst < 1e-12, "periodicity: %d indicator mismatches, distance difference %.3e", bad_per, worst);
   /* the 3D entry: θ = atan2(y, x) of the reference point; a point at angle θ with s = Rθ on a centre-line */
   const fsi_stent_segment *g0 = &st.seg[1];
