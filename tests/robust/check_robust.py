@@ -89,9 +89,11 @@ def young():
 
 
 # a soft wall (E = 1.2e5 instead of 3e6) on the short tube: Newton stagnates at step 11 (the wall balloons)
-# and converges with dt/2; step 12 runs in the cut state
+# and converges with dt/2; step 12 runs in the cut state. inlet.duration = 2.5 ms keeps the loads this case
+# was tuned with: the pulse now loads its step average (docs/registry.md "Waveforms"), so the data/tube.ini
+# 3 ms pulse loads steps 1-6; 2.5 ms loads exactly the former steps 1-5 (with 3 ms even dt/16 fails at step 11)
 FORCED = ["-s", "mesh.length=1", "-s", "mesh.n_axial=2", "-s", "wall.young=1.2e5", "-s", "checkpoint.every=1",
-          "-s", "checkpoint.keep=0"]
+          "-s", "checkpoint.keep=0", "-s", "inlet.duration=0.0025"]
 NFORCED = 12
 
 
