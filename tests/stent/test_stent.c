@@ -223,8 +223,11 @@ static void tube_config(config *c, int n_circ, int n_axial, const char *const *e
   snprintf(s_axial, sizeof s_axial, "mesh.n_axial=%d", n_axial);
   const char *sets[24] = {"mesh.length=1", "mesh.radius=0.5", s_circ, s_axial, "mesh.n_radial_lumen=1",
                           "mesh.n_radial_layer=1", "mesh.wall_thickness=0.1", "output.directory=out_stent",
-                          "output.log_level=warn", "membrane.thickness=0.012"};
-  int n = 10;
+                          "output.log_level=warn", "membrane.thickness=0.012",
+                          /* only the mesh is built (no FSI problem): the memory estimate of a full run
+                           * (docs/running.md "Memory check") does not apply to the 128 x 64 tube */
+                          "mesh.memory_check=false"};
+  int n = 11;
   for (int k = 0; k < nextra; k++) sets[n++] = extra[k];
   CHECK(config_init(NULL, n, sets, c));
 }
