@@ -475,10 +475,12 @@ static int run_retry_action(const run_ctx *r, const solver_newton_result *nr, in
 static const char *run_failure_hint(int failure) {
   switch (failure) {
   case SOLVER_FAIL_NEWTON:
-    return "raise newton.max_iterations, reduce time.dt, or check the materials, loads and mesh near that point";
+    return "raise newton.max_iterations, reduce time.dt, or check the materials, loads and mesh near that point; if "
+           "flow enters through an open boundary (reversed flow at an outlet, an inlet of a long run), set "
+           "[boundary NAME] backflow = 1 there (docs/running.md \"Backflow stabilisation\")";
   case SOLVER_FAIL_GMRES:
     return "raise solver.max_iterations or solver.krylov, set solver.on_failure = continue, or use a stronger "
-           "[facsi] set-up";
+           "[facsi] set-up; with reversed flow at an open boundary, [boundary NAME] backflow = 1";
   case SOLVER_FAIL_BREAKDOWN:
     return "check the materials (a vanishing wall.young makes the system singular), try another [facsi] variant "
            "or solver.type = direct";
