@@ -260,7 +260,9 @@ def stenosis(a):
             pv_view(os.path.join(d4, "wall.xdmf"), t, img, scale=50, clip=angle, color="magnitude",
                     title="case 4", size="1600,500")
             imgs.append(img)
-        ok &= montage(imgs, ["(a) t = 0.25 s (systole)", "(b) t = 0.75 s (diastole)"],
+        end = load_steps_end(d4)
+        ok &= montage(imgs, ["(a) %s (systole)" % tlabel(0.25, 0.25 + k * period, end),
+                             "(b) %s (diastole)" % tlabel(0.75, 0.75 + k * period, end)],
                       os.path.join(a.out, "fig10_stenosis_case4_clip.png"), 1)
     return ok
 
@@ -320,30 +322,35 @@ def stented(a):
             img = os.path.join(a.out, "_fig12_%g_%s.png" % (tp, view))
             pv_view(w, tp + k * period, img, scale=50, color="magnitude", view=view,
                     clip=None if view == "exterior" else angle, size="1600,500")
-            imgs.append(img), titles.append("t = %g s, %s" % (tp, view))
+            imgs.append(img), titles.append("%s, %s" % (tlabel(tp, tp + k * period, steps), view))
     ok &= montage(imgs, titles, os.path.join(a.out, "fig12_stented_magnitude.png"), 2)
     zs = "%g,%g,%g" % (z0 + 0.05 * zl, z0 + 0.5 * zl, z0 + 0.95 * zl)
     img = os.path.join(a.out, "_fig13.png")
     pv_view(w, 0.3 + k * period, img, scale=50, color="magnitude", slices=zs, size="1800,600")
-    ok &= montage([img], ["proximal, central, distal cross sections, t = 0.3 s"],
+    ok &= montage([img], ["proximal, central, distal cross sections, " + tlabel(0.3, 0.3 + k * period, steps)],
                   os.path.join(a.out, "fig13_stented_sections.png"), 1)
     imgs = []
     for tp in (0.25, 0.3, 0.75):
         img = os.path.join(a.out, "_fig14_%g.png" % tp)
         pv_view(w, tp + k * period, img, scale=50, color="axial", view="interior", clip=angle, size="1600,500")
         imgs.append(img)
-    ok &= montage(imgs, ["(a) t = 0.25 s", "(b) t = 0.3 s", "(c) t = 0.75 s"],
+    ok &= montage(imgs, ["(%s) %s" % (c, tlabel(tp, tp + k * period, steps)) for c, tp in zip("abc", (0.25, 0.3, 0.75))],
                   os.path.join(a.out, "fig14_stented_axial.png"), 1)
     imgs, titles = [], []
     for tp in (0.3, 0.35):
         img = os.path.join(a.out, "_fig15_%g_front.png" % tp)
         pv_view(w, tp + k * period, img, scale=50, color="axial", slices="%g" % (z0 + 0.05 * zl), size="900,700")
-        imgs.append(img), titles.append("t = %g s, front" % tp)
+        imgs.append(img), titles.append("%s, front" % tlabel(tp, tp + k * period, steps))
         img = os.path.join(a.out, "_fig15_%g_side.png" % tp)
         pv_view(w, tp + k * period, img, scale=50, color="axial", clip=angle, view="side", size="1600,500")
-        imgs.append(img), titles.append("t = %g s, side" % tp)
+        imgs.append(img), titles.append("%s, side" % tlabel(tp, tp + k * period, steps))
     ok &= montage(imgs, titles, os.path.join(a.out, "fig15_stented_proximal_axial.png"), 2)
     return ok
+
+
+def tlabel(tp, t, end):
+    """Panel title of paper time tp drawn at run time t; says so when the output ends before t."""
+    return "t = %g s" % tp + ("" if t <= end + 1e-9 else " (output ends at %g s: drawn there)" % end)
 
 
 def load_steps_end(d):
