@@ -148,10 +148,14 @@ const char *solver_field_rows(int f) {
 }
 
 /* Eisenstat-Walker choice 2: eta_k = gamma (|R_k|/|R_k-1|)^alpha, gamma = 0.9, alpha = 2, with the
- * safeguard eta_k = max(eta_k, gamma eta_k-1^alpha) when gamma eta_k-1^alpha > 0.1, limited to
- * [rtol, 0.1]; eta_0 = 0.1. Norms: 2-norm of the monolithic residual (the norm GMRES reduces). `fixed`
- * (a retried step, solver.fixed_forcing) uses solver.rtol throughout. */
-static double forcing_term(const config_solver *s, int fixed, int k, double r2, double r2_prev, double eta_prev) {
+ * safeguard eta_k = max(eta_k, gamma eta_k-1^alpha) when gamma eta_k-1^alpha > 0.1; eta_0 = 0.1. Norms: 2-norm
+ * of the monolithic residual (the norm GMRES reduces). Then the oversolving safeguard of Kelley (Iterative
+ * Methods for Linear and Nonlinear Equations, SIAM 1995, eq. 6.20), eta_k = max(eta_k, 0.5 rho_target /
+ * rho_k): a correction need not reduce the residual further than to half the Newton target (rho: the scaled
+ * residual of the convergence test, docs/running.md "Newton"). Limited to [rtol, 0.1]. `fixed` (a retried
+ * step, solver.fixed_forcing) uses solver.rtol throughout. */
+static double forcing_term(const config_solver *s, int fixed, int k, double r2, double r2_prev, double eta_prev,
+                           double rho, double rho_target) {
   const double gamma = 0.9, alpha = 2.0, eta_max = 0.1;
   if (!s->eisenstat_walker || fixed) return s->rtol;
   double eta = eta_max;
@@ -160,6 +164,7 @@ static double forcing_term(const config_solver *s, int fixed, int k, double r2, 
     double safe = gamma * pow(eta_prev, alpha);
     if (safe > 0.1 && safe > eta) eta = safe;
   }
+  if (rho > 0 && 0.5 * rho_target / rho > eta) eta = 0.5 * rho_target / rho;
   if (eta > eta_max) eta = eta_max;
   if (eta < s->rtol) eta = s->rtol;
   return eta;
@@ -414,7 +419,8 @@ static int newton_correction(solver *s, int k, la_vec X, la_vec R, la_vec dX, do
   if (P->cfg.solver.type == CONFIG_SOLVER_FACSI) {
     double r2 = 0;
     UTIL_CHECK(la_vec_norm2(R, &r2));
-    *eta = forcing_term(&P->cfg.solver, s->fixed_forcing, k, r2, *r2_prev, *eta);
+    *eta = forcing_term(&P->cfg.solver, s->fixed_forcing, k, r2, *r2_prev, *eta, rho_at(res, k),
+                        fmax(res->rho_target, res->rho_floor));
     *r2_prev = r2;
     int st = facsi_correction(s, k, *eta, R, dX, res, accept);
     res->solve_seconds += util_wtime() - t0;

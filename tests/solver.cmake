@@ -29,7 +29,8 @@ if(TARGET lamina)
     if(mode STREQUAL "ew")
       set(extra -s solver.eisenstat_walker=true)
     else()
-      set(extra -s solver.max_iterations=12 -s solver.on_failure=continue -s newton.max_iterations=30)
+      set(extra -s solver.max_iterations=12 -s solver.on_failure=continue -s newton.max_iterations=30
+          -s solver.eisenstat_walker=false)
     endif()
     add_test(NAME solver_${mode}_run COMMAND ${MPIEXEC_EXECUTABLE} --oversubscribe -n 2 $<TARGET_FILE:lamina> run
              ${CMAKE_SOURCE_DIR}/data/tube.ini ${LAMINA_SOLVER_TINY} ${extra} -s output.directory=solver_${mode})

@@ -152,7 +152,10 @@ static void test_newton(void) {
   int its[2][3];
   for (int sd = 1; sd >= 0; sd--) {
     config c;
-    small_config(&c, sd ? "newton.shape_derivatives=true" : "newton.shape_derivatives=false", NULL);
+    /* fixed GMRES tolerance: quadratic convergence needs accurate corrections (the forcing term with its
+     * oversolving safeguard stops the last correction at half the Newton target, solver/newton.c) */
+    small_config(&c, sd ? "newton.shape_derivatives=true" : "newton.shape_derivatives=false",
+                 "solver.eisenstat_walker=false");
     static fsi_problem P;
     CHECK(fsi_problem_create(&c, &P));
     begin(&P);
