@@ -407,12 +407,31 @@ static int facsi_correction(solver *s, int k, double rtol, la_vec R, la_vec dX, 
 
 /* Jacobian blocks at X (the residual was assembled there already) and the correction dX; X += dX unless
  * X was accepted at the round-off floor (*accept). */
+/* newton.chord_last: correction k reuses the Jacobian assembled at X_k-1 (a chord step) when it is predicted
+ * to be the last. With quadratic convergence rho_k ~ C rho_k-1^2, a chord step from X_k leaves
+ * ~ C rho_k-1 rho_k = q_k rho_k (q_k = rho_k / rho_k-1, the last contraction), so it suffices when
+ * q_k <= 0.5 rho_target / rho_k; the forcing term keeps the linear error below the other half. Only right after
+ * an assembled correction, not in a retried step (solver.fixed_forcing); a chord step that falls short is
+ * followed by an assembled one (docs/running.md "Newton"). */
+static int newton_chord(const solver *s, int k, const solver_newton_result *res, int assembled_prev) {
+  const fsi_problem *P = s->P;
+  if (!P->cfg.newton.chord_last || P->cfg.solver.type != CONFIG_SOLVER_FACSI || s->fixed_forcing) return 0;
+  if (k < 1 || k >= SOLVER_NEWTON_HIST || !assembled_prev || !(res->rho[k - 1] > 0)) return 0;
+  double rho = res->rho[k], target = fmax(res->rho_target, res->rho_floor);
+  return rho / res->rho[k - 1] <= 0.5 * target / rho;
+}
+
 static int newton_correction(solver *s, int k, la_vec X, la_vec R, la_vec dX, double *eta, double *r2_prev,
-                             solver_newton_result *res, int *accept) {
+                             solver_newton_result *res, int *accept, int *assembled) {
   fsi_problem *P = s->P;
   double t0 = util_wtime();
-  UTIL_CHECK(fsi_assemble(P, X, NULL, 1));
-  res->jacobians++;
+  if (newton_chord(s, k, res, *assembled)) {
+    res->chords++, *assembled = 0;
+    util_log(UTIL_LOG_DEBUG, "Newton %d: chord step (Jacobian of iteration %d reused)", k, k - 1);
+  } else {
+    UTIL_CHECK(fsi_assemble(P, X, NULL, 1));
+    res->jacobians++, *assembled = 1;
+  }
   if (P->cfg.solver.type == CONFIG_SOLVER_DIRECT) UTIL_CHECK(solver_jacobian_monolithic(s));
   res->assembly_seconds += util_wtime() - t0;
   t0 = util_wtime();
@@ -465,6 +484,7 @@ static int newton_loop(solver *s, la_vec X, la_vec R, la_vec dX, solver_newton_r
   fsi_problem *P = s->P;
   const config_newton *nc = &P->cfg.newton;
   double eta = P->cfg.solver.rtol, r2_prev = 0;
+  int assembled = 0; /* the last correction assembled the Jacobian (newton_chord) */
   res->rho_floor = newton_floor(&P->cfg);
   for (int k = 0;; k++) {
     UTIL_CHECK(newton_residual(s, k, X, R, res));
@@ -473,7 +493,7 @@ static int newton_loop(solver *s, la_vec X, la_vec R, la_vec dX, solver_newton_r
     if (newton_stagnates(&P->cfg, res, k)) res->stagnated = 1;
     if (k >= nc->max_iterations || res->stagnated) UTIL_CHECK(newton_fail(s, k, res));
     int accept = 0;
-    UTIL_CHECK(newton_correction(s, k, X, R, dX, &eta, &r2_prev, res, &accept));
+    UTIL_CHECK(newton_correction(s, k, X, R, dX, &eta, &r2_prev, res, &accept, &assembled));
     if (accept) break;
   }
   res->converged = 1;

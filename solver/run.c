@@ -287,7 +287,7 @@ typedef struct run_ctx {
 
 static const char STEPS_HEADER[] =
     "step,time,newton_iterations,linear_iterations,residual_initial,residual_final,wall_seconds,assembly_seconds,"
-    "solve_seconds,energy,inlet_pressure,gmres_per_newton,prec_setup_seconds,gmres_seconds,retries,dt,substeps";
+    "solve_seconds,energy,inlet_pressure,gmres_per_newton,prec_setup_seconds,gmres_seconds,retries,dt,substeps,jacobians";
 static const char NEWTON_HEADER[] =
     "step,newton_iteration,residual,gmres_iterations,gmres_residual,gmres_rtol,prec_setup_seconds,gmres_seconds,"
     "scaled_residual,field,attempt,substep,dt";
@@ -381,15 +381,17 @@ static int run_step_outputs(run_ctx *r, const solver_newton_result *nr, double w
   UTIL_CHECK(fsi_energy(P, &r->S, e));
   double mean = nr->iterations > 0 ? (double)nr->linear_iterations / nr->iterations : 0;
   UTIL_CHECK(fsi_flux_compute(P, r->S.X, &r->flux));
-  double base[17] = {(double)r->S.step, r->S.time, nr->iterations, nr->linear_iterations, nr->r0, nr->rfinal, wall,
+  double base[18] = {(double)r->S.step, r->S.time, nr->iterations, nr->linear_iterations, nr->r0, nr->rfinal, wall,
                      nr->assembly_seconds, nr->solve_seconds, e[4], fsi_problem_inlet_load(P),
-                     mean, nr->prec_setup_seconds, nr->gmres_seconds, retries, dt_min, substeps};
+                     mean, nr->prec_setup_seconds, nr->gmres_seconds, retries, dt_min, substeps,
+                     nr->jacobians};
   int nf = fsi_flux_ncols(&r->flux);
-  double *row = util_calloc((size_t)(17 + nf), sizeof *row);
-  if (!row) return UTIL_ERROR(UTIL_ERR_MEMORY, "steps.csv: no memory for a row of %d values", 17 + nf);
+  const int nb = (int)(sizeof base / sizeof base[0]);
+  double *row = util_calloc((size_t)(nb + nf), sizeof *row);
+  if (!row) return UTIL_ERROR(UTIL_ERR_MEMORY, "steps.csv: no memory for a row of %d values", nb + nf);
   memcpy(row, base, sizeof base);
-  fsi_flux_row(&r->flux, row + 17);
-  int st = io_csv_row(r->steps, 17 + nf, row);
+  fsi_flux_row(&r->flux, row + nb);
+  int st = io_csv_row(r->steps, nb + nf, row);
   free(row);
   UTIL_CHECK(st);
   char gl[256] = "", rt[128] = "";
@@ -450,6 +452,7 @@ static void run_sum(solver_newton_result *a, const solver_newton_result *nr, int
   a->iterations += nr->iterations;
   a->linear_iterations += nr->linear_iterations;
   a->jacobians += nr->jacobians;
+  a->chords += nr->chords;
   a->rfinal = nr->rfinal;
   a->assembly_seconds += nr->assembly_seconds, a->solve_seconds += nr->solve_seconds;
   a->prec_setup_seconds += nr->prec_setup_seconds, a->gmres_seconds += nr->gmres_seconds;

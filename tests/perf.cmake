@@ -3,7 +3,7 @@
 # the same Newton iterates to the GMRES tolerance (tests/perf/check_answer.py). Timings are measured by
 # bench/perf.sh, not here.
 if(TARGET lamina)
-  foreach(mode answer reuse)
+  foreach(mode answer reuse chord)
     add_test(NAME perf_${mode}_np2 COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/perf/check_answer.py
              $<TARGET_FILE:lamina> ${CMAKE_SOURCE_DIR}/data/tube.ini ${mode} 2)
     set_tests_properties(perf_${mode}_np2 PROPERTIES ENVIRONMENT

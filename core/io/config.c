@@ -313,6 +313,11 @@ static const key_entry KEYS[] = {
             "Newton); false gives a quasi-Newton method."},
     {.section = "newton", .key = "extrapolate", .type = K_BOOL, .unit = "", .def = "true",
      .offset = OFF(newton.extrapolate), .doc = "Initial guess 2 X^n - X^(n-1) instead of X^n."},
+    {.section = "newton", .key = "chord_last", .type = K_BOOL, .unit = "", .def = "true",
+     .offset = OFF(newton.chord_last),
+     .doc = "solver.type = facsi: a correction predicted to be the last one (last contraction rho_k/rho_k-1 <= "
+            "0.5 rho_target/rho_k) reuses the Jacobian and preconditioner of the previous iteration instead of "
+            "assembling them again (docs/running.md \"Newton\")."},
     {.section = "newton", .key = "floor_factor", .type = K_DOUBLE, .unit = "", .def = "1000", .flags = GT,
      .offset = OFF(newton.floor_factor),
      .doc = "Round-off floor of the scaled residual: Newton has converged at rho_k <= floor_factor * DBL_EPSILON "

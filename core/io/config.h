@@ -174,6 +174,7 @@ typedef struct config_newton {
   int max_iterations;
   bool shape_derivatives;          /* exact Jacobian (true) or quasi-Newton without dR/dd_f */
   bool extrapolate;                /* initial guess 2 X^n - X^(n-1) */
+  bool chord_last;                 /* reuse the previous Jacobian for a predicted last correction */
   double floor_factor;             /* round-off floor of the scaled residual: floor_factor * DBL_EPSILON */
   int stagnation;                  /* stop when rho_k >= rho_{k-stagnation} (k > stagnation); 0 = never */
   double breakdown_floor;          /* GMRES breakdown at rho <= breakdown_floor * floor: converged */

@@ -122,6 +122,7 @@ struct la_mat_s {
   Epetra_FECrsMatrix *fe; /* == A when assembled from a graph, NULL for product results */
   std::shared_ptr<la_nonlocal_pattern> nonlocal;
   la_map_s row_map, domain_map; /* borrowed views for la_mat_row_map / la_mat_domain_map */
+  int sorted = -1;               /* local column indices ascending in every row: 1, 0, or -1 not known yet */
 };
 enum { LA_DIRECT_AMESOS = 0, LA_DIRECT_UMFPACK = 1 };
 struct la_direct_s {
@@ -449,21 +450,78 @@ static int la_mat_missing_entry(la_mat a, int row, int ncols, const int *cols) {
   return UTIL_ERROR(UTIL_ERR_LIBRARY, "la_mat_sum_block: Epetra SumIntoGlobalValues failed on row %d", row);
 }
 
-/* A += block (row-major). Owned rows: Epetra_CrsMatrix::SumIntoGlobalValues on the static pattern;
- * off-rank rows (FE matrices only): checked against the declared pattern, stored by
- * Epetra_FECrsMatrix until la_mat_assemble. */
+/* Owned row lrow += rv at the local columns clid[perm[0..n)] (sorted ascending, no -1): one merge walk
+ * over the row's sorted local column indices, O(row length + n), instead of one global-to-local lookup and
+ * one binary search per entry. Returns the position in perm of a column not in the row, or -1. */
+static int la_row_merge_sum(Epetra_CrsMatrix *A, int lrow, int n, const int *clid, const int *perm,
+                            const double *rv) {
+  int len = 0, *idx = nullptr;
+  double *v = nullptr;
+  if (A->ExtractMyRowView(lrow, len, v, idx) != 0) return 0;
+  int k = 0;
+  for (int jj = 0; jj < n; jj++) {
+    const int j = perm[jj], c = clid[j];
+    while (k < len && idx[k] < c) k++;
+    if (k == len || idx[k] != c) return jj;
+    v[k] += rv[j];
+  }
+  return -1;
+}
+
+/* Whether every row of A holds its local column indices in ascending order (checked once per matrix: the
+ * pattern is static after la_mat_create). */
+static bool la_mat_sorted(la_mat a) {
+  if (a->sorted >= 0) return a->sorted == 1;
+  a->sorted = a->A->IndicesAreLocal() ? 1 : 0;
+  for (int i = 0; a->sorted == 1 && i < a->A->NumMyRows(); i++) {
+    int len = 0, *idx = nullptr;
+    double *v = nullptr;
+    if (a->A->ExtractMyRowView(i, len, v, idx) != 0) a->sorted = 0;
+    for (int k = 1; a->sorted == 1 && k < len; k++)
+      if (idx[k] <= idx[k - 1]) a->sorted = 0;
+  }
+  return a->sorted == 1;
+}
+
+/* Local column ids of the block's columns and their ascending order, for la_row_merge_sum; false when a
+ * column is not in the column map (then the generic path names the missing entry). */
+static bool la_block_columns(const Epetra_CrsMatrix *A, int ncols, const int *cols, std::vector<int> &clid,
+                             std::vector<int> &perm) {
+  clid.resize((size_t)ncols), perm.resize((size_t)ncols);
+  const Epetra_Map &cm = A->ColMap();
+  for (int j = 0; j < ncols; j++) {
+    clid[(size_t)j] = cm.LID(cols[j]);
+    if (clid[(size_t)j] < 0) return false;
+    perm[(size_t)j] = j;
+  }
+  const int *cl = clid.data();
+  std::sort(perm.begin(), perm.end(), [cl](int a, int b) { return cl[a] < cl[b]; });
+  return true;
+}
+
+/* A += block (row-major). Owned rows of a matrix with sorted local indices (every matrix created from a
+ * finalised graph): summed in place by la_row_merge_sum; otherwise Epetra_CrsMatrix::SumIntoGlobalValues
+ * on the static pattern; off-rank rows (FE matrices only): checked against the declared pattern, stored by
+ * Epetra_FECrsMatrix until la_mat_assemble. A repeated column sums both values in either path. */
 extern "C" int la_mat_sum_block(la_mat a, int nrows, const int64_t *row_gids, int ncols, const int64_t *col_gids,
                                 const double *vals) {
   LA_BEGIN
-  static thread_local std::vector<int> r, c; /* reused: called once per element */
+  static thread_local std::vector<int> r, c, clid, perm; /* reused: called once per element */
   UTIL_CHECK(la_gids_to_int(nrows, row_gids, r, "row_gids"));
   UTIL_CHECK(la_gids_to_int(ncols, col_gids, c, "col_gids"));
   if (nrows == 0 || ncols == 0) return 0;
   const Epetra_Map &rm = a->A->RowMap();
+  const bool fast = la_mat_sorted(a) && la_block_columns(a->A, ncols, c.data(), clid, perm);
   for (int i = 0; i < nrows; i++) {
     int row = r[(size_t)i];
     const double *rv = vals + (size_t)i * (size_t)ncols;
-    if (rm.MyGID(row)) {
+    int lrow = rm.LID(row);
+    if (lrow >= 0) {
+      if (fast) {
+        if (la_row_merge_sum(a->A, lrow, ncols, clid.data(), perm.data(), rv) >= 0)
+          return la_mat_missing_entry(a, row, ncols, c.data());
+        continue;
+      }
       int rc = a->A->Epetra_CrsMatrix::SumIntoGlobalValues(row, ncols, rv, c.data());
       if (rc != 0) return la_mat_missing_entry(a, row, ncols, c.data());
       continue;

@@ -23,13 +23,15 @@ static const char *FIELD[FSI_NFIELDS] = {"u", "p", "d_s", "lambda", "d_f"};
 static const char *EXTRA = NULL, *EXTRA2 = NULL;
 
 /* Small tube: L = 1, 8 x 4 cells, one radial cell per region; 1 and 2 ranks. */
-static void small_config(config *c, const char *extra0, const char *extra1) {
+static void small_config3(config *c, const char *extra0, const char *extra1, const char *extra2) {
   const char *sets[] = {"mesh.length=1", "mesh.n_circ=8", "mesh.n_axial=4", "mesh.n_radial_lumen=1",
                         "mesh.n_radial_layer=1", "output.directory=out_fsi", "output.log_level=warn",
                         extra0 ? extra0 : "time.dt=5e-4", extra1 ? extra1 : "time.dt=5e-4",
+                        extra2 ? extra2 : "time.dt=5e-4",
                         EXTRA ? EXTRA : "time.dt=5e-4", EXTRA2 ? EXTRA2 : "time.dt=5e-4"};
-  CHECK(config_init(NULL, 11, sets, c));
+  CHECK(config_init(NULL, 12, sets, c));
 }
+static void small_config(config *c, const char *extra0, const char *extra1) { small_config3(c, extra0, extra1, NULL); }
 
 static double urand(void) { return 2.0 * rand() / RAND_MAX - 1.0; }
 
@@ -152,10 +154,11 @@ static void test_newton(void) {
   int its[2][3];
   for (int sd = 1; sd >= 0; sd--) {
     config c;
-    /* fixed GMRES tolerance: quadratic convergence needs accurate corrections (the forcing term with its
-     * oversolving safeguard stops the last correction at half the Newton target, solver/newton.c) */
-    small_config(&c, sd ? "newton.shape_derivatives=true" : "newton.shape_derivatives=false",
-                 "solver.eisenstat_walker=false");
+    /* fixed GMRES tolerance and a Jacobian at every iterate: quadratic convergence needs accurate
+     * corrections (the forcing term's oversolving safeguard and the chord step stop the last correction at
+     * half the Newton target, solver/newton.c) */
+    small_config3(&c, sd ? "newton.shape_derivatives=true" : "newton.shape_derivatives=false",
+                  "solver.eisenstat_walker=false", "newton.chord_last=false");
     static fsi_problem P;
     CHECK(fsi_problem_create(&c, &P));
     begin(&P);

@@ -7,6 +7,9 @@
   reuse RANKS   facsi.reuse on vs off (fixed GMRES rtol 1e-6, everything else the default): the Newton residuals of every step and
                 iteration agree within 10 solver.rtol |R_0| (the GMRES tolerance), and the reuse run rebuilt the
                 fluid preconditioner less often than it updated it (prec_setup_seconds ~ 0 on kept iterations)
+  chord RANKS   newton.chord_last on vs off (today's defaults otherwise): the probe u_r at every output step
+                agree within 1e-5 of the peak, the chord run assembled fewer Jacobians than it made Newton
+                corrections, and both stay at Newton <= 3 per step
 usage: check_answer.py LAMINA DATAFILE MODE RANKS"""
 import csv
 import os
@@ -94,5 +97,24 @@ elif mode == "reuse":
               "fluid preconditioner" % (worst, 10 * rtol, kept, len(rb)))
         expect(worst <= 10 * rtol, "Newton residuals differ by %.3e |R_0|" % worst)
         expect(kept > 0, "no correction kept the preconditioner")
+elif mode == "chord":
+    a = run("chord_off_np%d" % ranks, ["-s", "newton.chord_last=false"])
+    b = run("chord_on_np%d" % ranks, ["-s", "newton.chord_last=true"])
+    if not fails:
+        pa, pb = probe(a), probe(b)
+        peak = max(abs(v) for v in pa.values())
+        expect(set(pa) == set(pb), "probe rows differ between the runs")
+        worst = max(abs(pa[k] - pb[k]) for k in pa if k in pb)
+        sa, sb = rows(os.path.join(a, "steps.csv")), rows(os.path.join(b, "steps.csv"))
+        ja = sum(int(float(r["jacobians"])) for r in sa)
+        jb = sum(int(float(r["jacobians"])) for r in sb)
+        na = sum(int(r["newton_iterations"]) for r in sa)
+        nb = sum(int(r["newton_iterations"]) for r in sb)
+        print("chord: largest probe difference %.3e = %.2e of the peak %.6e; Jacobians/Newton off %d/%d, on %d/%d"
+              % (worst, worst / peak, peak, ja, na, jb, nb))
+        expect(worst <= 1e-5 * peak, "probe differs by %.3e > 1e-5 x peak %.3e" % (worst, peak))
+        expect(ja == na, "chord off: %d Jacobians for %d corrections" % (ja, na))
+        expect(jb < nb, "chord on: no chord step (%d Jacobians for %d corrections)" % (jb, nb))
+        expect(max(int(r["newton_iterations"]) for r in sb) <= 3, "chord on: more than 3 Newton iterations in a step")
 print("check_answer %s: %s" % (mode, "passed" if not fails else "%d failures" % len(fails)))
 sys.exit(1 if fails else 0)
