@@ -232,6 +232,17 @@ static void log_dofs(const fsi_problem *P) {
            (long long)P->field[FSI_DF].nglobal, (long long)P->mono.nglobal, util_size());
 }
 
+/* Memory line (collective): the resident set now or its peak, largest rank and sum, and bytes per DoF
+ * (docs/running.md "Progress line"); *m gets the numbers. */
+static int log_memory(const fsi_problem *P, const char *when, int peak, util_rss_stats *m) {
+  UTIL_CHECK(util_rss_summary(m));
+  double mx = (double)(peak ? m->peak_max : m->rss_max), sm = (double)(peak ? m->peak_sum : m->rss_sum);
+  util_log(UTIL_LOG_INFO, "memory %s: %s %.0f MB on the largest rank, %.0f MB on all ranks, %.0f bytes/DoF", when,
+           peak ? "peak resident" : "resident", mx / 1048576.0, sm / 1048576.0,
+           P->mono.nglobal > 0 ? sm / (double)P->mono.nglobal : 0.0);
+  return UTIL_OK;
+}
+
 /* newton.csv: one row per Newton correction (solver.type = facsi); a failed attempt also gets the row of
  * its last residual (no GMRES columns), so the iterations of a failed step are recorded. */
 static int newton_rows(io_csv *f, int64_t n, const solver_newton_result *nr, int attempt, int substep, double dt) {
@@ -717,6 +728,8 @@ int solver_run(fsi_problem *P, const solver_run_options *opt) {
     return UTIL_ERROR(UTIL_ERR_INPUT, "[solver] direct = umfpack runs on 1 rank only (%d ranks); use mumps or klu",
                       util_size());
   log_dofs(P);
+  util_rss_stats mem;
+  UTIL_CHECK(log_memory(P, "after set-up", 0, &mem));
   UTIL_CHECK(util_signal_install());
   run_ctx *r = util_calloc(1, sizeof *r);
   if (!r) return UTIL_ERROR(UTIL_ERR_MEMORY, "run: no memory");
@@ -731,6 +744,9 @@ int solver_run(fsi_problem *P, const solver_run_options *opt) {
   if (st == UTIL_OK)
     util_log(UTIL_LOG_INFO, "%s: assembly %.2f s, solve %.2f s (rank 0); results in %s/",
              r->stopped ? "stopped" : "done", r->s.t_assembly, r->s.t_solve, c->output.directory);
+  if (st == UTIL_OK) st = log_memory(P, "of the run", 1, &mem);
+  if (st == UTIL_OK && r->prov) st = io_prov_set_double(r->prov, "peak_rss_bytes_max", (double)mem.peak_max);
+  if (st == UTIL_OK && r->prov) st = io_prov_set_double(r->prov, "peak_rss_bytes_sum", (double)mem.peak_sum);
   int cst = run_close_outputs(r);
   if (!st) st = cst;
   int pst = run_provenance_end(r, st);

@@ -166,6 +166,13 @@ __attribute__((warn_unused_result)) int util_open_text(const char *path, int64_t
  * util_init; 1 before). */
 int64_t util_phys_memory(void);
 int util_node_ranks(void);
+/* util_rss: this process's resident set size and its peak (VmRSS, VmHWM of /proc/self/status) in bytes,
+ * 0 where unknown. util_rss_summary (collective): their maximum and sum over the ranks. */
+typedef struct {
+  int64_t rss_max, rss_sum, peak_max, peak_sum;
+} util_rss_stats;
+void util_rss(int64_t *rss, int64_t *peak);
+__attribute__((warn_unused_result)) int util_rss_summary(util_rss_stats *m);
 __attribute__((warn_unused_result)) int util_node_ranks_init(void); /* collective; called by util_init */
 
 #endif
