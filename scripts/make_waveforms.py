@@ -10,9 +10,13 @@ bumps (period T = 0.8 s), in mmHg, converted to dyne/cm^2 (1 mmHg = 1333.22 dyne
 
 inlet  (proximal): base 72, bumps (a, c, w) = (46, 0.30, 0.085) systole, (8, 0.52, 0.06) dicrotic wave,
                    (6, 0.70, 0.12) diastolic flow phase
-outlet (distal):   base 71, bumps (36, 0.31, 0.09), (7, 0.53, 0.06), (6, 0.70, 0.12) and (5, 0.10, 0.035):
-                   the early-systolic rise of the distal pressure (intramyocardial compression), which makes
-                   the inlet-outlet gradient NEGATIVE near t = 0.1 s; in systole it is positive.
+outlet (distal):   base 71.7, bumps (45, 0.30, 0.085), (7.7, 0.52, 0.06), (5.5, 0.70, 0.12) and (1, 0.10, 0.035):
+                   the inlet's bumps made slightly smaller, so the gradient p_in - p_out is that of a coronary
+                   segment (1.3 mmHg at the systolic peak, 0.7 mmHg on average: a Poiseuille flow of ~1.6
+                   cm^3/s through 6 cm of radius 0.18 cm, about 100 ml/min), plus the early-systolic rise of
+                   the distal pressure (intramyocardial compression), which makes the gradient NEGATIVE near
+                   t = 0.1 s (-0.51 mmHg). (The first version, outlet (36, 0.31, 0.09), had an 11 mmHg systolic
+                   gradient: flow rates above 8 cm^3/s at t = 0.24 s and Newton/GMRES failing there.)
 
 Sampled at t_i = i T / N, i = 0..N (N = 100): 101 rows, the last row equal to the first (periodic).
 
@@ -28,7 +32,7 @@ N = 100
 MMHG = 1333.22
 WAVES = {
     "inlet": (72.0, [(46.0, 0.30, 0.085), (8.0, 0.52, 0.06), (6.0, 0.70, 0.12)]),
-    "outlet": (71.0, [(36.0, 0.31, 0.09), (7.0, 0.53, 0.06), (6.0, 0.70, 0.12), (5.0, 0.10, 0.035)]),
+    "outlet": (71.7, [(45.0, 0.30, 0.085), (7.7, 0.52, 0.06), (5.5, 0.70, 0.12), (1.0, 0.10, 0.035)]),
 }
 
 

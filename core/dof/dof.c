@@ -143,7 +143,8 @@ static int64_t glob_face_key(const dof_glob *g, const int64_t *v3) {
   return e < 0 ? -1 : (int64_t)((uint64_t)v[0] << 32 | (uint64_t)e);
 }
 
-/* Owner = smallest part among the tets containing the node; kind flags from all tets. */
+/* Owner = partition_node_owner of the smallest and largest part among the tets containing the node
+ * (stamp holds the largest meanwhile); kind flags from all tets. */
 static int glob_owner_kind(dof_glob *g) {
   int64_t nn = g->nv + g->ne;
   UTIL_ALLOC(g->owner, nn);
@@ -155,10 +156,14 @@ static int glob_owner_kind(dof_glob *g) {
     for (int i = 0; i < 10; i++) {
       int64_t n = g->tet_p2[10 * t + i];
       if (g->part[t] < g->owner[n]) g->owner[n] = g->part[t];
+      if (g->part[t] > g->stamp[n]) g->stamp[n] = g->part[t];
       g->flags[n] |= g->kind[t] == MESH_KIND_FLUID ? DOF_NODE_FLUID : DOF_NODE_SOLID;
     }
-  for (int64_t i = 0; i < g->nv; i++)
+  for (int64_t i = 0; i < nn; i++) {
     if (g->owner[i] == INT_MAX) g->owner[i] = 0; /* isolated vertex: in no tet, never local anywhere */
+    else g->owner[i] = partition_node_owner(i, g->owner[i], (int)g->stamp[i]);
+    g->stamp[i] = -1;
+  }
   return 0;
 }
 

@@ -164,9 +164,9 @@ static const key_entry KEYS[] = {
     {.section = "partition", .key = "method", .type = K_ENUM, .unit = "", .def = "metis",
      .choices = PARTITION_METHODS, .offset = OFF(partition.method),
      .doc = "`metis` (graph partitioning of the cells) or `block` (contiguous blocks of cell numbers)."},
-    {.section = "partition", .key = "imbalance", .type = K_DOUBLE, .unit = "", .def = "1.05",
+    {.section = "partition", .key = "imbalance", .type = K_DOUBLE, .unit = "", .def = "1.01",
      .flags = GE | LE, .min = 1.0, .max = 2.0, .offset = OFF(partition.imbalance),
-     .doc = "Allowed load imbalance: largest part / average part."},
+     .doc = "Allowed load imbalance per constraint (fluid tets, wall tets): largest part / average part (METIS ubvec; 1.01: u rows within 1 % on the tube at refinement 2, docs/hpc.md)."},
     /* [fluid] */
     {.section = "fluid", .key = "density", .type = K_DOUBLE, .unit = "g/cm^3", .def = "1", .flags = GT,
      .offset = OFF(fluid.density), .doc = "Fluid density."},

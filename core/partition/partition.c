@@ -240,3 +240,9 @@ int partition_edge_cut(const mesh *m, const int *tet_part, int nparts, int64_t *
   *cut = n;
   return 0;
 }
+
+int partition_node_owner(int64_t node, int pmin, int pmax) {
+  if (pmin >= pmax) return pmin;
+  uint64_t h = (uint64_t)node * UINT64_C(0x9E3779B97F4A7C15); /* Fibonacci hashing */
+  return (h >> 63) ? pmax : pmin;
+}

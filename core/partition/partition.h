@@ -36,4 +36,11 @@ __attribute__((warn_unused_result)) int partition_tet_kinds(const mesh *m, int *
 int partition_edge_cut(const mesh *m, const int *tet_part, int nparts, int64_t *cut)
     __attribute__((warn_unused_result));
 
+/* Owner of P2 node `node` (its global id: vertices, then nv + edge id) from the smallest and largest part
+ * among the tets that contain it (docs/parallel.md "Ownership rule"): pmin when they are equal, else pmin
+ * or pmax by the top bit of a multiplicative hash of the node id, so the nodes on a part boundary split
+ * about evenly between its two sides (owner = pmin gave the lower part all of them: 53-54 % of the DoFs
+ * on 2 ranks). Depends on the node and the partition only, not on the rank that asks. */
+int partition_node_owner(int64_t node, int pmin, int pmax);
+
 #endif

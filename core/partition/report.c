@@ -222,7 +222,7 @@ static void rp_count_node(partition_part *q, unsigned char fields, int halo) {
 }
 
 /* The pass over the nodes: the distinct parts touching each node (stamp[p] = last node that saw p),
- * the owner (smallest of them), owned and halo counts, and the owner-halo pairs. */
+ * the owner (partition_node_owner of the smallest and largest), owned and halo counts, and the owner-halo pairs. */
 static int rp_count_nodes(const partition_nodes *pn, const int *tet_part, int nparts, partition_part *part,
                           rp_pairs *pairs) {
   int64_t *stamp = util_malloc((size_t)nparts, sizeof *stamp);
@@ -230,14 +230,16 @@ static int rp_count_nodes(const partition_nodes *pn, const int *tet_part, int np
   int st = stamp && buf ? UTIL_OK : util_error_trace(UTIL_ERR_MEMORY, __func__, __FILE__, __LINE__);
   for (int p = 0; p < nparts && !st; p++) stamp[p] = -1;
   for (int64_t n = 0; n < pn->nnode && !st; n++) {
-    int np = 0, owner = INT_MAX;
+    int np = 0, owner = INT_MAX, pmax = -1;
     for (int64_t k = pn->node_start[n]; k < pn->node_start[n + 1]; k++) {
       int p = tet_part[pn->node_tet[k]];
       if (stamp[p] == n) continue;
       stamp[p] = n, buf[np++] = p;
       if (p < owner) owner = p;
+      if (p > pmax) pmax = p;
     }
     if (np == 0) continue; /* a vertex in no tet is in no field (dof: never local) */
+    owner = partition_node_owner(n, owner, pmax);
     rp_count_node(&part[owner], pn->node_fields[n], 0);
     for (int i = 0; i < np && !st; i++)
       if (buf[i] != owner) {

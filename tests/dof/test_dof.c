@@ -396,11 +396,16 @@ static void check_distribution(const mesh *m, const int *part, const expect_coun
     int fl = dm.node_flags[l];
     ngam += !!(fl & DOF_NODE_FACE(MESH_FACE_INTERFACE)), nring += !!(fl & DOF_NODE_RING), ncoup += !!(fl & DOF_NODE_COUPLED);
   }
-  /* ownership rule owner = min part of the tets containing the node: never above this rank (a local
-   * tet contains it), and the owner holds the node (every node is owned exactly once, checked above) */
-  int above = 0;
-  for (int l = 0; l < dm.nnode; l++) above += dm.node_owner[l] > dm.rank || dm.node_owner[l] < 0;
-  EXPECT(above == 0);
+  /* ownership rule owner = partition_node_owner(node, smallest part, largest part of its tets): a rank
+   * in range; on 2 ranks a local node owned by the other rank is shared by parts 0 and 1, so its owner is
+   * partition_node_owner(gid, 0, 1) (every node is owned exactly once, checked above) */
+  int bad_owner = 0;
+  for (int l = 0; l < dm.nnode; l++) {
+    int o = dm.node_owner[l];
+    if (o < 0 || o >= dm.nparts) bad_owner++;
+    else if (dm.nparts == 2 && o != dm.rank && partition_node_owner(dm.node_gid[l], 0, 1) != o) bad_owner++;
+  }
+  EXPECT(bad_owner == 0);
   g->ring = sum64(nring);
   EXPECT(sum64(ngam) == ex->gamma_p2 && g->ring == ex->ring_p2 && sum64(ncoup) == ex->gamma_p2 - ex->ring_p2);
   check_geometry(&dm);

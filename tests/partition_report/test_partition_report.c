@@ -189,12 +189,11 @@ static void check_parts_csv(const char *dir, int np, const dof_mesh *dm, const d
   EXPECT(tcsv_sum(&t, "owned_total") == all, "N=%d owned_total %g, expected %g", np, tcsv_sum(&t, "owned_total"), all);
   for (int r = 0; r < t.nrow; r++) {
     double halo = tcsv_get(&t, r, "halo_total"), nb = tcsv_get(&t, r, "neighbours");
-    /* owner = smallest part: part 0 imports nothing, the last part (every shared node of it has a
-     * smaller part) always imports; a part imports iff it touches a smaller part */
+    /* partition_node_owner splits the nodes of a part boundary between its two sides: every part that
+     * has a neighbour imports some of them (with owner = smallest part, part 0 imported nothing) */
     if (np == 1) EXPECT(halo == 0 && nb == 0, "N=1: halo %g, neighbours %g", halo, nb);
     else EXPECT(nb >= 1 && nb < np, "N=%d part %d: neighbours %g", np, r, nb);
-    if (np > 1 && r == 0) EXPECT(halo == 0, "N=%d part 0: halo %g", np, halo);
-    if (np > 1 && r == np - 1) EXPECT(halo > 0, "N=%d part %d: halo %g", np, r, halo);
+    if (np > 1) EXPECT(halo > 0, "N=%d part %d: halo %g", np, r, halo);
   }
   free(t.v);
 }
@@ -312,7 +311,7 @@ static void compare_rows(const char *dir, int size, const double *all) {
     expect_col(&t, r, "owned_nodes", v[DV_ONODE]);
     expect_col(&t, r, "halo_nodes", v[DV_HNODE]);
     expect_col(&t, r, "neighbours", v[DV_NB]);
-    EXPECT(v[DV_OWN] > 0 && (r == 0 ? v[DV_HALO] == 0 : r < size - 1 || v[DV_HALO] > 0),
+    EXPECT(v[DV_OWN] > 0 && (size == 1 ? v[DV_HALO] == 0 : v[DV_HALO] > 0),
            "part %d: owned u %g, halo u %g", r, v[DV_OWN], v[DV_HALO]);
     printf("part %d: tets %g+%g, owned u %g p %g d_s %g lambda %g, halo u %g p %g d_s %g lambda %g, neighbours %g\n", r,
            v[DV_TF], v[DV_TW], v[DV_OWN], v[DV_OWN + 1], v[DV_OWN + 2], v[DV_OWN + 3], v[DV_HALO], v[DV_HALO + 1],
