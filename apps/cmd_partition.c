@@ -14,6 +14,7 @@
 
 #include "apps/lamina_cmd.h"
 #include "io/csv.h"
+#include "io/mesh_config.h"
 #include "mesh/mesh.h"
 #include "partition/partition.h"
 #include "partition/report.h"
@@ -89,39 +90,19 @@ static int pr_split_args(int argc, char **argv, char **rest, int *nrest, int **p
 /* ============================== mesh and partition (rank 0) ============================== */
 
 /* The global mesh of the case, as a run builds it: [mesh] type = gmsh reads mesh.file, type = tube
- * calls the generator with the [mesh] keys (stenosis / stented: also the plaque keys, as fsi/case.c); then mesh_check. */
-/* mesh.type = stenosis / stented, filled as fsi/case.c does (this file is also linked without lamina_fsi). */
-static int pr_build_stenosis(const config *c, mesh *m) {
-  mesh_stenosis_params p;
-  mesh_stenosis_params_default(&p);
-  mesh_tube_params *t = &p.tube;
-  t->radius = c->mesh.radius, t->length = c->mesh.length, t->nlayers = c->mesh.n_wall_layers;
-  for (int k = 0; k < t->nlayers; k++) t->thickness[k] = c->mesh.wall_thickness[k];
-  t->n_circ = c->mesh.n_circ, t->n_axial = c->mesh.n_axial, t->refinement = c->mesh.refinement;
-  t->n_radial_lumen = c->mesh.n_radial_lumen, t->n_radial_layer = c->mesh.n_radial_layer;
-  p.shape = c->mesh.type == CONFIG_MESH_STENTED ? MESH_STENOSIS_OUTWARD : MESH_STENOSIS_INWARD;
-  p.plaque_center = c->mesh.plaque_center < 0 ? 0.5 * c->mesh.length : c->mesh.plaque_center;
-  p.plaque_length = c->mesh.plaque_length, p.plaque_theta = c->mesh.plaque_theta;
-  p.plaque_angle = c->mesh.plaque_angle, p.plaque_thickness = c->mesh.plaque_thickness;
-  p.n_radial_plaque = c->mesh.n_radial_plaque;
-  UTIL_CHECK(mesh_stenosis_create(&p, m, NULL));
-  return UTIL_OK;
-}
-
+ * calls the generator with the [mesh] keys (stenosis / stented: also the plaque keys; io/mesh_config.h, shared with
+ * fsi/case.c, as this file is also linked without lamina_fsi); then mesh_check. */
 static int pr_build_mesh(const config *c, mesh *m) {
   memset(m, 0, sizeof *m);
   if (c->mesh.type == CONFIG_MESH_GMSH) {
     UTIL_CHECK(mesh_read_msh(c->mesh.file, m));
   } else if (c->mesh.type == CONFIG_MESH_STENOSIS || c->mesh.type == CONFIG_MESH_STENTED) {
-    UTIL_CHECK(pr_build_stenosis(c, m));
+    mesh_stenosis_params p;
+    io_mesh_stenosis_params(c, &p); /* the same [mesh] mapping as fsi/case.c */
+    UTIL_CHECK(mesh_stenosis_create(&p, m, NULL));
   } else {
     mesh_tube_params p;
-    mesh_tube_params_default(&p);
-    p.radius = c->mesh.radius, p.length = c->mesh.length, p.nlayers = c->mesh.n_wall_layers;
-    for (int k = 0; k < p.nlayers; k++) p.thickness[k] = c->mesh.wall_thickness[k];
-    p.n_circ = c->mesh.n_circ, p.n_axial = c->mesh.n_axial;
-    p.n_radial_lumen = c->mesh.n_radial_lumen, p.n_radial_layer = c->mesh.n_radial_layer;
-    p.refinement = c->mesh.refinement;
+    io_mesh_tube_params(c, &p);
     UTIL_CHECK(mesh_tube_create(&p, m));
   }
   UTIL_CHECK(mesh_check(m));

@@ -8,3 +8,5 @@ target_link_libraries(lamina_io PUBLIC lamina_util lamina_deps::hdf5 MPI::MPI_C 
 target_sources(lamina_io PRIVATE checkpoint.c) # restart checkpoints (io_ckpt_*)
 target_sources(lamina_io PRIVATE provenance.c) # run.ini/run.json (io_prov_*); needs config
 target_link_libraries(lamina_io PUBLIC lamina_config)
+target_sources(lamina_io PRIVATE mesh_config.c) # [mesh] keys -> core/mesh generator parameters (io_mesh_*)
+target_link_libraries(lamina_io PUBLIC lamina_mesh)
