@@ -1,5 +1,8 @@
 /* Shared assertions of the MPI test programs (include after util/util.h):
  *   EXPECT(cond, fmt, ...)  counts a failure in `fails` and prints it (rank 0) with the condition;
+ *   EXPECT_TRUE(cond)       the same without a message;
+ *   EXPECT_OK(call)         counts a failure if a lamina call returns an error and prints the call and the
+ *                           error message (on the rank where it failed; the status is not agreed);
  *   CHECK(call)             agrees on the status of a lamina call across ranks and exits 1 on failure
  *                           with the message, so no rank is left waiting;
  *   lamina_test_compare_files(a, b, min_values, rtol)  0 if the whitespace-separated numbers of the files
@@ -25,6 +28,21 @@ static int fails = 0;
       }                                                                    \
       fails++;                                                             \
     }                                                                      \
+  } while (0)
+#define EXPECT_TRUE(c)                                                                  \
+  do {                                                                                  \
+    if (!(c)) {                                                                         \
+      if (util_rank() == 0) fprintf(stderr, "FAIL %s:%d: %s\n", __FILE__, __LINE__, #c); \
+      fails++;                                                                          \
+    }                                                                                   \
+  } while (0)
+#define EXPECT_OK(call)                                                                           \
+  do {                                                                                            \
+    int ok_st_ = (call);                                                                          \
+    if (ok_st_) {                                                                                 \
+      fprintf(stderr, "FAIL %s:%d: %s -> %s\n", __FILE__, __LINE__, #call, util_error_message()); \
+      fails++;                                                                                    \
+    }                                                                                             \
   } while (0)
 #define CHECK(call)                                                                \
   do {                                                                             \

@@ -15,28 +15,12 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include "lamina_test.h"
 #include "test_must.h"
 
 #ifndef M_PI
 #define M_PI 3.14159265358979323846
 #endif
-
-static int fails = 0;
-#define EXPECT(c)                                                        \
-  do {                                                                   \
-    if (!(c)) {                                                          \
-      fprintf(stderr, "FAIL %s:%d: %s\n", __FILE__, __LINE__, #c);       \
-      fails++;                                                           \
-    }                                                                    \
-  } while (0)
-#define EXPECT_OK(call)                                                                  \
-  do {                                                                                   \
-    int st_ = (call);                                                                    \
-    if (st_) {                                                                           \
-      fprintf(stderr, "FAIL %s:%d: %s -> %s\n", __FILE__, __LINE__, #call, util_error_message()); \
-      fails++;                                                                           \
-    }                                                                                    \
-  } while (0)
 
 static const char *src_dir(void) {
   const char *s = getenv("LAMINA_SOURCE_DIR");
@@ -80,16 +64,16 @@ static void check_interface(const mesh *m, double R, double L) {
         mesh_region_kind(m, m->tet_region[m->iface_tet[2 * i + 1]]) != MESH_KIND_SOLID)
       bad_owner++;
   }
-  EXPECT(worst <= 1e-12);
-  EXPECT(bad_normal == 0);
-  EXPECT(bad_owner == 0);
+  EXPECT_TRUE(worst <= 1e-12);
+  EXPECT_TRUE(bad_normal == 0);
+  EXPECT_TRUE(bad_owner == 0);
   int64_t mismatch = 0;
   for (int64_t v = 0; v < m->nv; v++) {
     double z = m->xyz[3 * v + 2];
     int want = gam[v] && (z == 0.0 || z == L);
     mismatch += want != (m->ring[v] != 0);
   }
-  EXPECT(mismatch == 0);
+  EXPECT_TRUE(mismatch == 0);
   free(gam);
 }
 
@@ -109,7 +93,7 @@ static void check_face_orientation(const mesh *m) {
     default: bad++;
     }
   }
-  EXPECT(bad == 0);
+  EXPECT_TRUE(bad == 0);
 }
 
 /* Errors |computed - exact| of fluid volume, wall volume, interface area, inlet area. */
@@ -128,29 +112,29 @@ static tube_err tube_level(int ref) {
   EXPECT_OK(mesh_check(&m));
   double vmin = INFINITY;
   for (int64_t t = 0; t < m.ntet; t++) vmin = fmin(vmin, mesh_tet_volume(&m, t));
-  EXPECT(vmin > 0);
+  EXPECT_TRUE(vmin > 0);
   /* exact counts of the structured mesh */
   int64_t N = 16 * ref, nz = 20 * ref, q = N / 4, nr = 3 * ref, nw = 2 * ref;
   mesh_stats s;
   EXPECT_OK(mesh_compute_stats(&m, &s));
-  EXPECT(s.ntet == 6 * nz * (q * q + N * (nr + nw)));
-  EXPECT(s.nv == (nz + 1) * ((q + 1) * (q + 1) + N * (nr + nw)));
-  EXPECT(s.niface == 2 * N * nz);
-  EXPECT(s.nface_tag[MESH_FACE_INLET] == 2 * (q * q + N * nr));
-  EXPECT(s.nface_tag[MESH_FACE_OUTLET] == 2 * (q * q + N * nr));
-  EXPECT(s.nface_tag[MESH_FACE_WALL_INLET] == 2 * N * nw);
-  EXPECT(s.nface_tag[MESH_FACE_WALL_OUTLET] == 2 * N * nw);
-  EXPECT(s.nface_tag[MESH_FACE_OUTER] == 2 * N * nz);
-  EXPECT(s.nring == 2 * N);
-  EXPECT(s.ntet_fluid == 6 * nz * (q * q + N * nr));
-  EXPECT(m.nregion == 2 && !strcmp(mesh_region_name(&m, MESH_REGION_FLUID), "fluid") &&
-         !strcmp(mesh_region_name(&m, MESH_REGION_WALL), "wall0"));
+  EXPECT_TRUE(s.ntet == 6 * nz * (q * q + N * (nr + nw)));
+  EXPECT_TRUE(s.nv == (nz + 1) * ((q + 1) * (q + 1) + N * (nr + nw)));
+  EXPECT_TRUE(s.niface == 2 * N * nz);
+  EXPECT_TRUE(s.nface_tag[MESH_FACE_INLET] == 2 * (q * q + N * nr));
+  EXPECT_TRUE(s.nface_tag[MESH_FACE_OUTLET] == 2 * (q * q + N * nr));
+  EXPECT_TRUE(s.nface_tag[MESH_FACE_WALL_INLET] == 2 * N * nw);
+  EXPECT_TRUE(s.nface_tag[MESH_FACE_WALL_OUTLET] == 2 * N * nw);
+  EXPECT_TRUE(s.nface_tag[MESH_FACE_OUTER] == 2 * N * nz);
+  EXPECT_TRUE(s.nring == 2 * N);
+  EXPECT_TRUE(s.ntet_fluid == 6 * nz * (q * q + N * nr));
+  EXPECT_TRUE(m.nregion == 2 && !strcmp(mesh_region_name(&m, MESH_REGION_FLUID), "fluid") &&
+              !strcmp(mesh_region_name(&m, MESH_REGION_WALL), "wall0"));
   check_interface(&m, R, L);
   check_face_orientation(&m);
   /* idempotent derivation */
   int64_t ni = m.niface;
   EXPECT_OK(mesh_derive_interface(&m));
-  EXPECT(m.niface == ni);
+  EXPECT_TRUE(m.niface == ni);
   int f = region_index(&m, MESH_REGION_FLUID), w = region_index(&m, MESH_REGION_WALL);
   e.ef = fabs(s.volume_region[f] - M_PI * R * R * L);
   e.ew = fabs(s.volume_region[w] - M_PI * ((R + H) * (R + H) - R * R) * L);
@@ -180,7 +164,7 @@ static tube_err tube_level(int ref) {
 static void expect_order(const char *what, const double *err) {
   double o12 = log(err[0] / err[1]) / log(2.0), o23 = log(err[1] / err[2]) / log(1.5);
   printf("  %-10s observed order %.3f (1->2) %.3f (2->3)\n", what, o12, o23);
-  EXPECT(o12 >= 1.8 && o23 >= 1.8);
+  EXPECT_TRUE(o12 >= 1.8 && o23 >= 1.8);
 }
 
 static void test_tube_convergence(void) {
@@ -190,8 +174,8 @@ static void test_tube_convergence(void) {
     ef[r - 1] = e.ef, ew[r - 1] = e.ew, ei[r - 1] = e.ei, ein[r - 1] = e.ein;
     /* The defaults have wall cells 0.05 (radial) x 0.2 (circumferential) x 0.25 (axial) cm, which
      * bounds the shape quality of their tets near 0.18; the lumen O-grid tets stay above 0.22. */
-    EXPECT(e.qmin > 0.15);
-    EXPECT(e.qfluid > 0.2);
+    EXPECT_TRUE(e.qmin > 0.15);
+    EXPECT_TRUE(e.qfluid > 0.2);
   }
   expect_order("fluid vol", ef);
   expect_order("wall vol", ew);
@@ -212,23 +196,23 @@ static void test_tube_layers(void) {
   EXPECT_OK(mesh_check(&m));
   mesh_stats s;
   EXPECT_OK(mesh_compute_stats(&m, &s));
-  EXPECT(m.nregion == 3 && !strcmp(mesh_region_name(&m, MESH_REGION_WALL + 1), "wall1"));
-  EXPECT(mesh_region_kind(&m, MESH_REGION_WALL + 1) == MESH_KIND_SOLID);
-  EXPECT(mesh_region_kind(&m, MESH_REGION_FLUID) == MESH_KIND_FLUID);
-  EXPECT(mesh_region_kind(&m, 77) == -1);
-  EXPECT(s.niface == 2 * 16 * 10);
+  EXPECT_TRUE(m.nregion == 3 && !strcmp(mesh_region_name(&m, MESH_REGION_WALL + 1), "wall1"));
+  EXPECT_TRUE(mesh_region_kind(&m, MESH_REGION_WALL + 1) == MESH_KIND_SOLID);
+  EXPECT_TRUE(mesh_region_kind(&m, MESH_REGION_FLUID) == MESH_KIND_FLUID);
+  EXPECT_TRUE(mesh_region_kind(&m, 77) == -1);
+  EXPECT_TRUE(s.niface == 2 * 16 * 10);
   double R = p.radius, L = p.length, r1 = R + 0.06, r2 = r1 + 0.04;
   /* inscribed 16-gon: area (N/2) r^2 sin(2 pi / N), exact for the structured rings */
   double poly = 8 * sin(2 * M_PI / 16);
   double v0 = s.volume_region[region_index(&m, MESH_REGION_WALL)];
   double v1 = s.volume_region[region_index(&m, MESH_REGION_WALL + 1)];
-  EXPECT(fabs(v0 - poly * (r1 * r1 - R * R) * L) < 1e-12 * v0 * 100);
-  EXPECT(fabs(v1 - poly * (r2 * r2 - r1 * r1) * L) < 1e-12 * v1 * 100);
+  EXPECT_TRUE(fabs(v0 - poly * (r1 * r1 - R * R) * L) < 1e-12 * v0 * 100);
+  EXPECT_TRUE(fabs(v1 - poly * (r2 * r2 - r1 * r1) * L) < 1e-12 * v1 * 100);
   double worst = 0;
   for (int64_t i = 0; i < m.nface; i++)
     if (m.face_tag[i] == MESH_FACE_OUTER)
       for (int k = 0; k < 3; k++) worst = fmax(worst, fabs(radius_xy(m.xyz + 3 * m.face[3 * i + k]) - r2));
-  EXPECT(worst < 1e-12);
+  EXPECT_TRUE(worst < 1e-12);
   check_interface(&m, R, L);
   mesh_free(&m);
 }
@@ -236,7 +220,7 @@ static void test_tube_layers(void) {
 /* mesh_check must reject corrupted meshes, naming the element. */
 static void expect_check_fails(mesh *m, const char *want1, const char *want2) {
   int st = mesh_check(m);
-  EXPECT(st == UTIL_ERR_MESH);
+  EXPECT_TRUE(st == UTIL_ERR_MESH);
   if (!strstr(util_error_message(), want1) || !strstr(util_error_message(), want2)) {
     fprintf(stderr, "FAIL: message lacks '%s'/'%s': %s\n", want1, want2, util_error_message());
     fails++;
@@ -281,17 +265,17 @@ static void test_tube_params(void) {
   mesh_tube_params_default(&p);
   p.n_circ = 6;
   mesh m;
-  EXPECT(mesh_tube_create(&p, &m) == UTIL_ERR_INPUT && strstr(util_error_message(), "n_circ = 6"));
-  EXPECT(m.ntet == 0 && m.xyz == NULL);
+  EXPECT_TRUE(mesh_tube_create(&p, &m) == UTIL_ERR_INPUT && strstr(util_error_message(), "n_circ = 6"));
+  EXPECT_TRUE(m.ntet == 0 && m.xyz == NULL);
   mesh_tube_params_default(&p);
   p.thickness[0] = -1;
-  EXPECT(mesh_tube_create(&p, &m) == UTIL_ERR_INPUT && strstr(util_error_message(), "thickness[0]"));
+  EXPECT_TRUE(mesh_tube_create(&p, &m) == UTIL_ERR_INPUT && strstr(util_error_message(), "thickness[0]"));
   util_error_clear();
   mesh r = {0};
   EXPECT_OK(mesh_add_region(&r, MESH_REGION_FLUID, MESH_KIND_FLUID, "fluid"));
   EXPECT_OK(mesh_add_region(&r, MESH_REGION_FLUID, MESH_KIND_FLUID, "fluid"));
-  EXPECT(r.nregion == 1);
-  EXPECT(mesh_add_region(&r, MESH_REGION_FLUID, MESH_KIND_SOLID, "wall0") == UTIL_ERR_INPUT);
+  EXPECT_TRUE(r.nregion == 1);
+  EXPECT_TRUE(mesh_add_region(&r, MESH_REGION_FLUID, MESH_KIND_SOLID, "wall0") == UTIL_ERR_INPUT);
   util_error_clear();
   mesh_free(&r); /* the region table is allocated */
 }
@@ -307,7 +291,7 @@ static void test_tube_timing(void) {
   EXPECT_OK(mesh_check(&m));
   double t2 = util_wtime();
   printf("refinement 4: %lld tets, create %.3f s, check %.3f s\n", (long long)m.ntet, t1 - t0, t2 - t1);
-  EXPECT(m.ntet == 6 * 80 * (16 * 16 + 64 * 20));
+  EXPECT_TRUE(m.ntet == 6 * 80 * (16 * 16 + 64 * 20));
   /* no timed assertion (timings belong to bench/, docs/verification.md): under AddressSanitizer on a loaded
    * 2-core machine the generation took 7.7 s; the size assertion above still catches a wrong mesh */
   mesh_free(&m);
@@ -325,7 +309,7 @@ static int run_gmsh(const char *extra, const char *out) {
 
 static void test_gmsh(void) {
   const double R = 0.5, H = 0.1, L = 1.0; /* as in cylinder.geo */
-  EXPECT(run_gmsh("", "cylinder_p1.msh") == 0);
+  EXPECT_TRUE(run_gmsh("", "cylinder_p1.msh") == 0);
   mesh m;
   int st = mesh_read_msh("cylinder_p1.msh", &m);
   EXPECT_OK(st);
@@ -344,20 +328,20 @@ static void test_gmsh(void) {
   printf("gmsh P1: %lld tets, relative errors fluid %.2e wall %.2e interface %.2e inlet %.2e outer %.2e "
          "wall_inlet %.2e\n", (long long)s.ntet, ef, ew, ei, ein, eo, ewi);
   /* chord error of edges h = 0.1 on radius 0.5: area deficit ~ (2 pi / n)^2 / 6 ~ 0.7% */
-  EXPECT(ef < 0.02 && ew < 0.03 && ei < 0.02 && ein < 0.02 && eo < 0.02 && ewi < 0.03);
-  EXPECT(s.niface > 0 && s.nring > 0);
-  EXPECT(m.nregion == 2 && !strcmp(mesh_region_name(&m, MESH_REGION_WALL), "wall0"));
-  for (int t = MESH_FACE_INLET; t <= MESH_FACE_OUTER; t++) EXPECT(s.nface_tag[t] > 0);
+  EXPECT_TRUE(ef < 0.02 && ew < 0.03 && ei < 0.02 && ein < 0.02 && eo < 0.02 && ewi < 0.03);
+  EXPECT_TRUE(s.niface > 0 && s.nring > 0);
+  EXPECT_TRUE(m.nregion == 2 && !strcmp(mesh_region_name(&m, MESH_REGION_WALL), "wall0"));
+  for (int t = MESH_FACE_INLET; t <= MESH_FACE_OUTER; t++) EXPECT_TRUE(s.nface_tag[t] > 0);
   double worst = 0;
   for (int64_t i = 0; i < 3 * m.niface; i++) worst = fmax(worst, fabs(radius_xy(m.xyz + 3 * m.iface[i]) - R));
   printf("gmsh P1: interface vertices within %.2e of radius R\n", worst);
-  EXPECT(worst < 1e-6);
+  EXPECT_TRUE(worst < 1e-6);
   check_face_orientation(&m);
   /* P2 file (type 11, type 9): same vertices and tets, mid-edge nodes dropped */
-  EXPECT(run_gmsh("-order 2", "cylinder_p2.msh") == 0);
+  EXPECT_TRUE(run_gmsh("-order 2", "cylinder_p2.msh") == 0);
   mesh m2;
   EXPECT_OK(mesh_read_msh("cylinder_p2.msh", &m2));
-  EXPECT(m2.ntet == m.ntet && m2.nv == m.nv && m2.nface == m.nface && m2.niface == m.niface);
+  EXPECT_TRUE(m2.ntet == m.ntet && m2.nv == m.nv && m2.nface == m.nface && m2.niface == m.niface);
   mesh_free(&m2);
   mesh_free(&m);
 }
@@ -370,25 +354,25 @@ static void test_small_ok(void) {
   int st = mesh_read_msh(path, &m);
   EXPECT_OK(st);
   if (st) return;
-  EXPECT(m.nv == 5 && m.ntet == 2 && m.nface == 6 && m.niface == 1); /* unused node 99 dropped */
+  EXPECT_TRUE(m.nv == 5 && m.ntet == 2 && m.nface == 6 && m.niface == 1); /* unused node 99 dropped */
   EXPECT_OK(mesh_check(&m));
   mesh_stats s;
   EXPECT_OK(mesh_compute_stats(&m, &s));
-  EXPECT(fabs(s.volume_region[region_index(&m, MESH_REGION_FLUID)] - 1.0 / 6) < 1e-15);
-  EXPECT(fabs(s.volume_region[region_index(&m, MESH_REGION_WALL)] - 2.0 / 6) < 1e-15);
-  EXPECT(s.nface_tag[MESH_FACE_INLET] == 2 && s.nface_tag[MESH_FACE_OUTER] == 1);
+  EXPECT_TRUE(fabs(s.volume_region[region_index(&m, MESH_REGION_FLUID)] - 1.0 / 6) < 1e-15);
+  EXPECT_TRUE(fabs(s.volume_region[region_index(&m, MESH_REGION_WALL)] - 2.0 / 6) < 1e-15);
+  EXPECT_TRUE(s.nface_tag[MESH_FACE_INLET] == 2 && s.nface_tag[MESH_FACE_OUTER] == 1);
   /* interface BCD, normal from the fluid tet (vertex A = origin) towards E = (1,1,1) */
   double n[3], c[3];
   tri_normal(&m, m.iface, n, c);
-  EXPECT(n[0] > 0 && n[1] > 0 && n[2] > 0);
-  EXPECT(s.nring == 3);
+  EXPECT_TRUE(n[0] > 0 && n[1] > 0 && n[2] > 0);
+  EXPECT_TRUE(s.nring == 3);
   /* inlet face ABC was written inward (10 20 30 = +z): must be re-oriented to -z */
   int found = 0;
   for (int64_t i = 0; i < m.nface; i++) {
     tri_normal(&m, m.face + 3 * i, n, c);
     if (m.face_tag[i] == MESH_FACE_INLET && c[2] == 0.0) found += n[2] < 0;
   }
-  EXPECT(found == 1);
+  EXPECT_TRUE(found == 1);
   mesh_free(&m);
 }
 
@@ -461,13 +445,13 @@ static void test_header_counts(void) {
   expect_variant_fails("8 9 1 9\n", "9 9 1 9\n", UTIL_ERR_INPUT, "variant.msh:61:", "found '$EndElements'");
   expect_variant_fails("1 0 5 2\n", "1 0 500 2\n", UTIL_ERR_INPUT, "variant.msh:15:", "number of entities = 500");
   mesh m;
-  EXPECT(mesh_read_msh(".", &m) == UTIL_ERR_INPUT && strstr(util_error_message(), "mesh file '.' is a directory"));
+  EXPECT_TRUE(mesh_read_msh(".", &m) == UTIL_ERR_INPUT && strstr(util_error_message(), "mesh file '.' is a directory"));
   write_variant("variant.msh", "$MeshFormat", "$MeshFormat");
   int64_t seen[2] = {0, 0};
-  EXPECT(mesh_read_msh_checked("variant.msh", fake_memory_refusal, seen, &m) == UTIL_ERR_INPUT);
-  EXPECT(seen[0] == 6 && seen[1] == 9 && m.ntet == 0);
-  EXPECT(strstr(util_error_message(), "variant.msh: line 43: $Nodes and $Elements header counts: fake memory check "
-                                      "refuses 6 nodes") != NULL);
+  EXPECT_TRUE(mesh_read_msh_checked("variant.msh", fake_memory_refusal, seen, &m) == UTIL_ERR_INPUT);
+  EXPECT_TRUE(seen[0] == 6 && seen[1] == 9 && m.ntet == 0);
+  EXPECT_TRUE(strstr(util_error_message(), "variant.msh: line 43: $Nodes and $Elements header counts: fake memory check "
+                                           "refuses 6 nodes") != NULL);
   remove("variant.msh");
   util_error_clear();
 }

@@ -16,28 +16,12 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include "lamina_test.h"
 #include "test_must.h"
 
 #ifndef M_PI
 #define M_PI 3.14159265358979323846
 #endif
-
-static int fails = 0;
-#define EXPECT(c)                                                  \
-  do {                                                             \
-    if (!(c)) {                                                    \
-      fprintf(stderr, "FAIL %s:%d: %s\n", __FILE__, __LINE__, #c); \
-      fails++;                                                     \
-    }                                                              \
-  } while (0)
-#define EXPECT_OK(call)                                                                           \
-  do {                                                                                            \
-    int st_ = (call);                                                                             \
-    if (st_) {                                                                                    \
-      fprintf(stderr, "FAIL %s:%d: %s -> %s\n", __FILE__, __LINE__, #call, util_error_message()); \
-      fails++;                                                                                    \
-    }                                                                                             \
-  } while (0)
 
 static const char *src_dir(void) {
   const char *s = getenv("LAMINA_SOURCE_DIR");
@@ -98,30 +82,41 @@ static double iface_area(const mesh *m) {
 
 /* Regions fluid, wall0 .. wall<nl-1>, atheroma with positive volume; the five face groups with kinds. */
 static void check_tags(const mesh *m, int nlayers) {
-  EXPECT(m->nregion == 2 + nlayers);
-  EXPECT(mesh_region_find(m->region, m->nregion, "fluid") >= 0);
-  EXPECT(mesh_region_find(m->region, m->nregion, "wall0") >= 0);
-  EXPECT(mesh_region_find(m->region, m->nregion, "atheroma") >= 0);
-  EXPECT(mesh_region_kind(m, MESH_REGION_ATHEROMA) == MESH_KIND_SOLID);
-  EXPECT(mesh_region_volume(m, MESH_REGION_FLUID) > 0 && mesh_region_volume(m, MESH_REGION_ATHEROMA) > 0);
-  for (int k = 0; k < nlayers; k++) EXPECT(mesh_region_volume(m, MESH_REGION_WALL + k) > 0);
+  EXPECT_TRUE(m->nregion == 2 + nlayers);
+  EXPECT_TRUE(mesh_region_find(m->region, m->nregion, "fluid") >= 0);
+  EXPECT_TRUE(mesh_region_find(m->region, m->nregion, "wall0") >= 0);
+  EXPECT_TRUE(mesh_region_find(m->region, m->nregion, "atheroma") >= 0);
+  EXPECT_TRUE(mesh_region_kind(m, MESH_REGION_ATHEROMA) == MESH_KIND_SOLID);
+  EXPECT_TRUE(mesh_region_volume(m, MESH_REGION_FLUID) > 0 && mesh_region_volume(m, MESH_REGION_ATHEROMA) > 0);
+  for (int k = 0; k < nlayers; k++) EXPECT_TRUE(mesh_region_volume(m, MESH_REGION_WALL + k) > 0);
   const char *names[5] = {"inlet", "outlet", "wall_inlet", "wall_outlet", "outer_wall"};
   const int kinds[5] = {MESH_KIND_FLUID, MESH_KIND_FLUID, MESH_KIND_SOLID, MESH_KIND_SOLID, MESH_KIND_SOLID};
-  EXPECT(m->nboundary == 5);
+  EXPECT_TRUE(m->nboundary == 5);
   for (int i = 0; i < 5; i++) {
     int b = mesh_boundary_find(m->boundary, m->nboundary, names[i]);
-    EXPECT(b >= 0 && m->boundary[b].tag == i + 1 && m->boundary[b].kind == kinds[i] && m->boundary[b].nface > 0);
+    EXPECT_TRUE(b >= 0 && m->boundary[b].tag == i + 1 && m->boundary[b].kind == kinds[i] && m->boundary[b].nface > 0);
   }
   int64_t neg = 0;
   for (int64_t t = 0; t < m->ntet; t++) neg += mesh_tet_volume(m, t) <= 0;
-  EXPECT(neg == 0);
-  EXPECT(m->niface > 0);
+  EXPECT_TRUE(neg == 0);
+  EXPECT_TRUE(m->niface > 0);
+}
+
+/* Build the mesh of p (a failure is counted; nonzero: no mesh), then mesh_check and check_tags with
+ * nlayers wall layers. */
+static int create_checked(const mesh_stenosis_params *p, int nlayers, mesh *m, mesh_stenosis_info *info) {
+  int st = mesh_stenosis_create(p, m, info);
+  EXPECT_OK(st);
+  if (st) return st;
+  EXPECT_OK(mesh_check(m));
+  check_tags(m, nlayers);
+  return UTIL_OK;
 }
 
 static void expect_order(const char *what, const double *err) {
   double o1 = log2(err[0] / err[1]), o2 = log2(err[1] / err[2]);
   printf("%s: errors %.3e %.3e %.3e, observed orders %.2f %.2f\n", what, err[0], err[1], err[2], o1, o2);
-  EXPECT(o1 >= 1.9 && o2 >= 1.9);
+  EXPECT_TRUE(o1 >= 1.9 && o2 >= 1.9);
 }
 
 /* Everything that is measured on one shape at refinements 1, 2, 4. */
@@ -134,14 +129,10 @@ static void test_shape(int shape) {
     params(&p, shape, ref);
     mesh m;
     mesh_stenosis_info info;
-    int st = mesh_stenosis_create(&p, &m, &info);
-    EXPECT_OK(st);
-    if (st) return;
-    EXPECT_OK(mesh_check(&m));
-    check_tags(&m, 1);
+    if (create_checked(&p, 1, &m, &info)) return;
     double R = p.tube.radius, L = p.tube.length, N = p.tube.n_circ * ref;
     double vol = mesh_region_volume(&m, MESH_REGION_ATHEROMA), vex = mesh_stenosis_volume_exact(&p);
-    EXPECT(fabs(vol - info.atheroma_volume) <= 1e-12 * vex && vex == info.atheroma_volume_exact);
+    EXPECT_TRUE(fabs(vol - info.atheroma_volume) <= 1e-12 * vex && vex == info.atheroma_volume_exact);
     ev[l] = fabs(vol / vex - 1);
     ea[l] = fabs(info.area_stenosis - info.area_stenosis_exact);
     double gam = iface_area(&m), gex = lateral_area(&p);
@@ -156,18 +147,18 @@ static void test_shape(int shape) {
       double worst = 0;
       for (int64_t i = 0; i < 3 * m.niface; i++) worst = fmax(worst, fabs(radius_xy(m.xyz + 3 * m.iface[i]) - R));
       printf("stented refinement %d: Gamma vertices within %.2e of r = R\n", ref, worst);
-      EXPECT(worst <= 1e-12);
+      EXPECT_TRUE(worst <= 1e-12);
       /* the lumen is exactly the inscribed N-gon prism */
-      EXPECT(fabs(vf - 0.5 * N * R * R * sin(2 * M_PI / N) * L) <= 1e-10 * vf);
-      EXPECT(fabs(info.area_stenosis) < 1e-12 && info.area_stenosis_exact == 0);
+      EXPECT_TRUE(fabs(vf - 0.5 * N * R * R * sin(2 * M_PI / N) * L) <= 1e-10 * vf);
+      EXPECT_TRUE(fabs(info.area_stenosis) < 1e-12 && info.area_stenosis_exact == 0);
       /* the outer wall follows the bump: max radius = R + T + H (a column at the plaque centre) */
       double rmax = 0;
       for (int64_t v = 0; v < m.nv; v++) rmax = fmax(rmax, radius_xy(m.xyz + 3 * v));
-      EXPECT(fabs(rmax - (R + p.plaque_thickness + p.tube.thickness[0])) < 1e-12);
+      EXPECT_TRUE(fabs(rmax - (R + p.plaque_thickness + p.tube.thickness[0])) < 1e-12);
     } else {
       double rmin = INFINITY; /* deepest Gamma point: r = R - T at the plaque centre (a node at every refinement) */
       for (int64_t i = 0; i < 3 * m.niface; i++) rmin = fmin(rmin, radius_xy(m.xyz + 3 * m.iface[i]));
-      EXPECT(fabs(rmin - (R - p.plaque_thickness)) < 1e-12);
+      EXPECT_TRUE(fabs(rmin - (R - p.plaque_thickness)) < 1e-12);
     }
     mesh_free(&m);
   }
@@ -178,7 +169,7 @@ static void test_shape(int shape) {
   expect_order(what, eg);
   if (shape == MESH_STENOSIS_INWARD) {
     expect_order("stenosis area stenosis", ea);
-    EXPECT(ea[0] < 0.01 && ea[2] < ea[1] && ea[1] < ea[0]);
+    EXPECT_TRUE(ea[0] < 0.01 && ea[2] < ea[1] && ea[1] < ea[0]);
   } else {
     expect_order("stented fluid volume", ef);
   }
@@ -189,31 +180,27 @@ static void test_defaults(void) {
   mesh_stenosis_params_default(&p);
   double a = mesh_stenosis_area_exact(&p);
   printf("default stenosis: exact area stenosis %.4f, exact atheroma volume %.6e\n", a, mesh_stenosis_volume_exact(&p));
-  EXPECT(fabs(a - 0.60) < 0.005); /* default keys: about 60 % area stenosis (paper section 4.2) */
-  EXPECT(fabs(mesh_stenosis_bump(&p, 3.0, M_PI / 2) - 0.118) < 1e-15);
-  EXPECT(mesh_stenosis_bump(&p, 1.99, M_PI / 2) == 0 && mesh_stenosis_bump(&p, 3.0, -M_PI / 2) == 0);
+  EXPECT_TRUE(fabs(a - 0.60) < 0.005); /* default keys: about 60 % area stenosis (paper section 4.2) */
+  EXPECT_TRUE(fabs(mesh_stenosis_bump(&p, 3.0, M_PI / 2) - 0.118) < 1e-15);
+  EXPECT_TRUE(mesh_stenosis_bump(&p, 1.99, M_PI / 2) == 0 && mesh_stenosis_bump(&p, 3.0, -M_PI / 2) == 0);
   /* default counts, two wall layers, refinement 1: checked, tags wall0, wall1, atheroma */
   p.tube.nlayers = 2;
   p.tube.thickness[0] = 0.04, p.tube.thickness[1] = 0.03;
   mesh m;
   mesh_stenosis_info info;
-  int st = mesh_stenosis_create(&p, &m, &info);
-  EXPECT_OK(st);
-  if (st) return;
-  EXPECT_OK(mesh_check(&m));
-  check_tags(&m, 2);
+  if (create_checked(&p, 2, &m, &info)) return;
   mesh_stats s;
   EXPECT_OK(mesh_compute_stats(&m, &s));
   printf("default stenosis, 2 layers: %lld vertices, %lld tets, quality [%.3f, %.3f], area stenosis %.4f\n",
          (long long)m.nv, (long long)m.ntet, s.quality_min, s.quality_max, info.area_stenosis);
-  EXPECT(fabs(info.area_stenosis - a) < 0.02);
+  EXPECT_TRUE(fabs(info.area_stenosis - a) < 0.02);
   mesh_free(&m);
 }
 
 static void expect_rejected(mesh_stenosis_params *p, const char *want) {
   mesh m;
   int st = mesh_stenosis_create(p, &m, NULL);
-  EXPECT(st == UTIL_ERR_INPUT && strstr(util_error_message(), want));
+  EXPECT_TRUE(st == UTIL_ERR_INPUT && strstr(util_error_message(), want));
   if (st != UTIL_ERR_INPUT) printf("expected an error containing '%s', got %d\n", want, st);
   if (!st) mesh_free(&m);
   util_error_clear();
@@ -261,21 +248,22 @@ static void test_gmsh(void) {
            "> stenosis_geo.log 2>&1", src_dir());
   int rc = system(cmd);
   if (rc) fprintf(stderr, "FAIL: '%s' returned %d (gmsh is a required dependency)\n", cmd, rc);
-  EXPECT(rc == 0);
+  EXPECT_TRUE(rc == 0);
   mesh m;
   int st = mesh_read_msh("stenosis_geo.msh", &m);
   EXPECT_OK(st);
   if (st) return;
   EXPECT_OK(mesh_check(&m));
   int ia = mesh_region_find(m.region, m.nregion, "atheroma");
-  EXPECT(ia >= 0 && m.region[ia].tag == MESH_REGION_ATHEROMA && m.region[ia].kind == MESH_KIND_SOLID);
-  EXPECT(mesh_region_find(m.region, m.nregion, "fluid") >= 0 && mesh_region_find(m.region, m.nregion, "wall0") >= 0);
+  EXPECT_TRUE(ia >= 0 && m.region[ia].tag == MESH_REGION_ATHEROMA && m.region[ia].kind == MESH_KIND_SOLID);
+  EXPECT_TRUE(mesh_region_find(m.region, m.nregion, "fluid") >= 0 &&
+              mesh_region_find(m.region, m.nregion, "wall0") >= 0);
   double va = mesh_region_volume(&m, MESH_REGION_ATHEROMA), vex = ellipsoid_in_lumen();
   printf("gmsh stenosis.geo: %lld tets, atheroma volume %.5e (geometry %.5e, relative error %.2e), %lld interface "
          "faces\n", (long long)m.ntet, va, vex, fabs(va / vex - 1), (long long)m.niface);
   /* 16 elements per 2 pi of curvature (stenosis.geo): chord deficit ~ (2 pi / 16)^2 / 6 = 2.6 % (measured 2.7 %) */
-  EXPECT(fabs(va / vex - 1) < 0.05);
-  for (int t = MESH_FACE_INLET; t <= MESH_FACE_OUTER; t++) EXPECT(mesh_boundary_area(&m, t) > 0);
+  EXPECT_TRUE(fabs(va / vex - 1) < 0.05);
+  for (int t = MESH_FACE_INLET; t <= MESH_FACE_OUTER; t++) EXPECT_TRUE(mesh_boundary_area(&m, t) > 0);
   mesh_free(&m);
 }
 

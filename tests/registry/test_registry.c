@@ -21,28 +21,12 @@
 #include "registry.h"
 #include "util/util.h"
 #include "waveform.h"
+#include "lamina_test.h"
 #include "test_must.h"
 
 #ifndef M_PI
 #define M_PI 3.14159265358979323846
 #endif
-
-static int fails = 0;
-#define EXPECT(c)                                                  \
-  do {                                                             \
-    if (!(c)) {                                                    \
-      fprintf(stderr, "FAIL %s:%d: %s\n", __FILE__, __LINE__, #c); \
-      fails++;                                                     \
-    }                                                              \
-  } while (0)
-#define EXPECT_OK(call)                                                                            \
-  do {                                                                                             \
-    int st_ = (call);                                                                              \
-    if (st_) {                                                                                     \
-      fprintf(stderr, "FAIL %s:%d: %s -> %s\n", __FILE__, __LINE__, #call, util_error_message()); \
-      fails++;                                                                                     \
-    }                                                                                              \
-  } while (0)
 
 /* Geometry of tests/registry/tube3.geo. */
 static const double R = 0.3, TH1 = 0.03, TH2 = 0.05, TH3 = 0.04, L = 0.6;
@@ -92,10 +76,10 @@ static double rel(double a, double b) { return fabs(a / b - 1); }
 
 static void check_region(const mesh *m, const char *name, int kind, double volume, double *worst) {
   const mesh_region *r = region_named(m, name);
-  EXPECT(r != NULL);
+  EXPECT_TRUE(r != NULL);
   if (!r) return;
-  EXPECT(r->kind == kind);
-  EXPECT(!strcmp(name, "fluid") ? r->tag == MESH_REGION_FLUID : r->tag >= MESH_REGION_NAMED);
+  EXPECT_TRUE(r->kind == kind);
+  EXPECT_TRUE(!strcmp(name, "fluid") ? r->tag == MESH_REGION_FLUID : r->tag >= MESH_REGION_NAMED);
   double v = mesh_region_volume(m, r->tag);
   printf("  region   %-11s tag %2d kind %d volume %.6f exact %.6f (relative error %.2e)\n", name, r->tag, r->kind, v,
          volume, rel(v, volume));
@@ -104,14 +88,14 @@ static void check_region(const mesh *m, const char *name, int kind, double volum
 
 static void check_boundary(const mesh *m, const char *name, int kind, double area, double *worst) {
   const mesh_boundary *b = boundary_named(m, name);
-  EXPECT(b != NULL);
+  EXPECT_TRUE(b != NULL);
   if (!b) return;
   int legacy = mesh_face_legacy_tag(name);
-  EXPECT(legacy > 0 ? b->tag == legacy : b->tag >= MESH_FACE_NAMED);
-  EXPECT(b->kind == kind && b->nface > 0);
+  EXPECT_TRUE(legacy > 0 ? b->tag == legacy : b->tag >= MESH_FACE_NAMED);
+  EXPECT_TRUE(b->kind == kind && b->nface > 0);
   int64_t n = 0;
   for (int64_t i = 0; i < m->nface; i++) n += m->face_tag[i] == b->tag;
-  EXPECT(n == b->nface);
+  EXPECT_TRUE(n == b->nface);
   double a = mesh_boundary_area(m, b->tag);
   printf("  boundary %-11s tag %2d kind %d %5lld triangles area %.6f exact %.6f (relative error %.2e)\n", name, b->tag,
          b->kind, (long long)b->nface, a, area, rel(a, area));
@@ -128,7 +112,7 @@ static void check_outlet_split(const mesh *m) {
       bad += fabs(x[2] - L) > 1e-12 || (m->face_tag[i] == ta ? x[0] < -1e-12 : x[0] > 1e-12);
     }
   }
-  EXPECT(bad == 0);
+  EXPECT_TRUE(bad == 0);
 }
 
 /* Ring vertices: on Gamma (radius R) at z = 0 or z = L, and both halves of the outlet have some. */
@@ -142,14 +126,14 @@ static void check_ring(const mesh *m) {
     if (fabs(x[2] - L) < 1e-12) pos += x[0] > 1e-9, neg += x[0] < -1e-9;
   }
   printf("  ring: %lld vertices (outlet x > 0: %lld, x < 0: %lld)\n", (long long)n, (long long)pos, (long long)neg);
-  EXPECT(n > 0 && bad == 0 && pos > 0 && neg > 0);
+  EXPECT_TRUE(n > 0 && bad == 0 && pos > 0 && neg > 0);
 }
 
 static void test_mesh(void) {
   mesh m;
   if (read_tube3(&m)) return;
   EXPECT_OK(mesh_check(&m));
-  EXPECT(m.nregion == 4 && m.nboundary == 6);
+  EXPECT_TRUE(m.nregion == 4 && m.nboundary == 6);
   double R1 = R + TH1, R2 = R1 + TH2, R3 = R2 + TH3, wv = 0, wa = 0;
   check_region(&m, "fluid", MESH_KIND_FLUID, M_PI * R * R * L, &wv);
   check_region(&m, "intima", MESH_KIND_SOLID, M_PI * (R1 * R1 - R * R) * L, &wv);
@@ -162,15 +146,15 @@ static void test_mesh(void) {
   check_boundary(&m, "wall_outlet", MESH_KIND_SOLID, M_PI * (R3 * R3 - R * R), &wa);
   check_boundary(&m, "outer_wall", MESH_KIND_SOLID, 2 * M_PI * R3 * L, &wa);
   /* chord error of edges h <= 0.1 on circles of radius >= 0.3: deficit (2 pi / n)^2 / 6 <= 2% */
-  EXPECT(wv < 0.03 && wa < 0.03);
-  EXPECT(boundary_named(&m, "outlet_a")->tag != boundary_named(&m, "outlet_b")->tag);
+  EXPECT_TRUE(wv < 0.03 && wa < 0.03);
+  EXPECT_TRUE(boundary_named(&m, "outlet_a")->tag != boundary_named(&m, "outlet_b")->tag);
   int64_t total = 0;
   for (int i = 0; i < m.nboundary; i++) total += m.boundary[i].nface;
-  EXPECT(total == m.nface);
+  EXPECT_TRUE(total == m.nface);
   check_outlet_split(&m);
   check_ring(&m);
-  EXPECT(!strcmp(mesh_boundary_name(&m, boundary_named(&m, "outlet_b")->tag), "outlet_b"));
-  EXPECT(mesh_boundary_kind(&m, MESH_FACE_WALL_INLET) == MESH_KIND_SOLID && mesh_boundary_kind(&m, 999) == -2);
+  EXPECT_TRUE(!strcmp(mesh_boundary_name(&m, boundary_named(&m, "outlet_b")->tag), "outlet_b"));
+  EXPECT_TRUE(mesh_boundary_kind(&m, MESH_FACE_WALL_INLET) == MESH_KIND_SOLID && mesh_boundary_kind(&m, 999) == -2);
   mesh_stats s;
   EXPECT_OK(mesh_compute_stats(&m, &s));
   mesh_print_stats(&m, &s);
@@ -212,39 +196,40 @@ static const fsi_registry_boundary_info *bnd_of(const fsi_registry *r, const mes
 
 static void check_materials(const fsi_registry *r, const mesh *m) {
   const fsi_registry_region_info *e = fsi_registry_region(r, region_named(m, "intima")->tag);
-  EXPECT(e && e->has_material && e->material.E == 2e6 && e->material.nu == 0.45 && e->material.rho == 1.1);
+  EXPECT_TRUE(e && e->has_material && e->material.E == 2e6 && e->material.nu == 0.45 && e->material.rho == 1.1);
   e = fsi_registry_region(r, region_named(m, "media")->tag);
-  EXPECT(e && e->material.E == 4e6 && e->material.nu == 0.3 && e->material.rho == 1.2); /* table defaults */
-  EXPECT(e && e->material.mu == 4e6 / 2.6 && e->from == FSI_REGISTRY_FROM_SECTION);
+  EXPECT_TRUE(e && e->material.E == 4e6 && e->material.nu == 0.3 && e->material.rho == 1.2); /* table defaults */
+  EXPECT_TRUE(e && e->material.mu == 4e6 / 2.6 && e->from == FSI_REGISTRY_FROM_SECTION);
   e = fsi_registry_region(r, region_named(m, "adventitia")->tag);
-  EXPECT(e && e->material.E == 1e6 && e->material.rho == 1.0 && !strcmp(e->name, "adventitia"));
+  EXPECT_TRUE(e && e->material.E == 1e6 && e->material.rho == 1.0 && !strcmp(e->name, "adventitia"));
   e = fsi_registry_region(r, MESH_REGION_FLUID);
-  EXPECT(e && !e->has_material && e->kind == MESH_KIND_FLUID);
+  EXPECT_TRUE(e && !e->has_material && e->kind == MESH_KIND_FLUID);
   wall_material w;
-  EXPECT(fsi_registry_wall_material(r, MESH_REGION_FLUID, &w) == UTIL_ERR_INPUT && has("fluid region"));
-  EXPECT(fsi_registry_wall_material(r, 999, &w) == UTIL_ERR_INPUT && has("region tag 999"));
+  EXPECT_TRUE(fsi_registry_wall_material(r, MESH_REGION_FLUID, &w) == UTIL_ERR_INPUT && has("fluid region"));
+  EXPECT_TRUE(fsi_registry_wall_material(r, 999, &w) == UTIL_ERR_INPUT && has("region tag 999"));
   EXPECT_OK(fsi_registry_wall_material(r, region_named(m, "media")->tag, &w));
-  EXPECT(w.E == 4e6);
-  EXPECT(fsi_registry_region(r, 999) == NULL && fsi_registry_region(r, -1) == NULL);
+  EXPECT_TRUE(w.E == 4e6);
+  EXPECT_TRUE(fsi_registry_region(r, 999) == NULL && fsi_registry_region(r, -1) == NULL);
 }
 
 static void check_conditions(const fsi_registry *r, const mesh *m) {
   const fsi_registry_boundary_info *b = bnd_of(r, m, "outlet_b");
-  EXPECT(b && b->condition == CONFIG_COND_NORMAL_STRESS && b->kind == MESH_KIND_FLUID);
-  EXPECT(b && fsi_registry_pressure(b, 0.0) == 100 && fsi_registry_pressure(b, 7.5) == 100);
+  EXPECT_TRUE(b && b->condition == CONFIG_COND_NORMAL_STRESS && b->kind == MESH_KIND_FLUID);
+  EXPECT_TRUE(b && fsi_registry_pressure(b, 0.0) == 100 && fsi_registry_pressure(b, 7.5) == 100);
   b = bnd_of(r, m, "outlet_a");
-  EXPECT(b && b->condition == CONFIG_COND_TOTAL_PRESSURE && fabs(fsi_registry_pressure(b, 0.005) - 200) < 1e-12);
-  EXPECT(b && fabs(fsi_registry_pressure(b, 0.0025) - 100) < 1e-9 && fsi_registry_pressure(b, 0.02) == 0);
+  EXPECT_TRUE(b && b->condition == CONFIG_COND_TOTAL_PRESSURE && fabs(fsi_registry_pressure(b, 0.005) - 200) < 1e-12);
+  EXPECT_TRUE(b && fabs(fsi_registry_pressure(b, 0.0025) - 100) < 1e-9 && fsi_registry_pressure(b, 0.02) == 0);
   b = bnd_of(r, m, "inlet"); /* [boundary inlet] amplitude over the [inlet] pulse */
-  EXPECT(b && b->condition == CONFIG_COND_NORMAL_STRESS && b->pressure.type == CONFIG_WAVE_PULSE);
-  EXPECT(b && fsi_registry_pressure(b, 0.001) == 2e4 && fsi_registry_pressure(b, 0.003) == 0);
-  EXPECT(b && b->from == (FSI_REGISTRY_FROM_SECTION | FSI_REGISTRY_FROM_DEFAULT));
+  EXPECT_TRUE(b && b->condition == CONFIG_COND_NORMAL_STRESS && b->pressure.type == CONFIG_WAVE_PULSE);
+  EXPECT_TRUE(b && fsi_registry_pressure(b, 0.001) == 2e4 && fsi_registry_pressure(b, 0.003) == 0);
+  EXPECT_TRUE(b && b->from == (FSI_REGISTRY_FROM_SECTION | FSI_REGISTRY_FROM_DEFAULT));
   b = bnd_of(r, m, "wall_inlet");
-  EXPECT(b && b->condition == CONFIG_COND_CLAMPED && b->kind == MESH_KIND_SOLID && fsi_registry_pressure(b, 0) == 0);
-  EXPECT(bnd_of(r, m, "wall_outlet")->condition == CONFIG_COND_CLAMPED);
+  EXPECT_TRUE(b && b->condition == CONFIG_COND_CLAMPED && b->kind == MESH_KIND_SOLID &&
+              fsi_registry_pressure(b, 0) == 0);
+  EXPECT_TRUE(bnd_of(r, m, "wall_outlet")->condition == CONFIG_COND_CLAMPED);
   b = bnd_of(r, m, "outer_wall"); /* default: robin from [wall] robin_stiffness */
-  EXPECT(b && b->condition == CONFIG_COND_ROBIN && b->robin_stiffness == 2e4 && b->robin_damping == 0);
-  EXPECT(fsi_registry_boundary(r, MESH_FACE_INTERFACE) == NULL && fsi_registry_boundary(r, 0) == NULL);
+  EXPECT_TRUE(b && b->condition == CONFIG_COND_ROBIN && b->robin_stiffness == 2e4 && b->robin_damping == 0);
+  EXPECT_TRUE(fsi_registry_boundary(r, MESH_FACE_INTERFACE) == NULL && fsi_registry_boundary(r, 0) == NULL);
 }
 
 /* Every tet and face of the mesh resolves to an entry of its own name and kind. */
@@ -258,8 +243,8 @@ static void check_every_tag(const fsi_registry *r, const mesh *m) {
     const fsi_registry_boundary_info *b = fsi_registry_boundary(r, m->face_tag[i]);
     bad += !b || strcmp(b->name, mesh_boundary_name(m, m->face_tag[i]));
   }
-  EXPECT(bad == 0);
-  EXPECT(fsi_registry_nregion(r) == 4 && fsi_registry_nboundary(r) == 6);
+  EXPECT_TRUE(bad == 0);
+  EXPECT_TRUE(fsi_registry_nregion(r) == 4 && fsi_registry_nboundary(r) == 6);
 }
 
 static void test_build(void) {
@@ -281,8 +266,8 @@ static void test_build(void) {
   EXPECT_OK(config_set(&c, "boundary.outlet_b.pressure=250"));
   EXPECT_OK(config_set(&c, "region.media.poisson=0.4"));
   EXPECT_OK(fsi_registry_build(&c, m.region, m.nregion, m.boundary, m.nboundary, &r));
-  EXPECT(fsi_registry_pressure(bnd_of(&r, &m, "outlet_b"), 1.0) == 250);
-  EXPECT(fsi_registry_region(&r, region_named(&m, "media")->tag)->material.nu == 0.4);
+  EXPECT_TRUE(fsi_registry_pressure(bnd_of(&r, &m, "outlet_b"), 1.0) == 250);
+  EXPECT_TRUE(fsi_registry_region(&r, region_named(&m, "media")->tag)->material.nu == 0.4);
   fsi_registry_free(&r);
   fsi_registry_free(&r); /* idempotent */
   mesh_free(&m);
@@ -346,9 +331,9 @@ static void expect_bad(const mesh *m, const bad_registry *b) {
   fsi_registry r;
   util_error_clear();
   int st = load_and_build("registry_bad.ini", m, &c, &r), before = fails;
-  EXPECT(st == UTIL_ERR_INPUT);
-  for (int k = 0; k < 5 && b->needles[k]; k++) EXPECT(has(b->needles[k]));
-  EXPECT(r.nregion == 0 && r.region == NULL);
+  EXPECT_TRUE(st == UTIL_ERR_INPUT);
+  for (int k = 0; k < 5 && b->needles[k]; k++) EXPECT_TRUE(has(b->needles[k]));
+  EXPECT_TRUE(r.nregion == 0 && r.region == NULL);
   printf("  %-34s -> %.*s\n", b->what, (int)strcspn(util_error_message(), "\n"), util_error_message());
   if (fails > before) fprintf(stderr, "  ^ case '%s' (status %d)\n", b->what, st);
   fsi_registry_free(&r);
@@ -364,36 +349,36 @@ static void test_table_errors(void) {
   const mesh_boundary collar[] = {{8, MESH_KIND_SOLID, 4, "collar"}};
   config_defaults(&c);
   EXPECT_OK(config_set(&c, "boundary.collar.robin_stiffness=1"));
-  EXPECT(fsi_registry_build(&c, reg, 3, collar, 1, &r) == UTIL_ERR_INPUT &&
-         has("[boundary collar] (-s): 'collar' is a group of solid faces without a default condition") &&
-         has("condition = clamped, free or robin"));
+  EXPECT_TRUE(fsi_registry_build(&c, reg, 3, collar, 1, &r) == UTIL_ERR_INPUT &&
+              has("[boundary collar] (-s): 'collar' is a group of solid faces without a default condition") &&
+              has("condition = clamped, free or robin"));
   EXPECT_OK(config_set(&c, "boundary.collar.condition=robin"));
   EXPECT_OK(fsi_registry_build(&c, reg, 3, collar, 1, &r));
-  EXPECT(r.boundary[0].condition == CONFIG_COND_ROBIN && r.boundary[0].robin_stiffness == 1);
+  EXPECT_TRUE(r.boundary[0].condition == CONFIG_COND_ROBIN && r.boundary[0].robin_stiffness == 1);
   const fsi_registry_region_info *a = fsi_registry_region(&r, MESH_REGION_ATHEROMA);
-  EXPECT(a && a->material.E == 5.02e6 && a->material.nu == 0.3 && a->material.rho == 1.2); /* [atheroma] */
+  EXPECT_TRUE(a && a->material.E == 5.02e6 && a->material.nu == 0.3 && a->material.rho == 1.2); /* [atheroma] */
   fsi_registry_free(&r);
   const mesh_boundary solid_inlet[] = {{MESH_FACE_INLET, MESH_KIND_SOLID, 4, "inlet"}};
   config_defaults(&c);
-  EXPECT(fsi_registry_build(&c, reg, 3, solid_inlet, 1, &r) == UTIL_ERR_INPUT &&
-         has("face group 'inlet' (tag 1) is a group of solid faces but its default condition normal_stress is for "
-             "fluid faces"));
+  EXPECT_TRUE(fsi_registry_build(&c, reg, 3, solid_inlet, 1, &r) == UTIL_ERR_INPUT &&
+              has("face group 'inlet' (tag 1) is a group of solid faces but its default condition normal_stress is for "
+                  "fluid faces"));
   config_defaults(&c);
   EXPECT_OK(config_set(&c, "region.wall.young=1e6"));
   EXPECT_OK(config_set(&c, "region.wall0.young=2e6"));
-  EXPECT(fsi_registry_build(&c, reg, 3, NULL, 0, &r) == UTIL_ERR_INPUT &&
-         has("[region wall0] (-s): region 'wall0' already has the section [region wall]"));
+  EXPECT_TRUE(fsi_registry_build(&c, reg, 3, NULL, 0, &r) == UTIL_ERR_INPUT &&
+              has("[region wall0] (-s): region 'wall0' already has the section [region wall]"));
   config_defaults(&c);
   EXPECT_OK(config_set(&c, "region.wall.young=1e6")); /* alias of wall0 */
   EXPECT_OK(fsi_registry_build(&c, reg, 3, NULL, 0, &r));
-  EXPECT(fsi_registry_region(&r, MESH_REGION_WALL)->material.E == 1e6);
+  EXPECT_TRUE(fsi_registry_region(&r, MESH_REGION_WALL)->material.E == 1e6);
   fsi_registry_free(&r);
   const mesh_region plaque[] = {{MESH_REGION_NAMED, MESH_KIND_SOLID, "plaque"}};
   config_defaults(&c);
-  EXPECT(fsi_registry_build(&c, plaque, 1, NULL, 0, &r) == UTIL_ERR_INPUT &&
-         has("solid region 'plaque' (tag 32) has no material: give [region plaque] with young"));
+  EXPECT_TRUE(fsi_registry_build(&c, plaque, 1, NULL, 0, &r) == UTIL_ERR_INPUT &&
+              has("solid region 'plaque' (tag 32) has no material: give [region plaque] with young"));
   const mesh_boundary unknown_kind[] = {{9, MESH_KIND_NONE, 0, "loose"}};
-  EXPECT(fsi_registry_build(&c, plaque + 0, 0, unknown_kind, 1, &r) == UTIL_ERR_INPUT && has("not classified"));
+  EXPECT_TRUE(fsi_registry_build(&c, plaque + 0, 0, unknown_kind, 1, &r) == UTIL_ERR_INPUT && has("not classified"));
   util_error_clear();
 }
 
@@ -406,8 +391,8 @@ static void test_errors(void) {
              "young = 1e6\n[boundary outlet_a]\n[boundary outlet_b]\nwaveform = csv\nfile = no_such_wave.csv\n");
   config c;
   fsi_registry r;
-  EXPECT(load_and_build("registry_bad.ini", &m, &c, &r) == UTIL_ERR_INPUT && has(strerror(ENOENT)) &&
-         has("no_such_wave.csv (registry_bad.ini:17): cannot open the waveform file"));
+  EXPECT_TRUE(load_and_build("registry_bad.ini", &m, &c, &r) == UTIL_ERR_INPUT && has(strerror(ENOENT)) &&
+              has("no_such_wave.csv (registry_bad.ini:17): cannot open the waveform file"));
   mesh_free(&m);
   test_table_errors();
 }
@@ -443,26 +428,27 @@ static int build_tube(const char *const *sets, int nsets, config *c, mesh *m, fs
 }
 
 static void check_tube_defaults(const config *c, const mesh *m, const fsi_registry *r) {
-  EXPECT(r->nregion == 2 && r->nboundary == 5 && c->nregion == 0 && c->nboundary == 0);
+  EXPECT_TRUE(r->nregion == 2 && r->nboundary == 5 && c->nregion == 0 && c->nboundary == 0);
   const fsi_registry_region_info *w = fsi_registry_region(r, MESH_REGION_WALL);
   wall_material legacy;
   EXPECT_OK(wall_material_init(c->wall.young, c->wall.poisson, c->wall.density, &legacy));
-  EXPECT(w && !strcmp(w->name, "wall0") && !memcmp(&w->material, &legacy, sizeof legacy));
-  EXPECT(w && w->material.E == 3e6 && w->material.nu == 0.3 && w->material.rho == 1.2);
-  EXPECT(w && w->from == FSI_REGISTRY_FROM_DEFAULT);
+  EXPECT_TRUE(w && !strcmp(w->name, "wall0") && !memcmp(&w->material, &legacy, sizeof legacy));
+  EXPECT_TRUE(w && w->material.E == 3e6 && w->material.nu == 0.3 && w->material.rho == 1.2);
+  EXPECT_TRUE(w && w->from == FSI_REGISTRY_FROM_DEFAULT);
   const fsi_registry_boundary_info *in = fsi_registry_boundary(r, MESH_FACE_INLET);
-  EXPECT(in && in->condition == CONFIG_COND_NORMAL_STRESS && in->pressure.type == CONFIG_WAVE_PULSE);
+  EXPECT_TRUE(in && in->condition == CONFIG_COND_NORMAL_STRESS && in->pressure.type == CONFIG_WAVE_PULSE);
   int bad = 0; /* the point value p(t) at every step time n dt equals the legacy function */
   for (int n = 0; n <= 40; n++) bad += fsi_registry_pressure(in, n * c->time.dt) != legacy_inlet(c, n * c->time.dt);
-  EXPECT(bad == 0 && fsi_registry_pressure(in, 6 * 5e-4) == 0 && fsi_registry_pressure(in, 5 * 5e-4) == 1.33e4);
+  EXPECT_TRUE(bad == 0 && fsi_registry_pressure(in, 6 * 5e-4) == 0 && fsi_registry_pressure(in, 5 * 5e-4) == 1.33e4);
   /* the solver loads the step average (docs/registry.md "Waveforms"): step 6 = [2.5, 3] ms is loaded, 7 not */
-  EXPECT(fsi_registry_pressure_step(in, 5 * 5e-4, 6 * 5e-4) == 1.33e4 && fsi_registry_pressure_step(in, 6 * 5e-4, 7 * 5e-4) == 0);
+  EXPECT_TRUE(fsi_registry_pressure_step(in, 5 * 5e-4, 6 * 5e-4) == 1.33e4 && fsi_registry_pressure_step(in, 6 * 5e-4, 7 * 5e-4) == 0);
   const fsi_registry_boundary_info *out = fsi_registry_boundary(r, MESH_FACE_OUTLET);
-  EXPECT(out && out->condition == CONFIG_COND_NORMAL_STRESS && fsi_registry_pressure(out, 0.004) == c->outlet.pressure);
-  EXPECT(fsi_registry_boundary(r, MESH_FACE_WALL_INLET)->condition == CONFIG_COND_CLAMPED);
-  EXPECT(fsi_registry_boundary(r, MESH_FACE_WALL_OUTLET)->condition == CONFIG_COND_CLAMPED);
-  EXPECT(fsi_registry_boundary(r, MESH_FACE_OUTER)->condition == CONFIG_COND_FREE); /* robin_* are 0 */
-  EXPECT(!strcmp(m->boundary[4].name, "outer_wall") && m->boundary[4].tag == MESH_FACE_OUTER);
+  EXPECT_TRUE(out && out->condition == CONFIG_COND_NORMAL_STRESS &&
+              fsi_registry_pressure(out, 0.004) == c->outlet.pressure);
+  EXPECT_TRUE(fsi_registry_boundary(r, MESH_FACE_WALL_INLET)->condition == CONFIG_COND_CLAMPED);
+  EXPECT_TRUE(fsi_registry_boundary(r, MESH_FACE_WALL_OUTLET)->condition == CONFIG_COND_CLAMPED);
+  EXPECT_TRUE(fsi_registry_boundary(r, MESH_FACE_OUTER)->condition == CONFIG_COND_FREE); /* robin_* are 0 */
+  EXPECT_TRUE(!strcmp(m->boundary[4].name, "outer_wall") && m->boundary[4].tag == MESH_FACE_OUTER);
 }
 
 static void test_defaults(void) {
@@ -480,39 +466,39 @@ static void test_defaults(void) {
                         "inlet.backflow=1.5", "outlet.backflow=0.5"};
   EXPECT_OK(build_tube(sets, 11, &c, &m, &r));
   const fsi_registry_region_info *w1 = fsi_registry_region(&r, MESH_REGION_WALL + 1);
-  EXPECT(w1 && !strcmp(w1->name, "wall1") && w1->material.E == 5e6 && w1->material.nu == 0.4 && w1->material.rho == 1.2);
-  EXPECT(fsi_registry_region(&r, MESH_REGION_WALL)->material.E == 3e6);
+  EXPECT_TRUE(w1 && !strcmp(w1->name, "wall1") && w1->material.E == 5e6 && w1->material.nu == 0.4 && w1->material.rho == 1.2);
+  EXPECT_TRUE(fsi_registry_region(&r, MESH_REGION_WALL)->material.E == 3e6);
   const fsi_registry_boundary_info *o = fsi_registry_boundary(&r, MESH_FACE_OUTER);
-  EXPECT(o->condition == CONFIG_COND_ROBIN && o->robin_stiffness == 1e4 && o->robin_damping == 3);
+  EXPECT_TRUE(o->condition == CONFIG_COND_ROBIN && o->robin_stiffness == 1e4 && o->robin_damping == 3);
   const fsi_registry_boundary_info *in = fsi_registry_boundary(&r, MESH_FACE_INLET);
-  EXPECT(in->condition == CONFIG_COND_TOTAL_PRESSURE && in->pressure.type == CONFIG_WAVE_SINE2);
-  EXPECT(fsi_registry_pressure(in, 0.001) == legacy_inlet(&c, 0.001) && fsi_registry_pressure(in, 0.0015) > 0);
-  EXPECT(fsi_registry_boundary(&r, MESH_FACE_OUTLET)->condition == CONFIG_COND_TOTAL_PRESSURE);
-  EXPECT(fsi_registry_pressure(fsi_registry_boundary(&r, MESH_FACE_OUTLET), 1) == 50);
+  EXPECT_TRUE(in->condition == CONFIG_COND_TOTAL_PRESSURE && in->pressure.type == CONFIG_WAVE_SINE2);
+  EXPECT_TRUE(fsi_registry_pressure(in, 0.001) == legacy_inlet(&c, 0.001) && fsi_registry_pressure(in, 0.0015) > 0);
+  EXPECT_TRUE(fsi_registry_boundary(&r, MESH_FACE_OUTLET)->condition == CONFIG_COND_TOTAL_PRESSURE);
+  EXPECT_TRUE(fsi_registry_pressure(fsi_registry_boundary(&r, MESH_FACE_OUTLET), 1) == 50);
   /* backflow: the [inlet]/[outlet] defaults; solid groups carry none */
-  EXPECT(in->backflow == 1.5 && fsi_registry_boundary(&r, MESH_FACE_OUTLET)->backflow == 0.5 && o->backflow == 0);
+  EXPECT_TRUE(in->backflow == 1.5 && fsi_registry_boundary(&r, MESH_FACE_OUTLET)->backflow == 0.5 && o->backflow == 0);
   fsi_registry_free(&r);
   EXPECT_OK(config_set(&c, "boundary.outlet.backflow=2")); /* the section overrides the [outlet] default */
   EXPECT_OK(fsi_registry_build(&c, m.region, m.nregion, m.boundary, m.nboundary, &r));
-  EXPECT(fsi_registry_boundary(&r, MESH_FACE_OUTLET)->backflow == 2 && fsi_registry_boundary(&r, MESH_FACE_INLET)->backflow == 1.5);
+  EXPECT_TRUE(fsi_registry_boundary(&r, MESH_FACE_OUTLET)->backflow == 2 && fsi_registry_boundary(&r, MESH_FACE_INLET)->backflow == 1.5);
   fsi_registry_free(&r);
   mesh_free(&m);
   /* [inlet] csv whose file is missing: the message names [inlet] file */
   const char *csv[] = {"inlet.type=csv", "inlet.file=/no/such/inlet.csv"};
-  EXPECT(build_tube(csv, 2, &c, &m, &r) == UTIL_ERR_INPUT && has("[inlet] file = /no/such/inlet.csv") &&
-         has(strerror(ENOENT)));
+  EXPECT_TRUE(build_tube(csv, 2, &c, &m, &r) == UTIL_ERR_INPUT && has("[inlet] file = /no/such/inlet.csv") &&
+              has(strerror(ENOENT)));
   mesh_free(&m);
   /* a list one value short for wall2 (config_validate rejects it for a tube; a Gmsh mesh may have it) */
   const char *three[] = {"mesh.wall_thickness=0.03,0.03,0.04", "wall.young=3e6,5e6,4e6"};
   EXPECT_OK(build_tube(three, 2, &c, &m, &r));
   fsi_registry_free(&r);
   c.wall.n_young = 2;
-  EXPECT(fsi_registry_build(&c, m.region, m.nregion, m.boundary, m.nboundary, &r) == UTIL_ERR_INPUT &&
-         has("wall layer 2 (region wall2) has no [wall] young value (2 given)") && has("young in [region wall2]"));
+  EXPECT_TRUE(fsi_registry_build(&c, m.region, m.nregion, m.boundary, m.nboundary, &r) == UTIL_ERR_INPUT &&
+              has("wall layer 2 (region wall2) has no [wall] young value (2 given)") && has("young in [region wall2]"));
   EXPECT_OK(config_set(&c, "region.wall2.young=7e6")); /* ... unless the section gives it */
   EXPECT_OK(fsi_registry_build(&c, m.region, m.nregion, m.boundary, m.nboundary, &r));
-  EXPECT(fsi_registry_region(&r, MESH_REGION_WALL + 2)->material.E == 7e6);
-  EXPECT(fsi_registry_region(&r, MESH_REGION_WALL + 2)->from == (FSI_REGISTRY_FROM_SECTION | FSI_REGISTRY_FROM_DEFAULT));
+  EXPECT_TRUE(fsi_registry_region(&r, MESH_REGION_WALL + 2)->material.E == 7e6);
+  EXPECT_TRUE(fsi_registry_region(&r, MESH_REGION_WALL + 2)->from == (FSI_REGISTRY_FROM_SECTION | FSI_REGISTRY_FROM_DEFAULT));
   fsi_registry_free(&r);
   mesh_free(&m);
 }
@@ -523,37 +509,37 @@ static void test_waveform(void) {
   fsi_waveform w;
   fsi_waveform_params p = {.type = CONFIG_WAVE_CONSTANT, .value = 42};
   EXPECT_OK(fsi_waveform_init(&p, &w));
-  EXPECT(fsi_waveform_eval(&w, -1) == 42 && fsi_waveform_eval(&w, 1e9) == 42);
+  EXPECT_TRUE(fsi_waveform_eval(&w, -1) == 42 && fsi_waveform_eval(&w, 1e9) == 42);
   p = (fsi_waveform_params){.type = CONFIG_WAVE_PULSE, .amplitude = 7, .duration = 0.003};
   EXPECT_OK(fsi_waveform_init(&p, &w));
-  EXPECT(fsi_waveform_eval(&w, 0) == 7 && fsi_waveform_eval(&w, 0.0029) == 7);
-  EXPECT(fsi_waveform_eval(&w, 0.003) == 0 && fsi_waveform_eval(&w, 6 * 5e-4) == 0); /* t = n dt = duration: off */
+  EXPECT_TRUE(fsi_waveform_eval(&w, 0) == 7 && fsi_waveform_eval(&w, 0.0029) == 7);
+  EXPECT_TRUE(fsi_waveform_eval(&w, 0.003) == 0 && fsi_waveform_eval(&w, 6 * 5e-4) == 0); /* t = n dt = duration: off */
   p = (fsi_waveform_params){.type = CONFIG_WAVE_SINE2, .amplitude = 4, .duration = 2};
   EXPECT_OK(fsi_waveform_init(&p, &w));
-  EXPECT(fsi_waveform_eval(&w, 0) == 0 && fabs(fsi_waveform_eval(&w, 1) - 4) < 1e-15 &&
-         fabs(fsi_waveform_eval(&w, 0.5) - 2) < 1e-14 && fsi_waveform_eval(&w, 2) == 0 && fsi_waveform_eval(&w, 3) == 0);
+  EXPECT_TRUE(fsi_waveform_eval(&w, 0) == 0 && fabs(fsi_waveform_eval(&w, 1) - 4) < 1e-15 &&
+              fabs(fsi_waveform_eval(&w, 0.5) - 2) < 1e-14 && fsi_waveform_eval(&w, 2) == 0 && fsi_waveform_eval(&w, 3) == 0);
   write_file("registry_wave.csv", "time,pressure\n0,0\n0.5,10\n# comment\n\n1.0,4\n");
   p = (fsi_waveform_params){.type = CONFIG_WAVE_CSV, .file = "registry_wave.csv"};
   EXPECT_OK(fsi_waveform_init(&p, &w));
-  EXPECT(w.n == 3 && fsi_waveform_eval(&w, 0.25) == 5 && fsi_waveform_eval(&w, 0.75) == 7);
-  EXPECT(fsi_waveform_eval(&w, -1) == 0 && fsi_waveform_eval(&w, 2) == 4); /* held */
+  EXPECT_TRUE(w.n == 3 && fsi_waveform_eval(&w, 0.25) == 5 && fsi_waveform_eval(&w, 0.75) == 7);
+  EXPECT_TRUE(fsi_waveform_eval(&w, -1) == 0 && fsi_waveform_eval(&w, 2) == 4); /* held */
   fsi_waveform_free(&w);
-  EXPECT(w.t == NULL && w.n == 0);
+  EXPECT_TRUE(w.t == NULL && w.n == 0);
   p.periodic = 1;
   EXPECT_OK(fsi_waveform_init(&p, &w));
-  EXPECT(fabs(fsi_waveform_eval(&w, 1.25) - 5) < 1e-12 && fabs(fsi_waveform_eval(&w, -0.25) - 7) < 1e-12);
+  EXPECT_TRUE(fabs(fsi_waveform_eval(&w, 1.25) - 5) < 1e-12 && fabs(fsi_waveform_eval(&w, -0.25) - 7) < 1e-12);
   fsi_waveform_free(&w);
   write_file("registry_wave.csv", "time,pressure\n0,0\n0.5,1\n0.5,2\n");
-  EXPECT(fsi_waveform_init(&p, &w) == UTIL_ERR_INPUT && has("registry_wave.csv:4: time 0.5 does not increase"));
+  EXPECT_TRUE(fsi_waveform_init(&p, &w) == UTIL_ERR_INPUT && has("registry_wave.csv:4: time 0.5 does not increase"));
   write_file("registry_wave.csv", "time,pressure\n0,0\n0.5;1\n");
-  EXPECT(fsi_waveform_init(&p, &w) == UTIL_ERR_INPUT && has("registry_wave.csv:3: expected 'time,pressure'"));
+  EXPECT_TRUE(fsi_waveform_init(&p, &w) == UTIL_ERR_INPUT && has("registry_wave.csv:3: expected 'time,pressure'"));
   write_file("registry_wave.csv", "time,pressure\n0,0\n");
-  EXPECT(fsi_waveform_init(&p, &w) == UTIL_ERR_INPUT && has("has 1 rows; need >= 2") && w.t == NULL);
+  EXPECT_TRUE(fsi_waveform_init(&p, &w) == UTIL_ERR_INPUT && has("has 1 rows; need >= 2") && w.t == NULL);
   p.file = "no_such.csv", p.origin = "[boundary x] file = no_such.csv";
-  EXPECT(fsi_waveform_init(&p, &w) == UTIL_ERR_IO && has("[boundary x] file = no_such.csv: cannot open") &&
-         has(strerror(ENOENT)));
+  EXPECT_TRUE(fsi_waveform_init(&p, &w) == UTIL_ERR_IO && has("[boundary x] file = no_such.csv: cannot open") &&
+              has(strerror(ENOENT)));
   p.type = 9;
-  EXPECT(fsi_waveform_init(&p, &w) == UTIL_ERR_INPUT && has("unknown waveform type 9"));
+  EXPECT_TRUE(fsi_waveform_init(&p, &w) == UTIL_ERR_INPUT && has("unknown waveform type 9"));
   util_error_clear();
 }
 
