@@ -15,6 +15,7 @@
 #include "solver/solver.h"
 #include "util/util.h"
 #include "lamina_test.h"
+#include "fsi_fixture.h" /* begin, end, step: the time-stepping fixture */
 
 
 static const char *FIELD[FSI_NFIELDS] = {"u", "p", "d_s", "lambda", "d_f"};
@@ -128,25 +129,6 @@ static void test_fd(void) {
   solver_free(&sv);
   fsi_state_free(&S);
   fsi_problem_free(&P);
-}
-
-/* ---- time stepping helper ------------------------------------------------------------------------ */
-/* The state and solver of the problem a test steps (one problem at a time). */
-static fsi_state S;
-static solver SV;
-static void begin(fsi_problem *P) {
-  CHECK(fsi_state_create(P, &S));
-  CHECK(solver_create(P, &SV));
-}
-static void end(fsi_problem *P) {
-  solver_free(&SV);
-  fsi_state_free(&S);
-  fsi_problem_free(P);
-}
-static void step(fsi_problem *P, int n, solver_newton_result *nr) {
-  EXPECT(S.step == n - 1, "step %d after step %lld", n, (long long)S.step);
-  CHECK(solver_step(&SV, &S, nr));
-  (void)P;
 }
 
 /* ---- 2. Newton ---------------------------------------------------------------------------------- */

@@ -21,6 +21,7 @@
 #include "solver/solver.h"
 #include "util/util.h"
 #include "lamina_test.h"
+#include "fsi_fixture.h" /* begin, end: the state S and solver SV of the problem */
 #include "test_must.h"
 
 
@@ -33,19 +34,6 @@ static void small_config(config *c, int n_axial, int nextra, const char *const *
   int n = 8;
   for (int k = 0; k < nextra && n < 20; k++) sets[n++] = extra[k];
   CHECK(config_init(NULL, n, sets, c));
-}
-
-/* The state and solver of the problem a test uses (one problem at a time). */
-static fsi_state S;
-static solver SV;
-static void begin(fsi_problem *P) {
-  CHECK(fsi_state_create(P, &S));
-  CHECK(solver_create(P, &SV));
-}
-static void end(fsi_problem *P) {
-  solver_free(&SV);
-  fsi_state_free(&S);
-  fsi_problem_free(P);
 }
 
 /* d_s history level n = a (x, y, 0) at every owned wall node, v = 0; everything else zero. */
