@@ -10,3 +10,13 @@ if(TARGET lamina_fsi AND EXISTS ${CMAKE_SOURCE_DIR}/fsi/post.h)
   lamina_test(NAME post_wss_poiseuille EXE test_post RANKS 1 ARGS wss)
   lamina_test(NAME post_wss_poiseuille_np2 EXE test_post RANKS 2 ARGS wss partition.method=block)
 endif()
+# WSS of a solved Poiseuille flow (not interpolated): a rigid short tube driven by a constant pressure
+# difference to the steady state with 16, 24 and 40 facets; 4 mu Q / (pi R^3) within 1 % at 40,
+# the error decreasing (tests/post/check_wss_solve.py).
+if(TARGET lamina)
+  add_test(NAME post_wss_solve_np2 COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/post/check_wss_solve.py
+           $<TARGET_FILE:lamina> ${CMAKE_SOURCE_DIR}/data/tube.ini 2 16 24 40)
+  set_tests_properties(post_wss_solve_np2 PROPERTIES ENVIRONMENT
+    "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1"
+    WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR} PROCESSORS 2 TIMEOUT 1500)
+endif()
