@@ -450,9 +450,10 @@ static int la_mat_missing_entry(la_mat a, int row, int ncols, const int *cols) {
   return UTIL_ERROR(UTIL_ERR_LIBRARY, "la_mat_sum_block: Epetra SumIntoGlobalValues failed on row %d", row);
 }
 
-/* Owned row lrow += rv at the local columns clid[perm[0..n)] (sorted ascending, no -1): one merge walk
- * over the row's sorted local column indices, O(row length + n), instead of one global-to-local lookup and
- * one binary search per entry. Returns the position in perm of a column not in the row, or -1. */
+/* Owned row lrow += rv at the local columns clid[perm[0..n)] (sorted ascending, no -1): a forward walk
+ * over the row's sorted local column indices, one step for the next component of a node and a binary
+ * search for the jump to the next node, instead of one global-to-local lookup and one binary search per
+ * entry. Returns the position in perm of a column not in the row, or -1. */
 static int la_row_merge_sum(Epetra_CrsMatrix *A, int lrow, int n, const int *clid, const int *perm,
                             const double *rv) {
   int len = 0, *idx = nullptr;
@@ -461,7 +462,10 @@ static int la_row_merge_sum(Epetra_CrsMatrix *A, int lrow, int n, const int *cli
   int k = 0;
   for (int jj = 0; jj < n; jj++) {
     const int j = perm[jj], c = clid[j];
-    while (k < len && idx[k] < c) k++;
+    if (k < len && idx[k] < c) {
+      if (k + 1 < len && idx[k + 1] >= c) k++; /* the next column of a node's run */
+      else k = (int)(std::lower_bound(idx + k + 1, idx + len, c) - idx); /* a jump to the next node */
+    }
     if (k == len || idx[k] != c) return jj;
     v[k] += rv[j];
   }
