@@ -88,10 +88,14 @@ static int block_prec(const facsi *fc, la_mat a, const facsi_block_params *b, co
 
 /* Cholesky factor of S (k = 0) or G (scalar_components = 3, k = 1): the exact block solve on 1 rank and,
  * gathered to rank 0, on several (la_chol_create; docs/facsi.md "Cholesky block solves"). */
+/* Cholesky sub-solver of S (k = 0) or G (k = 1): gathered on rank 0 (FACSI_SOLVER_CHOLESKY, exact) or
+ * of each rank's owned block (FACSI_SOLVER_CHOLESKY_LOCAL: block Jacobi, core/la/la_chol.h). */
+static int is_cholesky(int solver) { return solver == FACSI_SOLVER_CHOLESKY || solver == FACSI_SOLVER_CHOLESKY_LOCAL; }
 static int chol_block(facsi *fc, la_mat a, int scalar_components, int k, la_chol **out) {
   la_chol_params p;
   la_chol_params_default(&p);
   p.scalar_components = scalar_components;
+  p.local = (k ? fc->prm.geometry.solver : fc->prm.structure.solver) == FACSI_SOLVER_CHOLESKY_LOCAL;
   UTIL_CHECK(la_chol_create(a, &p, out));
   la_chol_stats s;
   la_chol_get_stats(*out, &s);
@@ -115,7 +119,7 @@ int facsi_update_structure(facsi *fc) {
   if (fc->ps) la_prec_destroy(&fc->ps);
   la_chol_destroy(&fc->cs);
   double t0 = util_wtime();
-  if (fc->prm.structure.solver == FACSI_SOLVER_CHOLESKY)
+  if (is_cholesky(fc->prm.structure.solver))
     UTIL_CHECK(chol_block(fc, fc->sys.block[FACSI_BLK_S], 0, 0, &fc->cs));
   else
     UTIL_CHECK(block_prec(fc, fc->sys.block[FACSI_BLK_S], &fc->prm.structure, fc->sys.structure_coords, "structure",
@@ -132,7 +136,7 @@ static int facsi_init(facsi *fc) {
   UTIL_CHECK(la_vec_create(s->field_map[FACSI_U], &fc->Dinv));
   UTIL_CHECK(facsi_update_structure(fc));
   double t0 = util_wtime();
-  if (fc->prm.geometry.solver == FACSI_SOLVER_CHOLESKY)
+  if (is_cholesky(fc->prm.geometry.solver))
     UTIL_CHECK(chol_block(fc, s->block[FACSI_BLK_G], 3, 1, &fc->cg));
   else
     UTIL_CHECK(block_prec(fc, s->block[FACSI_BLK_G], &fc->prm.geometry, NULL, "geometry", &fc->pg));
@@ -148,7 +152,7 @@ int facsi_create(const facsi_system *sys, const facsi_params *prm, facsi **out) 
   if (prm->fluid < 0 || prm->fluid > FACSI_FLUID_EXACT)
     return UTIL_ERROR(UTIL_ERR_INPUT, "facsi: fluid approximation %d unknown (0 SIMPLE, 1 SIMPLEC, 2 exact)",
                       prm->fluid);
-  if (prm->momentum.solver == FACSI_SOLVER_CHOLESKY || prm->schur.solver == FACSI_SOLVER_CHOLESKY)
+  if (is_cholesky(prm->momentum.solver) || is_cholesky(prm->schur.solver))
     return UTIL_ERROR(UTIL_ERR_INPUT, "[facsi] momentum_solver / schur_solver = cholesky: a Cholesky factorisation needs a "
                                       "symmetric positive definite block; allowed for structure and geometry only");
   facsi *fc = util_calloc(1, sizeof *fc);

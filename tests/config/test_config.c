@@ -64,7 +64,7 @@ static void test_defaults(void) {
   EXPECT(c.mesh.n_wall_layers == 1 && c.mesh.wall_thickness[0] == 0.1);
   EXPECT(c.mesh.n_circ == 16 && c.mesh.n_axial == 20 && c.mesh.n_radial_lumen == 3);
   EXPECT(c.mesh.n_radial_layer == 2 && c.mesh.refinement == 1 && !c.mesh.stats);
-  EXPECT(c.partition.method == CONFIG_PARTITION_METIS && c.partition.imbalance == 1.05);
+  EXPECT(c.partition.method == CONFIG_PARTITION_METIS && c.partition.imbalance == 1.01);
   EXPECT(c.fluid.density == 1.0 && c.fluid.viscosity == 0.03);
   EXPECT(c.wall.density == 1.2 && c.wall.young == 3e6 && c.wall.poisson == 0.3);
   EXPECT(c.wall.robin_stiffness == 0 && c.wall.robin_damping == 0);

@@ -82,12 +82,41 @@ static double rel_diff(la_vec a, la_vec b, la_vec tmp) {
 }
 
 /* 1. Exactness of FaCSI with exact sub-solves: S and G by the direct solver (sg = FACSI_SOLVER_EXACT) or by
- * their Cholesky factors (FACSI_SOLVER_CHOLESKY), the fluid saddle point exact. */
+ * their Cholesky factors (FACSI_SOLVER_CHOLESKY, and FACSI_SOLVER_CHOLESKY_LOCAL on 1 rank, where the owned
+ * block is the whole block), the fluid saddle point exact. On more ranks FACSI_SOLVER_CHOLESKY_LOCAL is block
+ * Jacobi: test_local_not_exact checks that it is not exact there (the local path is taken). */
+static const char *sg_name(int sg) {
+  return sg == FACSI_SOLVER_CHOLESKY ? "Cholesky (CHOLMOD)"
+         : sg == FACSI_SOLVER_CHOLESKY_LOCAL ? "Cholesky of the owned blocks (CHOLMOD)"
+                                             : "the direct solver";
+}
+static void test_local_not_exact(fsi_problem *P, la_vec x, la_vec y, la_vec r) {
+  facsi_params prm;
+  facsi_params_default(&prm);
+  prm.structure.solver = prm.geometry.solver = FACSI_SOLVER_CHOLESKY_LOCAL;
+  prm.fluid = FACSI_FLUID_EXACT;
+  facsi *fc;
+  CHECK(facsi_create(&SYS, &prm, &fc));
+  CHECK(facsi_update(fc));
+  const double one[FSI_NFIELDS] = {1, 1, 1, 1, 1};
+  fill_random(P, x, one, 7);
+  CHECK(facsi_apply(fc, x, y));
+  CHECK(facsi_block_apply(fc, y, r));
+  CHECK(la_vec_axpby(r, -1.0, x, 1.0));
+  double nr[FSI_NFIELDS], nx;
+  field_norms(P, r, nr);
+  TEST_MUST(la_vec_norm2(x, &nx));
+  util_log(UTIL_LOG_INFO, "block Jacobi Cholesky on %d ranks: |r_d_f| / |x| = %.3e (not exact)", util_size(),
+           nr[FSI_DF] / nx);
+  EXPECT(nr[FSI_DF] / nx > 1e-8, "cholesky_local on %d ranks is exact on the d_f rows (%.3e): not block Jacobi",
+         util_size(), nr[FSI_DF] / nx);
+  facsi_destroy(&fc);
+}
 static void test_exactness(fsi_problem *P, la_vec x, la_vec y, la_vec r, int sg) {
   facsi_params prm;
   facsi_params_default(&prm);
   prm.structure.solver = prm.geometry.solver = sg;
-  util_log(UTIL_LOG_INFO, "exactness with S and G by %s", sg == FACSI_SOLVER_CHOLESKY ? "Cholesky (CHOLMOD)" : "the direct solver");
+  util_log(UTIL_LOG_INFO, "exactness with S and G by %s", sg_name(sg));
   prm.fluid = FACSI_FLUID_EXACT;
   facsi *fc;
   CHECK(facsi_create(&SYS, &prm, &fc));
@@ -288,6 +317,8 @@ static int run(const char *out) {
   double t0 = util_wtime();
   test_exactness(&P, x, y, r, FACSI_SOLVER_EXACT);
   test_exactness(&P, x, y, r, FACSI_SOLVER_CHOLESKY);
+  if (util_size() == 1) test_exactness(&P, x, y, r, FACSI_SOLVER_CHOLESKY_LOCAL);
+  else test_local_not_exact(&P, x, y, r);
   double t1 = util_wtime();
   test_block_apply(&P, x, y, r);
   double t2 = util_wtime();

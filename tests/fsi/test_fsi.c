@@ -175,7 +175,10 @@ static void test_newton(void) {
 /* ---- 3. 1 vs 2 ranks ---------------------------------------------------------------------------- */
 static void test_norms(const char *out) {
   config c;
-  small_config(&c, NULL, NULL);
+  /* fixed GMRES tolerance, a Jacobian at every iterate: the comparison below (1e-8) is of the parallel
+   * assembly and solve, tighter than the Newton tolerance the adaptive forcing term and the chord step
+   * stop at (they leave 1 vs 2 ranks 4.4e-7 apart in u, within newton.reltol = 1e-6) */
+  small_config(&c, "solver.eisenstat_walker=false", "newton.chord_last=false");
   static fsi_problem P;
   CHECK(fsi_problem_create(&c, &P));
   begin(&P);

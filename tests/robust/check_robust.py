@@ -11,7 +11,8 @@ retry   a forced failure (a soft wall, wall.young = 1.2e5, on the short tube, 1 
         stagnates at step 11, the step is retried with a cut time step and the run completes; retries/dt/
         substeps are counted in steps.csv, failed attempts are in newton.csv, times are exactly n time.dt;
         a restart from the checkpoint of the cut step (cut level active) reproduces the following steps.
-ranks   the 120-tet tube on 8 ranks: a clean run (ML's empty-rank fallback) within the ctest timeout.
+ranks   the 120-tet tube on 8 ranks (partition.imbalance = 2, so that a rank owns no rows of a field): a clean
+        run (ML's empty-rank fallback) within the ctest timeout.
 keys    the retry keys (docs/running.md "Robust solves") on the forced failure of `retry` (1 rank):
         time.max_cuts = 0 stops at step 11 with the documented message (exit 1, "time.dt/1, the smallest
         allowed", 10 steps in steps.csv, the checkpoint of step 10); newton.stagnation = 0 with it runs the
@@ -233,7 +234,9 @@ def soak():
 def ranks():
     out = "robust_ranks"
     shutil.rmtree(out, ignore_errors=True)
-    rc, log = run(8, out, ["-s", "mesh.n_axial=1", "-s", "time.end=1e-3"], timeout=55)
+    # partition.imbalance = 2 (the loosest allowed): with the balanced node ownership and the default 1.01 every
+    # rank owns rows of every field, and the test needs a rank that owns none of one
+    rc, log = run(8, out, ["-s", "mesh.n_axial=1", "-s", "time.end=1e-3", "-s", "partition.imbalance=2"], timeout=55)
     ok_msg = re.search(r"ranks is too many for this mesh", log)
     expect(rc == 0 or ok_msg, "8 ranks on the 120-tet tube: exit %d without the ranks message: %s" % (rc, log[-600:]))
     if rc == 0:
