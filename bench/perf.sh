@@ -30,7 +30,7 @@ for lev in $levels; do
   for np in $ranks; do
     for cfg in $configs; do
       dir="$out/r${lev}_np${np}_${cfg}"
-      rm -rf "$dir"
+      rm -rf "$dir" "$dir.rss" # time -a appends: a stale .rss would double bytes/DoF
       extra=()
       [ "$cfg" = before ] && extra=("${BEFORE[@]}")
       cmd="${launch//\{n\}/$np}"

@@ -150,12 +150,10 @@ const char *solver_field_rows(int f) {
 /* Eisenstat-Walker choice 2: eta_k = gamma (|R_k|/|R_k-1|)^alpha, gamma = 0.9, alpha = 2, with the
  * safeguard eta_k = max(eta_k, gamma eta_k-1^alpha) when gamma eta_k-1^alpha > 0.1; eta_0 = 0.1. Norms: 2-norm
  * of the monolithic residual (the norm GMRES reduces). Then the oversolving safeguard of Kelley (Iterative
- * Methods for Linear and Nonlinear Equations, SIAM 1995, eq. 6.20), eta_k = max(eta_k, c rho_target /
- * rho_k): a correction need not reduce the residual further than to a fraction c of the Newton target (rho:
- * the scaled residual of the convergence test, docs/running.md "Newton"). Kelley's c = 0.5 assumes GMRES
- * reduces the norm of the test; it reduces the 2-norm, and the scaled max norm can fall by less (refinement 3:
- * a 2-norm reduction of 2.2e-3 took rho from 1.1e-5 to 1.25e-7, 1.5x the target), so c = 0.1. Limited to
- * [rtol, 0.1]. `fixed` (a retried step, solver.fixed_forcing) uses solver.rtol throughout. */
+ * Methods for Linear and Nonlinear Equations, SIAM 1995, eq. 6.20), eta_k = max(eta_k, 0.5 rho_target /
+ * rho_k): a correction need not reduce the residual further than to half the Newton target (rho: the scaled
+ * residual of the convergence test, docs/running.md "Newton"). Limited to [rtol, 0.1]. `fixed` (a retried
+ * step, solver.fixed_forcing) uses solver.rtol throughout. */
 static double forcing_term(const config_solver *s, int fixed, int k, double r2, double r2_prev, double eta_prev,
                            double rho, double rho_target) {
   const double gamma = 0.9, alpha = 2.0, eta_max = 0.1;
@@ -166,8 +164,7 @@ static double forcing_term(const config_solver *s, int fixed, int k, double r2, 
     double safe = gamma * pow(eta_prev, alpha);
     if (safe > 0.1 && safe > eta) eta = safe;
   }
-  const double c = 0.1;
-  if (rho > 0 && c * rho_target / rho > eta) eta = c * rho_target / rho;
+  if (rho > 0 && 0.5 * rho_target / rho > eta) eta = 0.5 * rho_target / rho;
   if (eta > eta_max) eta = eta_max;
   if (eta < s->rtol) eta = s->rtol;
   return eta;
