@@ -90,33 +90,13 @@ static const char *sg_name(int sg) {
          : sg == FACSI_SOLVER_CHOLESKY_LOCAL ? "Cholesky of the owned blocks (CHOLMOD)"
                                              : "the direct solver";
 }
-static void test_local_not_exact(fsi_problem *P, la_vec x, la_vec y, la_vec r) {
-  facsi_params prm;
-  facsi_params_default(&prm);
-  prm.structure.solver = prm.geometry.solver = FACSI_SOLVER_CHOLESKY_LOCAL;
-  prm.fluid = FACSI_FLUID_EXACT;
-  facsi *fc;
-  CHECK(facsi_create(&SYS, &prm, &fc));
-  CHECK(facsi_update(fc));
-  const double one[FSI_NFIELDS] = {1, 1, 1, 1, 1};
-  fill_random(P, x, one, 7);
-  CHECK(facsi_apply(fc, x, y));
-  CHECK(facsi_block_apply(fc, y, r));
-  CHECK(la_vec_axpby(r, -1.0, x, 1.0));
-  double nr[FSI_NFIELDS], nx;
-  field_norms(P, r, nr);
-  TEST_MUST(la_vec_norm2(x, &nx));
-  util_log(UTIL_LOG_INFO, "block Jacobi Cholesky on %d ranks: |r_d_f| / |x| = %.3e (not exact)", util_size(),
-           nr[FSI_DF] / nx);
-  EXPECT(nr[FSI_DF] / nx > 1e-8, "cholesky_local on %d ranks is exact on the d_f rows (%.3e): not block Jacobi",
-         util_size(), nr[FSI_DF] / nx);
-  facsi_destroy(&fc);
-}
-static void test_exactness(fsi_problem *P, la_vec x, la_vec y, la_vec r, int sg) {
+/* FaCSI with S and G by sg and the fluid saddle point exact, applied to a random x: r = J P^-1 x - x, its
+ * field norms nr and |x|; returns the preconditioner (the caller destroys it). */
+static facsi *exactness_residual(fsi_problem *P, la_vec x, la_vec y, la_vec r, int sg, double nr[FSI_NFIELDS],
+                                 double *nx) {
   facsi_params prm;
   facsi_params_default(&prm);
   prm.structure.solver = prm.geometry.solver = sg;
-  util_log(UTIL_LOG_INFO, "exactness with S and G by %s", sg_name(sg));
   prm.fluid = FACSI_FLUID_EXACT;
   facsi *fc;
   CHECK(facsi_create(&SYS, &prm, &fc));
@@ -126,9 +106,23 @@ static void test_exactness(fsi_problem *P, la_vec x, la_vec y, la_vec r, int sg)
   CHECK(facsi_apply(fc, x, y));
   CHECK(facsi_block_apply(fc, y, r));
   CHECK(la_vec_axpby(r, -1.0, x, 1.0)); /* r = J P^-1 x - x */
-  double nr[FSI_NFIELDS], nx;
   field_norms(P, r, nr);
-  TEST_MUST(la_vec_norm2(x, &nx));
+  TEST_MUST(la_vec_norm2(x, nx));
+  return fc;
+}
+static void test_local_not_exact(fsi_problem *P, la_vec x, la_vec y, la_vec r) {
+  double nr[FSI_NFIELDS], nx;
+  facsi *fc = exactness_residual(P, x, y, r, FACSI_SOLVER_CHOLESKY_LOCAL, nr, &nx);
+  util_log(UTIL_LOG_INFO, "block Jacobi Cholesky on %d ranks: |r_d_f| / |x| = %.3e (not exact)", util_size(),
+           nr[FSI_DF] / nx);
+  EXPECT(nr[FSI_DF] / nx > 1e-8, "cholesky_local on %d ranks is exact on the d_f rows (%.3e): not block Jacobi",
+         util_size(), nr[FSI_DF] / nx);
+  facsi_destroy(&fc);
+}
+static void test_exactness(fsi_problem *P, la_vec x, la_vec y, la_vec r, int sg) {
+  util_log(UTIL_LOG_INFO, "exactness with S and G by %s", sg_name(sg));
+  double nr[FSI_NFIELDS], nx;
+  facsi *fc = exactness_residual(P, x, y, r, sg, nr, &nx);
   for (int f = 0; f < FSI_NFIELDS; f++) {
     util_log(UTIL_LOG_INFO, "exactness: |r_%s| / |x| = %.3e%s", FIELD[f], nr[f] / nx,
              f == FSI_DS ? "  (wall row: the dropped C1s_t block)" : "");
