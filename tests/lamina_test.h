@@ -54,6 +54,13 @@ static int fails = 0;
     }                                                                              \
   } while (0)
 
+/* The source tree: $LAMINA_SOURCE_DIR (set for every test by tests/CMakeLists.txt), else `fallback`
+ * (the source root seen from the test's working directory). */
+static inline const char *lamina_test_src_dir(const char *fallback) {
+  const char *s = getenv("LAMINA_SOURCE_DIR");
+  return s ? s : fallback;
+}
+
 static inline int lamina_test_compare_files(const char *a, const char *b, int min_values, double rtol) {
   FILE *fa = fopen(a, "r"), *fb = fopen(b, "r");
   if (!fa || !fb) {

@@ -23,10 +23,7 @@
 #define M_PI 3.14159265358979323846
 #endif
 
-static const char *src_dir(void) {
-  const char *s = getenv("LAMINA_SOURCE_DIR");
-  return s ? s : "..";
-}
+static const char *src_dir(void) { return lamina_test_src_dir(".."); }
 
 static double radius_xy(const double *x) { return sqrt(x[0] * x[0] + x[1] * x[1]); }
 

@@ -31,10 +31,7 @@
 /* Geometry of tests/registry/tube3.geo. */
 static const double R = 0.3, TH1 = 0.03, TH2 = 0.05, TH3 = 0.04, L = 0.6;
 
-static const char *src_dir(void) {
-  const char *s = getenv("LAMINA_SOURCE_DIR");
-  return s ? s : "../..";
-}
+static const char *src_dir(void) { return lamina_test_src_dir("../.."); }
 
 static void write_file(const char *path, const char *text) {
   FILE *f = fopen(path, "w");
