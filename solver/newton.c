@@ -426,7 +426,7 @@ static int newton_correction(solver *s, int k, la_vec X, la_vec R, la_vec dX, do
   fsi_problem *P = s->P;
   double t0 = util_wtime();
   if (newton_chord(s, k, res, *assembled)) {
-    res->chords++, *assembled = 0;
+    *assembled = 0; /* a chord step: iterations - jacobians counts them */
     util_log(UTIL_LOG_DEBUG, "Newton %d: chord step (Jacobian of iteration %d reused)", k, k - 1);
   } else {
     UTIL_CHECK(fsi_assemble(P, X, NULL, 1));

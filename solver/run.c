@@ -463,7 +463,6 @@ static void run_sum(solver_newton_result *a, const solver_newton_result *nr, int
   a->iterations += nr->iterations;
   a->linear_iterations += nr->linear_iterations;
   a->jacobians += nr->jacobians;
-  a->chords += nr->chords;
   a->rfinal = nr->rfinal;
   a->assembly_seconds += nr->assembly_seconds, a->solve_seconds += nr->solve_seconds;
   a->prec_setup_seconds += nr->prec_setup_seconds, a->gmres_seconds += nr->gmres_seconds;

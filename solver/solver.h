@@ -55,7 +55,6 @@ typedef struct solver_newton_result {
   int linear_iterations;    /* sum of gmres_its */
   double prec_setup_seconds, gmres_seconds; /* sums */
   int jacobians;            /* Jacobian assemblies (one per correction: none at the converged iterate) */
-  int chords;               /* corrections that reused the previous Jacobian (newton.chord_last) */
   /* on failure: the cause, and the field, owned row and coordinates of the worst scaled residual */
   int failure;              /* SOLVER_FAIL_* */
   int worst_field, worst_comp;
