@@ -10,6 +10,7 @@
  * FaCSI drops C1s_t; the rest is lower block-triangular in (structure, geometry, fluid+lambda). */
 #include "facsi.h"
 
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -37,9 +38,10 @@ struct facsi {
   la_direct up_direct;
   la_vec up_b, up_x, up_r, up_d;
   facsi_stats st;
-  /* reuse: GMRES iterations of the first solve after the last fresh build (0 = none yet), of the last
-   * solve, and whether the next update must rebuild */
-  int ref_its, last_its, stale;
+  /* reuse: GMRES iterations per decade of residual reduction of the first solve after the last fresh
+   * build (< 0 = none yet) and of the last solve, and whether the next update must rebuild */
+  double ref_rate, last_rate;
+  int stale;
 };
 
 /* ---- the block table ----------------------------------------------------------------------------- */
@@ -159,6 +161,7 @@ int facsi_create(const facsi_system *sys, const facsi_params *prm, facsi **out) 
   if (!fc) return UTIL_ERROR(UTIL_ERR_MEMORY, "facsi: no memory");
   fc->sys = *sys;
   fc->prm = *prm;
+  fc->ref_rate = -1; /* no solve since a fresh build yet */
   snprintf(fc->kind, sizeof fc->kind, "%s", prm->direct[0] ? prm->direct : (util_size() == 1 ? "UMFPACK" : "KLU"));
   int st = facsi_init(fc);
   if (st) {
@@ -287,11 +290,20 @@ static int up_solve(facsi *fc) {
 /* ---- update (every Newton iteration) -------------------------------------------------------------- */
 void facsi_invalidate(facsi *fc) { fc->stale = 1; }
 
-/* Reuse test: a fluid part exists, reuse is on, nothing invalidated it, and the last solve took at most
- * reuse_factor x the iterations of the first solve after the fresh build. */
+/* Reuse test: a fluid part exists, reuse is on, nothing invalidated it, and the last solve needed at most
+ * reuse_factor x the iterations per decade of residual reduction of the first solve after the fresh build
+ * (docs/facsi.md "Reuse": per decade, because the forcing term asks 1 decade of one correction and 3 of
+ * the next; the raw counts would differ with the same preconditioner). */
 static int fluid_reusable(const facsi *fc) {
-  if (!fc->prm.reuse || fc->stale || !fc->Fh || fc->ref_its <= 0) return 0;
-  return fc->last_its <= fc->prm.reuse_factor * fc->ref_its;
+  if (!fc->prm.reuse || fc->stale || !fc->Fh || fc->ref_rate < 0) return 0;
+  return fc->last_rate <= fc->prm.reuse_factor * fc->ref_rate;
+}
+
+/* GMRES iterations per decade of relative residual reduction of one solve; a solve that reduced the
+ * residual by less than 10^-0.1 counts as 0.1 decade. */
+double facsi_gmres_rate(const la_gmres_result *r) {
+  double decades = r->residual > 0 ? -log10(r->residual) : 16.0;
+  return r->iterations / fmax(decades, 0.1);
 }
 
 int facsi_update(facsi *fc) {
@@ -303,7 +315,7 @@ int facsi_update(facsi *fc) {
   }
   double t0 = util_wtime();
   fluid_free(fc);
-  fc->ref_its = 0, fc->stale = 0;
+  fc->ref_rate = -1, fc->stale = 0;
   fc->st.rebuilds++;
   /* F^ = F with the coupled Gamma velocity rows replaced by identity; B^t = Bt with them zeroed */
   UTIL_CHECK(la_mat_duplicate(s->block[FACSI_BLK_F], &fc->Fh));
@@ -465,8 +477,10 @@ int facsi_block_apply(void *ctx, la_vec X, la_vec Y) {
 
 int facsi_solve(facsi *fc, la_vec rhs, la_vec dx, const la_gmres_params *gp, la_gmres_result *res) {
   UTIL_CHECK(la_gmres_solve(NULL, facsi_block_apply, fc, fc->sys.mono_map, NULL, facsi_apply, fc, rhs, dx, gp, res));
-  fc->last_its = res->iterations;
-  if (fc->ref_its <= 0) fc->ref_its = res->iterations > 0 ? res->iterations : 1;
+  fc->last_rate = facsi_gmres_rate(res);
+  if (fc->ref_rate < 0) fc->ref_rate = fc->last_rate;
+  util_log(UTIL_LOG_DEBUG, "facsi: GMRES %d iterations to %.2e, %.2f per decade (fresh build: %.2f)", res->iterations,
+           res->residual, fc->last_rate, fc->ref_rate);
   if (!res->converged) fc->stale = 1; /* never keep a preconditioner GMRES failed with */
   return UTIL_OK;
 }

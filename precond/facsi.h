@@ -92,14 +92,18 @@ typedef struct facsi_params {
   char direct[16];              /* EXACT sub-solver kind: "" = UMFPACK on 1 rank, KLU otherwise */
   int shape_derivatives;        /* 1: step 4 subtracts SDu y_g, SDp y_g (FaCSI variant only) */
   /* Fluid preconditioner reuse (docs/facsi.md "Reuse"): with reuse = 1, facsi_update keeps F^, B^t, D, S_p
-   * and their preconditioners from the last fresh build while the GMRES iterations of the last solve stay
-   * <= reuse_factor x those of the first solve after that build; otherwise (and always with reuse = 0)
-   * it rebuilds them from the current blocks. */
+   * and their preconditioners from the last fresh build while the GMRES iterations per decade of residual
+   * reduction of the last solve (facsi_gmres_rate) stay <= reuse_factor x those of the first solve after
+   * that build; otherwise (and always with reuse = 0) it rebuilds them from the current blocks. */
   int reuse;
   double reuse_factor;
 } facsi_params;
 
 typedef struct facsi facsi; /* opaque */
+
+/* GMRES iterations per decade of relative residual reduction, iterations / max(-log10(residual), 0.1):
+ * the measure the reuse test compares (docs/facsi.md "Reuse"). */
+double facsi_gmres_rate(const la_gmres_result *r);
 
 /* Timings and counters. */
 typedef struct facsi_stats {

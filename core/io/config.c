@@ -374,9 +374,10 @@ static const key_entry KEYS[] = {
             "newton.shape_derivatives = true)."},
     {.section = "facsi", .key = "reuse", .type = K_BOOL, .unit = "", .def = "true", .offset = OFF(facsi.reuse),
      .doc = "Reuse the fluid preconditioners (F^, S_p) across Newton iterations and time steps while GMRES needs "
-            "at most reuse_factor x the iterations of their first solve (docs/facsi.md \"Reuse\")."},
+            "at most reuse_factor x the iterations per decade of residual reduction of their first solve "
+            "(docs/facsi.md \"Reuse\")."},
     {.section = "facsi", .key = "reuse_factor", .type = K_DOUBLE, .unit = "", .def = "1.5", .flags = GE, .min = 1,
-     .offset = OFF(facsi.reuse_factor), .doc = "Rebuild trigger of facsi.reuse (GMRES growth factor)."},
+     .offset = OFF(facsi.reuse_factor), .doc = "Rebuild trigger of facsi.reuse (growth factor of the GMRES iterations per decade)."},
 #define FACSI_BLOCK_KEYS(B, NAME, SOLVER, TYPE, CYCLES, SWEEPS, THRESHOLD)                                                \
   {.section = "facsi", .key = #B "_solver", .type = K_ENUM, .unit = "", .def = SOLVER, .choices = BLOCK_SOLVERS, \
    .offset = OFF(facsi.B.solver), .doc = NAME " sub-solver: `ml` (algebraic multigrid), `exact` (direct), `cholesky` (CHOLMOD, gathered on rank 0: exact) or `cholesky_local` (CHOLMOD of each rank's owned block: block Jacobi, exact on 1 rank); the Cholesky ones for S, G only (docs/facsi.md)."}, \

@@ -5,7 +5,8 @@
  *   3. GMRES + FaCSI (ML blocks) on the first time step J dX = -R of a small tube, compared with the
  *      direct solve of J; GMRES iterations written to a file, compared between 1 and 2 ranks by the
  *      `compare` mode (within +-2).
- *   4. fluid preconditioner reuse: kept within reuse_factor, rebuilt beyond it (facsi_stats rebuilds).
+ *   4. fluid preconditioner reuse: kept within reuse_factor (iterations per decade), kept after a tighter
+ *      solve, rebuilt after the Jacobian moved (facsi_stats rebuilds).
  * Usage: test_facsi run <iterations-file> | test_facsi compare <file1> <file2> */
 #include <math.h>
 #include <stdio.h>
@@ -233,11 +234,16 @@ static int test_gmres(fsi_problem *P, la_vec R, la_vec dx, la_vec ref) {
   return iters;
 }
 
-/* 4. Fluid preconditioner reuse (docs/facsi.md "Reuse"): with reuse = 1 and reuse_factor = 1.5, an update
- * after a solve that needed <= 1.5x the iterations of the first solve keeps the fluid part; an update after
- * a solve that needed more rebuilds it. R, ref from test_gmres (the first-step system and its direct
- * solution): the solve with the kept preconditioner still reaches the direct solution. */
-static void test_reuse(fsi_problem *P, la_vec R, la_vec dx, la_vec ref) {
+/* 4. Fluid preconditioner reuse (docs/facsi.md "Reuse"): with reuse = 1 and reuse_factor = 1.5 the test
+ * compares GMRES iterations per decade of residual reduction (facsi_gmres_rate).
+ *   - a solve to a tighter tolerance with the kept preconditioner needs more iterations (> 1.5x) but not
+ *     more per decade: the next update keeps it (a raw-count rule would rebuild), and that solve still
+ *     reaches the direct solution;
+ *   - after the Jacobian is re-assembled at a state with velocities `faster` times larger (convection
+ *     dominates the momentum block), the kept preconditioner needs more than 1.5x the iterations per
+ *     decade: the next update rebuilds, and the rebuilt one needs fewer iterations on the same system.
+ * R, ref from test_gmres (the first-step system and its direct solution). X is the state of run(). */
+static void test_reuse(fsi_problem *P, la_vec X, la_vec R, la_vec dx, la_vec ref) {
   facsi_params prm;
   facsi_params_default(&prm);
   prm.reuse = 1;
@@ -247,16 +253,16 @@ static void test_reuse(fsi_problem *P, la_vec R, la_vec dx, la_vec ref) {
   la_gmres_params gp;
   la_gmres_params_default(&gp);
   gp.krylov = 200, gp.max_iters = 400;
-  la_gmres_result r1, r2, r3;
+  la_gmres_result r1, r2, r3, r4;
   facsi_stats s;
-  CHECK(facsi_update(fc));           /* fresh build: rebuilds = 1 */
+  CHECK(facsi_update(fc)); /* fresh build: rebuilds = 1 */
   gp.rtol = 1e-3;
   CHECK(la_vec_set(dx, 0.0));
-  CHECK(facsi_solve(fc, R, dx, &gp, &r1)); /* reference count of this build */
-  CHECK(facsi_update(fc));           /* same count: kept */
+  CHECK(facsi_solve(fc, R, dx, &gp, &r1)); /* reference rate of this build */
+  CHECK(facsi_update(fc));                 /* the same rate: kept */
   facsi_get_stats(fc, &s);
-  EXPECT(s.rebuilds == 1 && s.updates == 2, "after a solve within the factor: %d rebuilds in %d updates", s.rebuilds,
-         s.updates);
+  EXPECT(s.rebuilds == 1 && s.updates == 2, "after a solve at the reference rate: %d rebuilds in %d updates",
+         s.rebuilds, s.updates);
   gp.rtol = 1e-9;
   CHECK(la_vec_set(dx, 0.0));
   CHECK(facsi_solve(fc, R, dx, &gp, &r2)); /* the kept preconditioner, tight tolerance: many more iterations */
@@ -267,18 +273,30 @@ static void test_reuse(fsi_problem *P, la_vec R, la_vec dx, la_vec ref) {
   EXPECT(r2.converged && d <= 1e-6, "solve with the kept preconditioner: converged %d, |dx - dx_direct| %.3e",
          r2.converged, d);
   EXPECT(r2.iterations > 1.5 * r1.iterations, "test needs %d > 1.5 x %d iterations", r2.iterations, r1.iterations);
-  CHECK(facsi_update(fc));           /* beyond the factor: rebuilt */
+  CHECK(facsi_update(fc)); /* more iterations, not more per decade: kept */
   facsi_get_stats(fc, &s);
-  EXPECT(s.rebuilds == 2 && s.updates == 3, "after a solve beyond the factor: %d rebuilds in %d updates", s.rebuilds,
-         s.updates);
+  EXPECT(s.rebuilds == 1 && s.updates == 3, "after a tighter solve at the same rate (%.2f vs %.2f per decade): %d "
+         "rebuilds in %d updates", facsi_gmres_rate(&r2), facsi_gmres_rate(&r1), s.rebuilds, s.updates);
+  /* a Jacobian the kept preconditioner was not built for */
+  const double faster = 20.0, sc[FSI_NFIELDS] = {5.0 * faster, 200.0, 2e-3, 50.0, 2e-3};
+  fill_random(P, X, sc, 3);
+  CHECK(fsi_assemble(P, X, NULL, 1));
   gp.rtol = 1e-3;
   CHECK(la_vec_set(dx, 0.0));
-  CHECK(facsi_solve(fc, R, dx, &gp, &r3));
-  EXPECT(r3.iterations == r1.iterations, "a rebuilt preconditioner repeats the first count: %d vs %d", r3.iterations,
-         r1.iterations);
-  util_log(UTIL_LOG_INFO, "reuse: GMRES %d (rtol 1e-3, fresh), %d (rtol 1e-9, kept; |dx - dx_direct| %.2e), %d "
-           "(rtol 1e-3, rebuilt); %d rebuilds in %d updates", r1.iterations, r2.iterations, d, r3.iterations,
-           s.rebuilds, s.updates);
+  CHECK(facsi_solve(fc, R, dx, &gp, &r3)); /* stale preconditioner */
+  CHECK(facsi_update(fc));                 /* beyond the factor: rebuilt */
+  facsi_get_stats(fc, &s);
+  EXPECT(r3.converged && facsi_gmres_rate(&r3) > 1.5 * facsi_gmres_rate(&r1) && s.rebuilds == 2 && s.updates == 4,
+         "after a solve with a stale preconditioner (converged %d, %.2f vs %.2f per decade): %d rebuilds in %d updates",
+         r3.converged, facsi_gmres_rate(&r3), facsi_gmres_rate(&r1), s.rebuilds, s.updates);
+  CHECK(la_vec_set(dx, 0.0));
+  CHECK(facsi_solve(fc, R, dx, &gp, &r4)); /* rebuilt for this Jacobian */
+  EXPECT(r4.converged && r4.iterations < r3.iterations, "the rebuilt preconditioner: %d iterations, stale %d",
+         r4.iterations, r3.iterations);
+  util_log(UTIL_LOG_INFO, "reuse: GMRES %d (rtol 1e-3, fresh, %.2f per decade), %d (rtol 1e-9, kept, %.2f per decade; "
+           "|dx - dx_direct| %.2e), %d (Jacobian at %gx the velocities, stale: %.2f per decade), %d (rebuilt); "
+           "%d rebuilds in %d updates", r1.iterations, facsi_gmres_rate(&r1), r2.iterations, facsi_gmres_rate(&r2), d,
+           r3.iterations, faster, facsi_gmres_rate(&r3), r4.iterations, s.rebuilds, s.updates);
   facsi_destroy(&fc);
 }
 
@@ -317,7 +335,7 @@ static int run(const char *out) {
   test_block_apply(&P, x, y, r);
   double t2 = util_wtime();
   int it = test_gmres(&P, R, x, y);
-  test_reuse(&P, R, x, y);
+  test_reuse(&P, S.X, R, x, y); /* last: it re-assembles the Jacobian at another state */
   util_log(UTIL_LOG_INFO, "test seconds: set-up %.2f, exactness %.2f, block apply %.2f, GMRES %.2f", t0 - tstart,
            t1 - t0, t2 - t1, util_wtime() - t2);
   if (util_rank() == 0 && out) {
