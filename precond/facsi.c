@@ -88,16 +88,19 @@ static int block_prec(const facsi *fc, la_mat a, const facsi_block_params *b, co
   return UTIL_OK;
 }
 
-/* Cholesky factor of S (k = 0) or G (scalar_components = 3, k = 1): the exact block solve on 1 rank and,
- * gathered to rank 0, on several (la_chol_create; docs/facsi.md "Cholesky block solves"). */
-/* Cholesky sub-solver of S (k = 0) or G (k = 1): gathered on rank 0 (FACSI_SOLVER_CHOLESKY, exact) or
- * of each rank's owned block (FACSI_SOLVER_CHOLESKY_LOCAL: block Jacobi, core/la/la_chol.h). */
-static int is_cholesky(int solver) { return solver == FACSI_SOLVER_CHOLESKY || solver == FACSI_SOLVER_CHOLESKY_LOCAL; }
+/* Cholesky sub-solver of S (k = 0) or G (k = 1, scalar_components = 3): gathered on rank 0
+ * (FACSI_SOLVER_CHOLESKY, exact), substructured over the ranks (FACSI_SOLVER_CHOLESKY_SCHUR, exact) or of
+ * each rank's owned block (FACSI_SOLVER_CHOLESKY_LOCAL: block Jacobi); core/la/la_chol.h. */
+static int is_cholesky(int solver) {
+  return solver == FACSI_SOLVER_CHOLESKY || solver == FACSI_SOLVER_CHOLESKY_LOCAL || solver == FACSI_SOLVER_CHOLESKY_SCHUR;
+}
 static int chol_block(facsi *fc, la_mat a, int scalar_components, int k, la_chol **out) {
   la_chol_params p;
   la_chol_params_default(&p);
   p.scalar_components = scalar_components;
-  p.local = (k ? fc->prm.geometry.solver : fc->prm.structure.solver) == FACSI_SOLVER_CHOLESKY_LOCAL;
+  int solver = k ? fc->prm.geometry.solver : fc->prm.structure.solver;
+  p.local = solver == FACSI_SOLVER_CHOLESKY_LOCAL;
+  p.schur = solver == FACSI_SOLVER_CHOLESKY_SCHUR;
   UTIL_CHECK(la_chol_create(a, &p, out));
   la_chol_stats s;
   la_chol_get_stats(*out, &s);

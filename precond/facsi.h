@@ -75,7 +75,8 @@ enum {
 /* Sub-solver of one block: ML V-cycles, an exact direct factorisation (Amesos/UMFPACK), or a sparse
  * Cholesky factorisation (CHOLMOD, core/la/la_chol.h; S and G only: symmetric positive definite once their
  * identity rows are set aside; G as one scalar factor applied to its three components). */
-enum { FACSI_SOLVER_ML = 0, FACSI_SOLVER_EXACT = 1, FACSI_SOLVER_CHOLESKY = 2, FACSI_SOLVER_CHOLESKY_LOCAL = 3 };
+enum { FACSI_SOLVER_ML = 0, FACSI_SOLVER_EXACT = 1, FACSI_SOLVER_CHOLESKY = 2, FACSI_SOLVER_CHOLESKY_LOCAL = 3,
+       FACSI_SOLVER_CHOLESKY_SCHUR = 4 /* exact, substructured over the ranks (la_chol_params.schur) */ };
 
 typedef struct facsi_block_params {
   int solver;      /* FACSI_SOLVER_ML | FACSI_SOLVER_EXACT */

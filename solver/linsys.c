@@ -67,6 +67,7 @@ static void ml_from_config(const config_facsi_block *b, facsi_block_params *out)
   out->solver = b->solver == CONFIG_BLOCK_EXACT      ? FACSI_SOLVER_EXACT
                 : b->solver == CONFIG_BLOCK_CHOLESKY ? FACSI_SOLVER_CHOLESKY
                 : b->solver == CONFIG_BLOCK_CHOLESKY_LOCAL ? FACSI_SOLVER_CHOLESKY_LOCAL
+                : b->solver == CONFIG_BLOCK_CHOLESKY_SCHUR ? FACSI_SOLVER_CHOLESKY_SCHUR
                                                       : FACSI_SOLVER_ML;
   snprintf(out->ml.type, sizeof out->ml.type, "%s", b->type == CONFIG_ML_NSSA ? "NSSA" : "SA");
   snprintf(out->ml.smoother, sizeof out->ml.smoother, "%s", smoothers[b->smoother]);

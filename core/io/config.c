@@ -73,7 +73,7 @@ static const char *const EXTENSIONS[] = {"harmonic", "elastic", NULL};
 static const char *const ON_FAILURE[] = {"error", "continue", NULL};
 static const char *const FACSI_VARIANTS[] = {"facsi", "block_jacobi", "block_gauss_seidel", NULL};
 static const char *const FACSI_FLUIDS[] = {"simple", "simplec", "exact", NULL};
-static const char *const BLOCK_SOLVERS[] = {"ml", "exact", "cholesky", "cholesky_local", NULL};
+static const char *const BLOCK_SOLVERS[] = {"ml", "exact", "cholesky", "cholesky_local", "cholesky_schur", NULL};
 static const char *const ML_TYPES[] = {"sa", "nssa", NULL};
 static const char *const ML_SMOOTHERS[] = {"symmetric_gauss_seidel", "gauss_seidel", "jacobi", "chebyshev", "ilu", NULL};
 static const char *const ML_AGGREGATIONS[] = {"uncoupled", "mis", "uncoupled_mis", NULL};
@@ -380,7 +380,7 @@ static const key_entry KEYS[] = {
      .offset = OFF(facsi.reuse_factor), .doc = "Rebuild trigger of facsi.reuse (growth factor of the GMRES iterations per decade)."},
 #define FACSI_BLOCK_KEYS(B, NAME, SOLVER, TYPE, CYCLES, SWEEPS, THRESHOLD)                                                \
   {.section = "facsi", .key = #B "_solver", .type = K_ENUM, .unit = "", .def = SOLVER, .choices = BLOCK_SOLVERS, \
-   .offset = OFF(facsi.B.solver), .doc = NAME " sub-solver: `ml` (algebraic multigrid), `exact` (direct), `cholesky` (CHOLMOD, gathered on rank 0: exact) or `cholesky_local` (CHOLMOD of each rank's owned block: block Jacobi, exact on 1 rank); the Cholesky ones for S, G only (docs/facsi.md)."}, \
+   .offset = OFF(facsi.B.solver), .doc = NAME " sub-solver: `ml` (algebraic multigrid), `exact` (direct), `cholesky` (CHOLMOD, gathered on rank 0: exact), `cholesky_schur` (CHOLMOD substructured over the ranks: exact; the interface Schur complement on rank 0) or `cholesky_local` (CHOLMOD of each rank's owned block: block Jacobi, exact on 1 rank); the Cholesky ones for S, G only (docs/facsi.md)."}, \
   {.section = "facsi", .key = #B "_type", .type = K_ENUM, .unit = "", .def = TYPE, .choices = ML_TYPES,        \
    .offset = OFF(facsi.B.type), .doc = NAME " ML: `sa` (smoothed aggregation) or `nssa` (non-symmetric SA)."}, \
   {.section = "facsi", .key = #B "_cycles", .type = K_INT, .unit = "", .def = CYCLES, .flags = GE | LE,        \

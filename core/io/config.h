@@ -47,7 +47,8 @@ enum { CONFIG_EXTENSION_HARMONIC = 0, CONFIG_EXTENSION_ELASTIC = 1 };
 enum { CONFIG_ON_FAILURE_ERROR = 0, CONFIG_ON_FAILURE_CONTINUE = 1 };
 enum { CONFIG_FACSI_FACSI = 0, CONFIG_FACSI_BLOCK_JACOBI = 1, CONFIG_FACSI_BLOCK_GAUSS_SEIDEL = 2 }; /* = FACSI_VARIANT_* */
 enum { CONFIG_FACSI_SIMPLE = 0, CONFIG_FACSI_SIMPLEC = 1, CONFIG_FACSI_EXACT_FLUID = 2 };           /* = FACSI_FLUID_* */
-enum { CONFIG_BLOCK_ML = 0, CONFIG_BLOCK_EXACT = 1, CONFIG_BLOCK_CHOLESKY = 2, CONFIG_BLOCK_CHOLESKY_LOCAL = 3 };                                            /* = FACSI_SOLVER_* */
+enum { CONFIG_BLOCK_ML = 0, CONFIG_BLOCK_EXACT = 1, CONFIG_BLOCK_CHOLESKY = 2, CONFIG_BLOCK_CHOLESKY_LOCAL = 3,
+       CONFIG_BLOCK_CHOLESKY_SCHUR = 4 };                                            /* = FACSI_SOLVER_* */
 enum { CONFIG_ML_SA = 0, CONFIG_ML_NSSA = 1 };
 enum { CONFIG_SMOOTHER_SGS = 0, CONFIG_SMOOTHER_GS = 1, CONFIG_SMOOTHER_JACOBI = 2, CONFIG_SMOOTHER_CHEBYSHEV = 3,
        CONFIG_SMOOTHER_ILU = 4 };
@@ -193,7 +194,7 @@ typedef struct config_solver {
 
 /* One FaCSI block sub-solver (docs/facsi.md). */
 typedef struct config_facsi_block {
-  int solver;                      /* CONFIG_BLOCK_*: ml, exact, cholesky, cholesky_local (S, G only) */
+  int solver;                      /* CONFIG_BLOCK_*: ml, exact, cholesky, cholesky_local, cholesky_schur (S, G only) */
   int type;                        /* CONFIG_ML_SA | CONFIG_ML_NSSA */
   int cycles;                      /* V-cycles per application */
   int sweeps;                      /* smoother sweeps */

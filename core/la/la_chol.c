@@ -43,10 +43,13 @@ typedef struct {
   cholmod_dense *B, *X, *Y, *E; /* solve2 workspaces, reused across applies */
 } chol_sys;
 
-enum { CHOL_MODE_LOCAL = 0, CHOL_MODE_GATHER = 1 };
+enum { CHOL_MODE_LOCAL = 0, CHOL_MODE_GATHER = 1, CHOL_MODE_SCHUR = 2 };
+
+struct chol_dd_s;
 
 struct la_chol_s {
   int mode;
+  struct chol_dd_s *dd; /* substructured mode (la_chol_params.schur) */
   int nlocal;       /* owned rows of the la_mat (length of x and y) */
   chol_sys *sys;    /* NULL on ranks != 0 in the gathered mode */
   int *counts, *displs; /* gathered mode, rank 0: rows per rank */
@@ -313,9 +316,11 @@ static int lower_csc(const chol_csr *aii, chol_sys *sys, cholmod_sparse **out) {
 }
 
 /* Symbolic analysis (fill-reducing ordering chosen by CHOLMOD) and supernodal numeric L L^T. */
-static int factorise(cholmod_sparse *s, chol_sys *sys, const chol_csr *a, la_chol_stats *st) {
+/* given: a fill-reducing ordering to use as is (sys->cm set up for it), or NULL for CHOLMOD's choice. */
+static int factorise(cholmod_sparse *s, chol_sys *sys, const chol_csr *a, la_chol_stats *st,
+                     SuiteSparse_long *given) {
   double t0 = util_wtime();
-  sys->L = cholmod_l_analyze(s, &sys->cm);
+  sys->L = given ? cholmod_l_analyze_p(s, given, NULL, 0, &sys->cm) : cholmod_l_analyze(s, &sys->cm);
   st->analyse_seconds = util_wtime() - t0;
   if (!sys->L || sys->cm.status < CHOLMOD_OK)
     return UTIL_ERROR(UTIL_ERR_LIBRARY, "la_chol: cholmod_l_analyze failed (status %d, n = %lld)", sys->cm.status,
@@ -386,7 +391,7 @@ static int sys_build(const chol_csr *a, int k, chol_sys *sys, la_chol_stats *st)
   if (sys->ni > 0) {
     UTIL_CHECK_GOTO(rc, lower_csc(&aii, sys, &s), done);
     st->nnz_a = (int64_t)((SuiteSparse_long *)s->p)[sys->ni];
-    UTIL_CHECK_GOTO(rc, factorise(s, sys, a, st), done);
+    UTIL_CHECK_GOTO(rc, factorise(s, sys, a, st, NULL), done);
     sys->B = cholmod_l_allocate_dense((size_t)sys->ni, (size_t)k, (size_t)sys->ni, CHOLMOD_REAL, &sys->cm);
     if (!sys->B) UTIL_CHECK_GOTO(rc, UTIL_ERROR(UTIL_ERR_MEMORY, "la_chol: no memory for the right-hand sides"), done);
   } else {
@@ -567,6 +572,532 @@ static int gathered_csr(chol_raw *g, chol_csr *a) {
   return st;
 }
 
+/* ---- substructured exact solve (la_chol_params.schur; docs/facsi.md "Substructured Cholesky") ------
+ * Unknowns ("units": rows, or nodes on the scalar path) of each rank: D (identity rows), Γ (non-D rows with a
+ * non-zero in a non-D column owned by another rank) and I (the rest). I couples only to its own I and Γ, so
+ *   A = [A_II^r 0 A_IΓ^r ; A_ΓI^r . A_ΓΓ]  and  Σ = A_ΓΓ - Σ_r A_ΓI^r (A_II^r)^-1 A_IΓ^r.
+ * Each rank factorises K_r = [A_II A_IΓ; A_ΓI A_Γ_rΓ_r] with Γ ordered last (CHOLMOD, given ordering:
+ * CHOLMOD's ordering of A_II, then Γ), so L_r = [L_II 0; L_ΓI L_ΓΓ] and its local Schur complement is
+ * S_r = A_Γ_rΓ_r - L_ΓI L_ΓI^T = L_ΓΓ L_ΓΓ^T. Σ = blockdiag(S_r) + (A_ΓΓ between ranks), assembled and
+ * factorised on rank 0. Apply y = A^-1 x:
+ *   b = x - A_ID x_D (x_D of other ranks exchanged);  z = L_r^-1 P b;  g_Γ = L_ΓΓ z_Γ  (= b_Γ - A_ΓI A_II^-1 b_I);
+ *   Σ y_Γ = g (rank 0);  v = [z_I; L_ΓΓ^T y_Γ];  y = P^T L_r^-T v  (its Γ part is y_Γ);  y_D = x_D.
+ * Both triangular sweeps run on every rank at once, each over its own part of the factor. */
+typedef struct chol_dd_s {
+  int64_t nu, ne;        /* owned units; external units (columns owned elsewhere) */
+  int k;                 /* right-hand sides per unit (components of the scalar path, else 1) */
+  int64_t *ext_gid;      /* unit gid of external unit e (sorted) */
+  int64_t *ext_gamma;    /* its global interface index, or -1 if it is not a Γ unit of its owner */
+  int64_t *ext_dir;      /* 1 if it is an identity row of its owner */
+  int64_t *pos;          /* owned unit -> index in K ([I, Γ]) or -1 (identity row) */
+  int64_t *unit_of;      /* K index -> owned unit */
+  int64_t nI, nG, gfirst, gtot;
+  int ordering;          /* CHOLMOD's ordering of A_II (CHOLMOD_AMD, ...) */
+  chol_csr aid;          /* rows = K indices, columns = identity units (owned u, external nu + e) */
+  chol_sys *loc;         /* cm and L of K_r */
+  SuiteSparse_long *perm;/* factor position -> K index */
+  double *Lgg;           /* nG x nG lower, column-major */
+  double *xe;            /* external unit values (ne k) */
+  double *w, *g;         /* n k column-major workspace (in B->x), nG k interleaved */
+  int *req_counts, *req_displs, *srv_counts, *srv_displs; /* exchange plan (units) */
+  int64_t *srv_units;    /* owned units other ranks need, grouped by rank */
+  double *srv_buf;
+  chol_sys *sigma;       /* rank 0: Σ */
+  int *gcounts, *gdispls;/* rank 0: interface units per rank */
+  double *gbuf;          /* rank 0: the whole g, then y_Γ */
+} chol_dd;
+
+static void dd_free(chol_dd *d) {
+  if (!d) return;
+  free(d->ext_gid), free(d->ext_gamma), free(d->ext_dir), free(d->pos), free(d->unit_of), free(d->perm), free(d->Lgg), free(d->xe);
+  free(d->g), free(d->req_counts), free(d->req_displs), free(d->srv_counts), free(d->srv_displs);
+  free(d->srv_units), free(d->srv_buf), free(d->gcounts), free(d->gdispls), free(d->gbuf);
+  csr_free(&d->aid);
+  sys_destroy(&d->loc);
+  sys_destroy(&d->sigma);
+  free(d);
+}
+
+static int cmp_int64(const void *a, const void *b) {
+  int64_t x = *(const int64_t *)a, y = *(const int64_t *)b;
+  return (x > y) - (x < y);
+}
+
+/* Owned rows as a CSR with extended column indices: owned column g -> g - first, external column ->
+ * n + k e' + (g mod k) (e' = index of the external node g / k), so that scalar_try sees the components. */
+static int dd_extended(const chol_raw *r, int64_t first, int k, chol_csr *a, int64_t **ext_node, int64_t *next) {
+  int64_t n = r->nrows, nnz = r->rowptr[n], m = 0;
+  int64_t *ex = util_malloc((size_t)nnz + 1, sizeof *ex);
+  if (!ex) return UTIL_ERROR(UTIL_ERR_MEMORY, "la_chol: no memory");
+  for (int64_t e = 0; e < nnz; e++) {
+    int64_t g = r->col_gids[e];
+    if (g < first || g >= first + n) ex[m++] = g / k;
+  }
+  qsort(ex, (size_t)m, sizeof *ex, cmp_int64);
+  int64_t u = 0;
+  for (int64_t i = 0; i < m; i++)
+    if (u == 0 || ex[i] != ex[u - 1]) ex[u++] = ex[i];
+  int st = csr_alloc(a, n, nnz);
+  for (int64_t i = 0; !st && i < n; i++) {
+    for (int e = r->rowptr[i]; e < r->rowptr[i + 1]; e++) {
+      int64_t g = r->col_gids[e];
+      a->ci[e] = g >= first && g < first + n ? g - first : n + k * util_search_int64(ex, (size_t)u, g / k) + g % k;
+      a->v[e] = r->vals[e];
+    }
+    a->rp[i + 1] = r->rowptr[i + 1];
+  }
+  if (!st) st = csr_sort_rows(a);
+  if (st) {
+    free(ex);
+    return util_error_trace(st, __func__, __FILE__, __LINE__);
+  }
+  a->gid = r->row_gids;
+  *ext_node = ex, *next = u;
+  return UTIL_OK;
+}
+
+/* Exchange plan: external unit e is owned by the rank whose unit range holds ext_gid[e] (ranges from an
+ * allgather; ext_gid is sorted, so the requests to one rank are contiguous). Collective. */
+static int dd_plan(chol_dd *d, int64_t ufirst) {
+  int size = util_size();
+  int64_t *starts = util_malloc((size_t)size + 1, sizeof *starts);
+  d->req_counts = util_calloc((size_t)size, sizeof(int)), d->req_displs = util_calloc((size_t)size, sizeof(int));
+  d->srv_counts = util_calloc((size_t)size, sizeof(int)), d->srv_displs = util_calloc((size_t)size, sizeof(int));
+  if (!starts || !d->req_counts || !d->req_displs || !d->srv_counts || !d->srv_displs) {
+    free(starts);
+    return UTIL_ERROR(UTIL_ERR_MEMORY, "la_chol: no memory");
+  }
+  MPI_Allgather(&ufirst, 1, MPI_INT64_T, starts, 1, MPI_INT64_T, comm());
+  int64_t total = ufirst + d->nu;
+  MPI_Allreduce(MPI_IN_PLACE, &total, 1, MPI_INT64_T, MPI_MAX, comm());
+  starts[size] = total;
+  for (int64_t e = 0, r = 0; e < d->ne; e++) {
+    while (r < size - 1 && d->ext_gid[e] >= starts[r + 1]) r++;
+    d->req_counts[r]++;
+  }
+  free(starts);
+  MPI_Alltoall(d->req_counts, 1, MPI_INT, d->srv_counts, 1, MPI_INT, comm());
+  int64_t nreq = 0, nsrv = 0;
+  UTIL_CHECK(displacements(d->req_counts, d->req_displs, size, &nreq));
+  UTIL_CHECK(displacements(d->srv_counts, d->srv_displs, size, &nsrv));
+  d->srv_units = util_malloc((size_t)nsrv + 1, sizeof *d->srv_units);
+  d->srv_buf = util_malloc((size_t)(nsrv * d->k) + 1, sizeof *d->srv_buf);
+  d->xe = util_malloc((size_t)(d->ne * d->k) + 1, sizeof *d->xe);
+  if (!d->srv_units || !d->srv_buf || !d->xe) return UTIL_ERROR(UTIL_ERR_MEMORY, "la_chol: no memory");
+  MPI_Alltoallv(d->ext_gid, d->req_counts, d->req_displs, MPI_INT64_T, d->srv_units, d->srv_counts, d->srv_displs,
+                MPI_INT64_T, comm());
+  for (int64_t i = 0; i < nsrv; i++) {
+    d->srv_units[i] -= ufirst;
+    if (d->srv_units[i] < 0 || d->srv_units[i] >= d->nu)
+      return UTIL_ERROR(UTIL_ERR_INTERNAL, "la_chol: requested unit %lld is not owned here", (long long)(d->srv_units[i] + ufirst));
+  }
+  return UTIL_OK;
+}
+
+/* The owners answer v[unit] for every external unit of the requesting ranks: out[e] (collective). */
+static int dd_ask(const chol_dd *d, const int64_t *v, int64_t *out) {
+  int size = util_size();
+  int64_t nsrv = d->srv_displs[size - 1] + d->srv_counts[size - 1];
+  int64_t *buf = util_malloc((size_t)nsrv + 1, sizeof *buf);
+  UTIL_CHECK(util_agree(buf ? 0 : UTIL_ERROR(UTIL_ERR_MEMORY, "la_chol: no memory")));
+  for (int64_t i = 0; i < nsrv; i++) buf[i] = v[d->srv_units[i]];
+  MPI_Alltoallv(buf, d->srv_counts, d->srv_displs, MPI_INT64_T, out, d->req_counts, d->req_displs, MPI_INT64_T, comm());
+  free(buf);
+  return UTIL_OK;
+}
+
+/* x values (k per unit) of every external unit into d->xe (collective). */
+static void dd_exchange(chol_dd *d, const double *x) {
+  int size = util_size(), k = d->k;
+  int64_t nsrv = d->srv_displs[size - 1] + d->srv_counts[size - 1];
+  for (int64_t i = 0; i < nsrv; i++)
+    for (int c = 0; c < k; c++) d->srv_buf[k * i + c] = x[k * d->srv_units[i] + c];
+  MPI_Datatype t;
+  MPI_Type_contiguous(k, MPI_DOUBLE, &t);
+  MPI_Type_commit(&t);
+  MPI_Alltoallv(d->srv_buf, d->srv_counts, d->srv_displs, t, d->xe, d->req_counts, d->req_displs, t, comm());
+  MPI_Type_free(&t);
+}
+
+/* Identity units (pos -1), I units (K indices 0 .. nI-1) and Γ units (nI .. ) of the unit CSR u; ext_dir[e]
+ * = 1 if external unit e is an identity row of its owner. */
+static int dd_classify(chol_dd *d, const chol_csr *u) {
+  const int64_t *ext_dir = d->ext_dir;
+  int64_t nu = d->nu;
+  int8_t *gam = util_calloc((size_t)nu + 1, 1);
+  d->pos = util_malloc((size_t)nu + 1, sizeof *d->pos);
+  d->unit_of = util_malloc((size_t)nu + 1, sizeof *d->unit_of);
+  if (!gam || !d->pos || !d->unit_of) {
+    free(gam);
+    return UTIL_ERROR(UTIL_ERR_MEMORY, "la_chol: no memory");
+  }
+  d->nI = d->nG = 0;
+  for (int64_t i = 0; i < nu; i++) {
+    d->pos[i] = is_identity_row(u, i) ? -1 : 0;
+    for (int64_t e = u->rp[i]; d->pos[i] == 0 && e < u->rp[i + 1]; e++)
+      if (u->ci[e] >= nu && u->v[e] != 0.0 && !ext_dir[u->ci[e] - nu]) gam[i] = 1;
+    if (d->pos[i] == 0) d->nI += !gam[i], d->nG += gam[i];
+  }
+  for (int64_t i = 0, pi = 0, pg = d->nI; i < nu; i++)
+    if (d->pos[i] == 0) d->pos[i] = gam[i] ? pg++ : pi++, d->unit_of[d->pos[i]] = i;
+  free(gam);
+  return UTIL_OK;
+}
+
+/* K (non-identity units in K order), A_ID (columns: identity units in extended numbering) and the cross
+ * couplings to other ranks' Γ as triplets (global interface rows and columns). */
+static int dd_blocks(chol_dd *d, const chol_csr *u, chol_csr *K, int64_t **ct_i, int64_t **ct_j, double **ct_v,
+                     int64_t *nct) {
+  int64_t n = d->nI + d->nG, nk = 0, nd = 0, nc = 0, nu = d->nu;
+  for (int64_t q = 0; q < n; q++)
+    for (int64_t e = u->rp[d->unit_of[q]]; e < u->rp[d->unit_of[q] + 1]; e++) {
+      int64_t c = u->ci[e];
+      int own = c < nu, dir = own ? d->pos[c] < 0 : d->ext_dir[c - nu] != 0;
+      if (dir) nd += u->v[e] != 0.0;
+      else if (own) nk += u->v[e] != 0.0 || d->pos[c] == q;
+      else nc += u->v[e] != 0.0;
+    }
+  UTIL_CHECK(csr_alloc(K, n, nk));
+  UTIL_CHECK(csr_alloc(&d->aid, n, nd));
+  UTIL_ALLOC(*ct_i, nc + 1);
+  UTIL_ALLOC(*ct_j, nc + 1);
+  UTIL_ALLOC(*ct_v, nc + 1);
+  UTIL_ALLOC(K->gid, n + 1);
+  nk = nd = nc = 0;
+  for (int64_t q = 0; q < n; q++) {
+    int64_t i = d->unit_of[q];
+    K->gid[q] = u->gid ? u->gid[i] : i;
+    for (int64_t e = u->rp[i]; e < u->rp[i + 1]; e++) {
+      int64_t c = u->ci[e];
+      int own = c < nu, dir = own ? d->pos[c] < 0 : d->ext_dir[c - nu] != 0;
+      double v = u->v[e];
+      if (dir) {
+        if (v != 0.0) d->aid.ci[nd] = c, d->aid.v[nd++] = v;
+      } else if (own) {
+        if (v != 0.0 || d->pos[c] == q) K->ci[nk] = d->pos[c], K->v[nk++] = v;
+      } else if (v != 0.0) {
+        if (!d->ext_dir[c - nu] && d->ext_gamma[c - nu] < 0)
+          return UTIL_ERROR(UTIL_ERR_INPUT, "la_chol: row %lld couples to unit %lld of another rank, whose row does not "
+                            "couple back (the matrix is not symmetric across ranks); Cholesky refused",
+                            (long long)K->gid[q], (long long)d->ext_gid[c - nu]);
+        if (q < d->nI) return UTIL_ERROR(UTIL_ERR_INTERNAL, "la_chol: interior unit %lld couples to another rank", (long long)i);
+        (*ct_i)[nc] = d->gfirst + q - d->nI, (*ct_j)[nc] = d->ext_gamma[c - nu], (*ct_v)[nc++] = v;
+      }
+    }
+    K->rp[q + 1] = nk, d->aid.rp[q + 1] = nd;
+  }
+  *nct = nc;
+  return csr_sort_rows(K);
+}
+
+/* The rows and columns 0 .. m-1 of row-sorted a (m <= a->n) as a new CSR. */
+static int csr_leading(const chol_csr *a, int64_t m, chol_csr *b) {
+  int64_t nnz = 0;
+  for (int64_t i = 0; i < m; i++)
+    for (int64_t e = a->rp[i]; e < a->rp[i + 1]; e++) nnz += a->ci[e] < m;
+  UTIL_CHECK(csr_alloc(b, m, nnz));
+  nnz = 0;
+  for (int64_t i = 0; i < m; i++) {
+    for (int64_t e = a->rp[i]; e < a->rp[i + 1]; e++)
+      if (a->ci[e] < m) b->ci[nnz] = a->ci[e], b->v[nnz++] = a->v[e];
+    b->rp[i + 1] = nnz;
+  }
+  return UTIL_OK;
+}
+
+/* The given ordering: CHOLMOD's fill-reducing ordering of A_II, then Γ in K order. */
+static int dd_ordering(chol_dd *d, const chol_csr *K) {
+  int64_t n = d->nI + d->nG;
+  UTIL_ALLOC(d->perm, n + 1);
+  for (int64_t p = d->nI; p < n; p++) d->perm[p] = p;
+  if (d->nI == 0) return UTIL_OK;
+  chol_csr aii = {0};
+  cholmod_sparse *s = NULL;
+  int rc;
+  UTIL_CHECK_GOTO(rc, csr_leading(K, d->nI, &aii), done);
+  UTIL_CHECK_GOTO(rc, lower_csc(&aii, d->loc, &s), done);
+  cholmod_factor *L = cholmod_l_analyze(s, &d->loc->cm);
+  if (L) d->ordering = L->ordering;
+  if (!L || !L->Perm) {
+    rc = UTIL_ERROR(UTIL_ERR_LIBRARY, "la_chol: cholmod_l_analyze of the interior block failed (status %d)",
+                    d->loc->cm.status);
+  } else {
+    const SuiteSparse_long *p = L->Perm;
+    for (int64_t j = 0; j < d->nI; j++) d->perm[j] = p[j];
+  }
+  cholmod_l_free_factor(&L, &d->loc->cm);
+done:
+  if (s) cholmod_l_free_sparse(&s, &d->loc->cm);
+  csr_free(&aii);
+  return rc;
+}
+
+/* L_ΓΓ (the trailing nG columns of the supernodal factor, Γ ordered last) as a dense lower matrix. */
+static int dd_extract_lgg(chol_dd *d) {
+  const cholmod_factor *L = d->loc->L;
+  int64_t nG = d->nG, nI = d->nI;
+  d->Lgg = util_calloc((size_t)(nG * nG) + 1, sizeof *d->Lgg);
+  if (!d->Lgg) return UTIL_ERROR(UTIL_ERR_MEMORY, "la_chol: no memory for the %lld x %lld interface factor", (long long)nG, (long long)nG);
+  if (!L->is_super) return UTIL_ERROR(UTIL_ERR_INTERNAL, "la_chol: the local factor is not supernodal");
+  const SuiteSparse_long *super = L->super, *pi = L->pi, *px = L->px, *ls = L->s;
+  const double *x = L->x;
+  for (size_t s = 0; s < L->nsuper; s++) {
+    int64_t k1 = super[s], k2 = super[s + 1], nrow = pi[s + 1] - pi[s];
+    for (int64_t j = k1 > nI ? k1 : nI; j < k2; j++)
+      for (int64_t rr = j - k1; rr < nrow; rr++)
+        d->Lgg[(ls[pi[s] + rr] - nI) + (j - nI) * nG] = x[px[s] + (j - k1) * nrow + rr];
+  }
+  return UTIL_OK;
+}
+
+/* Local factor of K with the given ordering (no postordering: Γ stays last), L_ΓΓ, and the workspace. */
+static int dd_factor(chol_dd *d, const chol_csr *K, la_chol_stats *st) {
+  int64_t n = d->nI + d->nG;
+  d->loc = util_calloc(1, sizeof *d->loc);
+  if (!d->loc) return UTIL_ERROR(UTIL_ERR_MEMORY, "la_chol: no memory");
+  UTIL_CHECK(sys_start(d->loc));
+  d->loc->n = d->loc->ni = n, d->loc->k = d->k;
+  UTIL_ALLOC(d->loc->inter, n + 1);
+  for (int64_t q = 0; q < n; q++) d->loc->inter[q] = q;
+  UTIL_CHECK(check_symmetric(K, d->loc, K));
+  st->n += d->nu, st->n_dirichlet += d->nu - n;
+  if (n == 0) return UTIL_OK;
+  UTIL_CHECK(dd_ordering(d, K));
+  cholmod_sparse *s = NULL;
+  UTIL_CHECK(lower_csc(K, d->loc, &s));
+  st->nnz_a += (int64_t)((SuiteSparse_long *)s->p)[n];
+  d->loc->cm.nmethods = 1, d->loc->cm.method[0].ordering = CHOLMOD_GIVEN, d->loc->cm.postorder = 0;
+  int rc = factorise(s, d->loc, K, st, d->perm);
+  cholmod_l_free_sparse(&s, &d->loc->cm);
+  UTIL_CHECK(rc);
+  const SuiteSparse_long *lp = d->loc->L->Perm;
+  for (int64_t p = 0; p < n; p++)
+    if (lp[p] != d->perm[p]) return UTIL_ERROR(UTIL_ERR_INTERNAL, "la_chol: CHOLMOD changed the given ordering");
+  d->loc->B = cholmod_l_allocate_dense((size_t)n, (size_t)d->k, (size_t)n, CHOLMOD_REAL, &d->loc->cm);
+  if (!d->loc->B) return UTIL_ERROR(UTIL_ERR_MEMORY, "la_chol: no memory for the right-hand sides");
+  snprintf(st->ordering, sizeof st->ordering, "%s", ordering_name(d->ordering)); /* of A_II; Γ last */
+  return dd_extract_lgg(d);
+}
+
+/* Rank 0: Σ from the gathered triplets (gtot units, k right-hand sides), factorised like any other system. */
+static int dd_sigma_factor(chol_dd *d, const int64_t *gi, const int64_t *gj, const double *gv, int64_t nt,
+                           la_chol_stats *st) {
+  chol_csr a = {0};
+  UTIL_CHECK(csr_alloc(&a, d->gtot, nt));
+  for (int64_t e = 0; e < nt; e++) a.rp[gi[e] + 1]++;
+  for (int64_t i = 0; i < d->gtot; i++) a.rp[i + 1] += a.rp[i];
+  int64_t *fill = util_malloc((size_t)d->gtot + 1, sizeof *fill);
+  if (!fill) {
+    csr_free(&a);
+    return UTIL_ERROR(UTIL_ERR_MEMORY, "la_chol: no memory");
+  }
+  for (int64_t i = 0; i < d->gtot; i++) fill[i] = a.rp[i];
+  for (int64_t e = 0; e < nt; e++) a.ci[fill[gi[e]]] = gj[e], a.v[fill[gi[e]]++] = gv[e];
+  free(fill);
+  int rc = csr_sort_rows(&a);
+  la_chol_stats ss = {0};
+  if (!rc) d->sigma = util_calloc(1, sizeof *d->sigma);
+  if (!rc && !d->sigma) rc = UTIL_ERROR(UTIL_ERR_MEMORY, "la_chol: no memory");
+  if (!rc) rc = sys_build(&a, d->k, d->sigma, &ss);
+  csr_free(&a);
+  UTIL_CHECK(rc);
+  st->nnz_l += ss.nnz_l, st->nnz_a += ss.nnz_a, st->memory_bytes += ss.memory_bytes;
+  st->factor_flops += ss.factor_flops;
+  return UTIL_OK;
+}
+
+/* S_r = L_ΓΓ L_ΓΓ^T (both triangles, the lower one mirrored so that Σ is exactly symmetric) and the cross
+ * couplings, gathered as triplets on rank 0 into Σ (gtot units), which rank 0 factorises (collective). */
+static int dd_sigma(chol_dd *d, int64_t *ct_i, int64_t *ct_j, double *ct_v, int64_t nct, la_chol_stats *st) {
+  int64_t nG = d->nG, nt = nG * nG + nct;
+  int64_t *ti = util_malloc((size_t)nt + 1, sizeof *ti), *tj = util_malloc((size_t)nt + 1, sizeof *tj);
+  double *tv = util_malloc((size_t)nt + 1, sizeof *tv);
+  int st0 = (!ti || !tj || !tv) ? UTIL_ERROR(UTIL_ERR_MEMORY, "la_chol: no memory for the interface") : 0;
+  for (int64_t i = 0; !st0 && i < nG; i++)
+    for (int64_t j = 0; j <= i; j++) {
+      double s = 0;
+      for (int64_t m = 0; m <= j; m++) s += d->Lgg[i + m * nG] * d->Lgg[j + m * nG];
+      int64_t a = i * nG + j, b = j * nG + i;
+      ti[a] = d->gfirst + i, tj[a] = d->gfirst + j, tv[a] = s;
+      ti[b] = d->gfirst + j, tj[b] = d->gfirst + i, tv[b] = s;
+    }
+  for (int64_t e = 0; !st0 && e < nct; e++) ti[nG * nG + e] = ct_i[e], tj[nG * nG + e] = ct_j[e], tv[nG * nG + e] = ct_v[e];
+  UTIL_CHECK(util_agree(st0));
+  int size = util_size(), rank = util_rank(), ntc = (int)nt, *cnt = NULL, *dsp = NULL;
+  int64_t tot = 0, *gi = NULL, *gj = NULL;
+  double *gv = NULL;
+  if (rank == 0) {
+    cnt = util_calloc((size_t)size, sizeof *cnt), dsp = util_calloc((size_t)size, sizeof *dsp);
+    d->gcounts = util_calloc((size_t)size, sizeof(int)), d->gdispls = util_calloc((size_t)size, sizeof(int));
+  }
+  int nGi = (int)nG;
+  MPI_Gather(&ntc, 1, MPI_INT, cnt, 1, MPI_INT, 0, comm());
+  MPI_Gather(&nGi, 1, MPI_INT, d->gcounts, 1, MPI_INT, 0, comm());
+  if (rank == 0) {
+    int64_t ng = 0;
+    st0 = displacements(cnt, dsp, size, &tot);
+    if (!st0) st0 = displacements(d->gcounts, d->gdispls, size, &ng);
+    gi = util_malloc((size_t)tot + 1, sizeof *gi), gj = util_malloc((size_t)tot + 1, sizeof *gj);
+    gv = util_malloc((size_t)tot + 1, sizeof *gv);
+    d->gbuf = util_malloc((size_t)(d->gtot * d->k) + 1, sizeof *d->gbuf);
+    if (!st0 && (!gi || !gj || !gv || !d->gbuf)) st0 = UTIL_ERROR(UTIL_ERR_MEMORY, "la_chol: no memory for the interface");
+  }
+  st0 = util_agree(st0);
+  if (!st0) {
+    MPI_Gatherv(ti, ntc, MPI_INT64_T, gi, cnt, dsp, MPI_INT64_T, 0, comm());
+    MPI_Gatherv(tj, ntc, MPI_INT64_T, gj, cnt, dsp, MPI_INT64_T, 0, comm());
+    MPI_Gatherv(tv, ntc, MPI_DOUBLE, gv, cnt, dsp, MPI_DOUBLE, 0, comm());
+  }
+  free(ti), free(tj), free(tv), free(cnt), free(dsp);
+  if (!st0 && rank == 0 && d->gtot > 0) st0 = dd_sigma_factor(d, gi, gj, gv, tot, st);
+  free(gi), free(gj), free(gv);
+  return util_agree(st0);
+}
+
+/* g (interleaved nG x k) = L_ΓΓ z_Γ (transpose = 0) or z_Γ := L_ΓΓ^T g (transpose = 1) on the Γ rows of the
+ * column-major n x k array z. */
+static void dd_lgg(const chol_dd *d, int transpose, double *z, double *g) {
+  int64_t nG = d->nG, n = d->nI + nG;
+  for (int c = 0; c < d->k; c++) {
+    double *zc = z + c * n + d->nI;
+    for (int64_t i = 0; i < nG; i++) {
+      double s = 0;
+      if (!transpose)
+        for (int64_t m = 0; m <= i; m++) s += d->Lgg[i + m * nG] * zc[m];
+      else
+        for (int64_t m = i; m < nG; m++) s += d->Lgg[m + i * nG] * g[d->k * m + c];
+      if (!transpose) g[d->k * i + c] = s;
+      else zc[i] = s;
+    }
+  }
+}
+
+/* Σ y_Γ = g on rank 0: gather g, solve, scatter y_Γ back into g (collective). */
+static int dd_interface(chol_dd *d) {
+  MPI_Datatype t;
+  MPI_Type_contiguous(d->k, MPI_DOUBLE, &t);
+  MPI_Type_commit(&t);
+  MPI_Gatherv(d->g, (int)d->nG, t, d->gbuf, d->gcounts, d->gdispls, t, 0, comm());
+  int st = util_rank() == 0 && d->gtot > 0 ? sys_solve(d->sigma, d->gbuf, d->gbuf) : 0;
+  st = util_agree(st);
+  if (!st) MPI_Scatterv(d->gbuf, d->gcounts, d->gdispls, t, d->g, (int)d->nG, t, 0, comm());
+  MPI_Type_free(&t);
+  return st;
+}
+
+/* y = A^-1 x (x, y: nu k interleaved; they may alias). Collective. */
+static int dd_apply(chol_dd *d, const double *x, double *y) {
+  int k = d->k;
+  int64_t n = d->nI + d->nG, nu = d->nu;
+  dd_exchange(d, x);
+  chol_sys *L = d->loc;
+  double *b = n > 0 ? L->B->x : NULL;
+  for (int64_t p = 0; p < n; p++) {
+    int64_t q = d->perm[p], u = d->unit_of[q];
+    for (int c = 0; c < k; c++) {
+      double v = x[k * u + c];
+      for (int64_t e = d->aid.rp[q]; e < d->aid.rp[q + 1]; e++) {
+        int64_t col = d->aid.ci[e];
+        v -= d->aid.v[e] * (col < nu ? x[k * col + c] : d->xe[k * (col - nu) + c]);
+      }
+      b[p + c * n] = v;
+    }
+  }
+  int st = 0;
+  if (n > 0 && !cholmod_l_solve2(CHOLMOD_L, L->L, L->B, NULL, &L->X, NULL, &L->Y, &L->E, &L->cm))
+    st = UTIL_ERROR(UTIL_ERR_LIBRARY, "la_chol: cholmod_l_solve2 (L) failed (status %d)", L->cm.status);
+  if (n > 0 && !st) dd_lgg(d, 0, L->X->x, d->g);
+  UTIL_CHECK(util_agree(st));
+  UTIL_CHECK(dd_interface(d));
+  if (n > 0) {
+    dd_lgg(d, 1, L->X->x, d->g);
+    memcpy(b, L->X->x, sizeof(double) * (size_t)(n * k));
+    if (!cholmod_l_solve2(CHOLMOD_Lt, L->L, L->B, NULL, &L->X, NULL, &L->Y, &L->E, &L->cm))
+      st = UTIL_ERROR(UTIL_ERR_LIBRARY, "la_chol: cholmod_l_solve2 (L^T) failed (status %d)", L->cm.status);
+  }
+  UTIL_CHECK(util_agree(st));
+  const double *xs = n > 0 ? L->X->x : NULL;
+  for (int64_t u = 0; u < nu; u++)
+    if (d->pos[u] < 0)
+      for (int c = 0; c < k; c++) y[k * u + c] = x[k * u + c];
+  for (int64_t p = 0; p < n; p++) {
+    int64_t u = d->unit_of[d->perm[p]];
+    for (int c = 0; c < k; c++) y[k * u + c] = xs[p + c * n];
+  }
+  return UTIL_OK;
+}
+
+/* The unit matrix: the scalar path (k components, verified on every rank) or the rows themselves. */
+static int dd_units(chol_dd *d, const chol_raw *raw, int64_t first, int k_req, chol_csr *u) {
+  chol_csr a = {0};
+  int64_t *ext = NULL, ne = 0;
+  int ok = 0, k = k_req > 1 ? k_req : 1;
+  int st = dd_extended(raw, first, k, &a, &ext, &ne);
+  if (!st && k > 1 && first % k == 0 && raw->nrows % k == 0) st = scalar_try(&a, k, u, &ok);
+  UTIL_CHECK(util_agree(st));
+  int64_t bad = !ok;
+  UTIL_CHECK(util_allreduce_max_int64(&bad, 1));
+  if (k > 1 && !bad) {
+    a.gid = NULL; /* still owned by raw */
+    csr_free(&a);
+    d->k = k;
+  } else {
+    csr_free(u);
+    if (k > 1) {
+      a.gid = NULL, csr_free(&a), free(ext);
+      UTIL_CHECK(util_agree(dd_extended(raw, first, 1, &a, &ext, &ne)));
+    }
+    *u = a;
+    d->k = 1;
+  }
+  d->nu = u->n, d->ne = ne, d->ext_gid = ext;
+  return UTIL_OK;
+}
+
+/* Set-up of the substructured solve (collective): units, exchange plan, classification, K, factor, Σ. */
+static int dd_setup(chol_dd *d, const chol_raw *raw, la_map rm, int k_req, la_chol_stats *st) {
+  int64_t first = raw->nrows ? la_map_min_gid(rm) : 0;
+  int bad = 0;
+  for (int i = 0; i < raw->nrows; i++) bad |= raw->row_gids[i] != first + i;
+  UTIL_CHECK(util_agree(bad ? UTIL_ERROR(UTIL_ERR_INPUT, "la_chol: schur needs contiguous owned rows on every rank") : 0));
+  chol_csr u = {0}, K = {0};
+  int64_t *flag = NULL, *ct_i = NULL, *ct_j = NULL, nct = 0;
+  double *ct_v = NULL;
+  int rc = dd_units(d, raw, first, k_req, &u);
+  if (!rc) rc = dd_plan(d, first / d->k);
+  if (!rc) {
+    flag = util_malloc((size_t)d->nu + 1, sizeof *flag);
+    d->ext_dir = util_malloc((size_t)d->ne + 1, sizeof *d->ext_dir);
+    d->ext_gamma = util_malloc((size_t)d->ne + 1, sizeof *d->ext_gamma);
+    rc = util_agree(flag && d->ext_dir && d->ext_gamma ? 0 : UTIL_ERROR(UTIL_ERR_MEMORY, "la_chol: no memory"));
+  }
+  for (int64_t i = 0; !rc && i < d->nu; i++) flag[i] = is_identity_row(&u, i);
+  if (!rc) rc = dd_ask(d, flag, d->ext_dir);
+  if (!rc) rc = util_agree(dd_classify(d, &u));
+  if (!rc) {
+    int64_t ng = d->nG;
+    d->gfirst = 0;
+    MPI_Exscan(&ng, &d->gfirst, 1, MPI_INT64_T, MPI_SUM, comm());
+    if (util_rank() == 0) d->gfirst = 0;
+    d->gtot = ng;
+    rc = util_allreduce_sum_int64(&d->gtot, 1);
+  }
+  for (int64_t i = 0; !rc && i < d->nu; i++) flag[i] = d->pos[i] >= d->nI ? d->gfirst + d->pos[i] - d->nI : -1;
+  if (!rc) rc = dd_ask(d, flag, d->ext_gamma);
+  if (!rc) rc = util_agree(dd_blocks(d, &u, &K, &ct_i, &ct_j, &ct_v, &nct));
+  if (!rc) rc = util_agree(dd_factor(d, &K, st));
+  if (!rc) {
+    d->g = util_malloc((size_t)(d->nG * d->k) + 1, sizeof *d->g);
+    rc = util_agree(d->g ? 0 : UTIL_ERROR(UTIL_ERR_MEMORY, "la_chol: no memory"));
+  }
+  if (!rc) rc = dd_sigma(d, ct_i, ct_j, ct_v, nct, st);
+  st->scalar_components = d->k, st->n_interface = d->gtot;
+  if (u.gid == raw->row_gids) u.gid = NULL; /* borrowed (the scalar path made its own) */
+  csr_free(&u), csr_free(&K);
+  free(flag), free(ct_i), free(ct_j), free(ct_v);
+  return rc;
+}
+
 /* ---- statistics over ranks ------------------------------------------------------------------------ */
 /* Local mode: sums of sizes, maxima of times and peak memory, AND of supernodal; rank 0's ordering. */
 static int stats_reduce(la_chol_stats *s) {
@@ -590,6 +1121,7 @@ static int stats_reduce(la_chol_stats *s) {
 void la_chol_params_default(la_chol_params *p) {
   p->scalar_components = 0;
   p->local = 0;
+  p->schur = 0;
 }
 
 /* Local mode: factorise the owned block on every rank. */
@@ -624,18 +1156,28 @@ static int create_gathered(la_chol *c, chol_raw *raw, int k) {
   return UTIL_OK;
 }
 
+/* Substructured mode: every rank factorises its interior with its interface last; Σ on rank 0. */
+static int create_schur(la_chol *c, chol_raw *raw, la_map rm, int k) {
+  c->dd = util_calloc(1, sizeof *c->dd);
+  UTIL_CHECK(util_agree(c->dd ? 0 : UTIL_ERROR(UTIL_ERR_MEMORY, "la_chol: no memory")));
+  return dd_setup(c->dd, raw, rm, k, &c->st);
+}
+
 static int create_impl(la_mat a, const la_chol_params *p, la_chol *c) {
   UTIL_CHECK(util_agree(check_square(a)));
   chol_raw raw = {0};
   UTIL_CHECK(util_agree(la_mat_extract_csr(a, &raw.nrows, &raw.row_gids, &raw.rowptr, &raw.col_gids, &raw.vals)));
   c->nlocal = raw.nrows;
-  c->mode = (util_size() == 1 || p->local) ? CHOL_MODE_LOCAL : CHOL_MODE_GATHER;
+  c->mode = (util_size() == 1 || p->local) ? CHOL_MODE_LOCAL : p->schur ? CHOL_MODE_SCHUR : CHOL_MODE_GATHER;
   c->st.local = util_size() > 1 && p->local;
+  c->st.schur = c->mode == CHOL_MODE_SCHUR;
   int k = p->scalar_components > 1 ? p->scalar_components : 1;
-  int st = c->mode == CHOL_MODE_LOCAL ? create_local(c, &raw, la_mat_row_map(a), k) : create_gathered(c, &raw, k);
+  int st = c->mode == CHOL_MODE_LOCAL  ? create_local(c, &raw, la_mat_row_map(a), k)
+           : c->mode == CHOL_MODE_SCHUR ? create_schur(c, &raw, la_mat_row_map(a), k)
+                                        : create_gathered(c, &raw, k);
   raw_free(&raw);
   if (st) return util_error_trace(st, __func__, __FILE__, __LINE__);
-  if (c->mode == CHOL_MODE_LOCAL) UTIL_CHECK(stats_reduce(&c->st));
+  if (c->mode != CHOL_MODE_GATHER) UTIL_CHECK(stats_reduce(&c->st));
   return UTIL_OK;
 }
 
@@ -658,11 +1200,11 @@ int la_chol_create(la_mat a, const la_chol_params *p, la_chol **out) {
   UTIL_CHECK(util_allreduce_max_double(&t, 1));
   c->st.setup_seconds = t;
   util_log(UTIL_LOG_DEBUG,
-           "la_chol: %lld rows (%lld identity), %d component(s), %s, ordering %s, nnz(L) %lld, %.1f MB, "
+           "la_chol: %lld rows (%lld identity), %d component(s), %s, ordering %s, nnz(L) %lld, %.1f MB, interface %lld, "
            "analyse %.3f s, factor %.3f s (%.2g flop)",
            (long long)c->st.n, (long long)c->st.n_dirichlet, c->st.scalar_components,
-           c->st.local ? "block Jacobi" : "exact", c->st.ordering, (long long)c->st.nnz_l,
-           (double)c->st.memory_bytes / 1048576.0, c->st.analyse_seconds, c->st.factor_seconds, c->st.factor_flops);
+           c->st.local ? "block Jacobi" : c->st.schur ? "exact, substructured" : "exact", c->st.ordering, (long long)c->st.nnz_l,
+           (double)c->st.memory_bytes / 1048576.0, (long long)c->st.n_interface, c->st.analyse_seconds, c->st.factor_seconds, c->st.factor_flops);
   *out = c;
   return UTIL_OK;
 }
@@ -685,6 +1227,7 @@ int la_chol_apply(void *ctx, la_vec x, la_vec y) {
   const double *xd = la_vec_data(x);
   double *yd = la_vec_data(y);
   if (c->mode == CHOL_MODE_GATHER) UTIL_CHECK(apply_gathered(c, xd, yd));
+  else if (c->mode == CHOL_MODE_SCHUR) UTIL_CHECK(dd_apply(c->dd, xd, yd));
   else if (c->nlocal > 0) UTIL_CHECK(sys_solve(c->sys, xd, yd));
   return UTIL_OK;
 }
@@ -695,6 +1238,7 @@ void la_chol_destroy(la_chol **pc) {
   if (!pc || !*pc) return;
   la_chol *c = *pc;
   sys_destroy(&c->sys);
+  dd_free(c->dd);
   free(c->counts), free(c->displs), free(c->xg), free(c->yg);
   free(c);
   *pc = NULL;

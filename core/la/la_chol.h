@@ -17,7 +17,12 @@
  *   - more ranks, local = 0: the matrix is gathered and factorised on rank 0; each apply gathers x on
  *     rank 0, solves, and scatters y (exact, serial on rank 0);
  *   - more ranks, local = 1: each rank factorises the block of its owned rows x owned columns and applies
- *     y_loc = A_loc^-1 x_loc (block Jacobi = additive Schwarz without overlap; no communication).
+ *     y_loc = A_loc^-1 x_loc (block Jacobi = additive Schwarz without overlap; no communication);
+ *   - more ranks, schur = 1 (local = 0): exact and substructured. Each rank factorises its interior rows with
+ *     its interface rows (rows coupled to another rank's rows) ordered last; the Schur complement of the
+ *     interface, Σ = A_ΓΓ - Σ_r A_ΓI^r (A_II^r)^-1 A_IΓ^r, is assembled from the trailing blocks of the local
+ *     factors and factorised on rank 0. Each apply runs the local sweeps on every rank at once and only the
+ *     interface solve on rank 0 (docs/facsi.md "Substructured Cholesky"). Needs contiguous owned rows.
  *
  * scalar_components = k > 1: if the (gathered or local) matrix is k identical, decoupled scalar blocks
  * interleaved node-major (local index r = k * node + component; the vector Laplacian of the harmonic
@@ -37,6 +42,7 @@ typedef struct la_chol_s la_chol;
 typedef struct {
   int scalar_components; /* 0 (or 1): factorise the whole matrix; k > 1: try the k-identical-scalar-blocks path */
   int local;             /* 1: on more than one rank, factorise each rank's owned block (block Jacobi) */
+  int schur;             /* 1 (local = 0): exact, substructured over the ranks instead of gathered (see above) */
 } la_chol_params;
 
 typedef struct {
@@ -53,10 +59,12 @@ typedef struct {
   int supernodal;          /* 1 if L is supernodal (on every factorising rank) */
   int scalar_components;   /* k actually used (1 = full factorisation) */
   int local;               /* 1 = block Jacobi (owned blocks), 0 = exact */
+  int schur;               /* 1 = exact, substructured (la_chol_params.schur on more than one rank) */
+  int64_t n_interface;     /* substructured: interface units (the size of the Schur complement on rank 0) */
   char ordering[16];       /* "AMD", "METIS", "NESDIS", "natural", ... as CHOLMOD picked (rank 0) */
 } la_chol_stats;
 
-void la_chol_params_default(la_chol_params *p); /* scalar_components = 0, local = 0 */
+void la_chol_params_default(la_chol_params *p); /* scalar_components = 0, local = 0, schur = 0 */
 
 /* Extract, check, analyse and factorise A (collective). A is not referenced afterwards. */
 __attribute__((warn_unused_result)) int la_chol_create(la_mat a, const la_chol_params *p, la_chol **out);

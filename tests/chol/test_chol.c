@@ -340,6 +340,61 @@ static void test_local(int kind) {
   box_free(&b);
 }
 
+/* ---- 3b. substructured exact solve (schur = 1) ----------------------------------------------------- */
+/* Against the direct solver (UMFPACK / KLU) to 1e-10; on 2 ranks the interface must be non-empty (else the
+ * test would not exercise the Schur complement), the stats say so, and the scalar request for the vector
+ * Laplacian takes the scalar path and agrees with the full one to 1e-12; the apply in place is identical. */
+static la_chol *chol_schur(la_mat a, int scalar, la_chol_stats *st) {
+  la_chol_params p;
+  la_chol_params_default(&p);
+  p.scalar_components = scalar, p.schur = 1;
+  la_chol *c = NULL;
+  CHECK(la_chol_create(a, &p, &c));
+  la_chol_get_stats(c, st);
+  return c;
+}
+
+static void test_schur(int kind, int nx, int ny, int nz) {
+  box b;
+  CHECK(box_create(&b, nx, ny, nz, kind, DIR_FACE));
+  la_vec x, y, z, t;
+  CHECK(la_vec_create(b.map, &x)); CHECK(la_vec_create(b.map, &y)); CHECK(la_vec_create(b.map, &z));
+  CHECK(la_vec_create(b.map, &t));
+  test_fill(x, b.map, 41);
+  la_chol_stats st, s3;
+  la_chol *c = chol_schur(b.a, 0, &st);
+  CHECK(la_chol_apply(c, x, y));
+  la_direct d;
+  const char *kd = util_size() == 1 ? "UMFPACK" : "KLU";
+  CHECK(la_direct_create(b.a, kd, &d));
+  CHECK(la_direct_solve(d, x, z));
+  double e = test_rel_diff(y, z);
+  CHECK(la_vec_copy(t, x));
+  CHECK(la_chol_apply(c, t, t));
+  double ei = test_rel_diff(t, y);
+  la_chol *c3 = chol_schur(b.a, 3, &s3);
+  CHECK(la_chol_apply(c3, x, t));
+  double e3 = test_rel_diff(t, y);
+  if (util_rank() == 0)
+    printf("%s %d x %d x %d, schur = 1 on %d rank(s): |chol - %s| / |%s| = %.2e, interface %lld units, nnz(L) %lld; "
+           "scalar request: %d components, interface %lld, |scalar - full| = %.2e\n",
+           KIND[kind], nx, ny, nz, util_size(), kd, kd, e, (long long)st.n_interface, (long long)st.nnz_l,
+           s3.scalar_components, (long long)s3.n_interface, e3);
+  EXPECT(e <= 1e-10, "%s: substructured la_chol vs %s: %.3e", KIND[kind], kd, e);
+  EXPECT(ei == 0.0, "%s: substructured apply in place differs: %.3e", KIND[kind], ei);
+  EXPECT(e3 <= 1e-10, "%s: substructured scalar request vs full: %.3e", KIND[kind], e3);
+  EXPECT(s3.scalar_components == (kind == KIND_LAPLACE ? 3 : 1), "%s: scalar request used %d components", KIND[kind],
+         s3.scalar_components);
+  if (util_size() > 1)
+    EXPECT(st.schur == 1 && st.n_interface > 0 && st.local == 0, "%s: stats schur %d, interface %lld, local %d",
+           KIND[kind], st.schur, (long long)st.n_interface, st.local);
+  else EXPECT(st.schur == 0, "%s: schur on 1 rank is the plain factorisation (stats.schur %d)", KIND[kind], st.schur);
+  la_direct_destroy(&d);
+  la_chol_destroy(&c), la_chol_destroy(&c3);
+  la_vec_destroy(&x), la_vec_destroy(&y), la_vec_destroy(&z), la_vec_destroy(&t);
+  box_free(&b);
+}
+
 /* ---- 4. refusals ------------------------------------------------------------------------------------ */
 /* Add v at (row, col) (gids owned by rank 0) and reassemble. */
 static int perturb(box *b, int64_t row, int64_t col, double v) {
@@ -381,6 +436,9 @@ int main(int argc, char **argv) {
   test_scalar();
   test_local(KIND_LAPLACE);
   test_local(KIND_ELASTIC);
+  test_schur(KIND_LAPLACE, 6, 3, 3);
+  test_schur(KIND_ELASTIC, 6, 3, 3);
+  test_schur(KIND_ELASTIC, 8, 4, 4);
   test_refusals();
   int nf = fails;
   if (util_rank() == 0) printf("%s: %d failure(s)\n", nf ? "FAILED" : "OK", nf);

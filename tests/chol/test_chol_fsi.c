@@ -77,6 +77,24 @@ static void test_block(la_mat a, const char *name, int expect_scalar, int gmres_
   else if (gmres_bound)
     EXPECT(gr.converged && gr.iterations <= gmres_bound, "%s: GMRES + block-Jacobi la_chol: %d iterations (bound %d)",
            name, gr.iterations, gmres_bound);
+  /* substructured exact solve (schur = 1): the same solution as the gathered one */
+  la_chol_params pd;
+  la_chol_params_default(&pd);
+  pd.scalar_components = expect_scalar, pd.schur = 1;
+  la_chol *cd = NULL;
+  CHECK(la_chol_create(a, &pd, &cd));
+  la_chol_stats sd;
+  la_chol_get_stats(cd, &sd);
+  CHECK(la_chol_apply(cd, x, w));
+  double ed = test_rel_diff(w, y);
+  if (util_rank() == 0)
+    printf("%s: schur = 1: |chol_schur - chol| = %.2e, interface %lld units, %d component(s)\n", name, ed,
+           (long long)sd.n_interface, sd.scalar_components);
+  EXPECT(ed <= 1e-10, "%s: substructured la_chol vs gathered: %.3e", name, ed);
+  EXPECT(sd.scalar_components == expect_scalar, "%s: substructured scalar path used %d components", name,
+         sd.scalar_components);
+  if (util_size() > 1) EXPECT(sd.n_interface > 0, "%s: empty interface on %d ranks", name, util_size());
+  la_chol_destroy(&cd);
   la_direct_destroy(&d);
   la_chol_destroy(&cf), la_chol_destroy(&cs), la_chol_destroy(&cl);
   la_vec_destroy(&x), la_vec_destroy(&y), la_vec_destroy(&z), la_vec_destroy(&w);

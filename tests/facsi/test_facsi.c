@@ -89,6 +89,7 @@ static double rel_diff(la_vec a, la_vec b, la_vec tmp) {
 static const char *sg_name(int sg) {
   return sg == FACSI_SOLVER_CHOLESKY ? "Cholesky (CHOLMOD)"
          : sg == FACSI_SOLVER_CHOLESKY_LOCAL ? "Cholesky of the owned blocks (CHOLMOD)"
+         : sg == FACSI_SOLVER_CHOLESKY_SCHUR ? "substructured Cholesky (CHOLMOD)"
                                              : "the direct solver";
 }
 /* FaCSI with S and G by sg and the fluid saddle point exact, applied to a random x: r = J P^-1 x - x, its
@@ -329,6 +330,7 @@ static int run(const char *out) {
   double t0 = util_wtime();
   test_exactness(&P, x, y, r, FACSI_SOLVER_EXACT);
   test_exactness(&P, x, y, r, FACSI_SOLVER_CHOLESKY);
+  test_exactness(&P, x, y, r, FACSI_SOLVER_CHOLESKY_SCHUR);
   if (util_size() == 1) test_exactness(&P, x, y, r, FACSI_SOLVER_CHOLESKY_LOCAL);
   else test_local_not_exact(&P, x, y, r);
   double t1 = util_wtime();
