@@ -16,6 +16,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <metis.h>
 #include <suitesparse/cholmod.h>
 
 #include "util/util.h"
@@ -46,10 +47,12 @@ typedef struct {
 enum { CHOL_MODE_LOCAL = 0, CHOL_MODE_GATHER = 1, CHOL_MODE_SCHUR = 2 };
 
 struct chol_dd_s;
+struct chol_rp_s;
 
 struct la_chol_s {
   int mode;
-  struct chol_dd_s *dd; /* substructured mode (la_chol_params.schur) */
+  struct chol_dd_s *dd; /* substructured mode (la_chol_params.schur): the solve in the new layout */
+  struct chol_rp_s *rp; /* and the move between the owned rows and that layout */
   int nlocal;       /* owned rows of the la_mat (length of x and y) */
   chol_sys *sys;    /* NULL on ranks != 0 in the gathered mode */
   int *counts, *displs; /* gathered mode, rank 0: rows per rank */
@@ -913,13 +916,20 @@ static int dd_sigma(chol_dd *d, int64_t *ct_i, int64_t *ct_j, double *ct_v, int6
   int64_t *ti = util_malloc((size_t)nt + 1, sizeof *ti), *tj = util_malloc((size_t)nt + 1, sizeof *tj);
   double *tv = util_malloc((size_t)nt + 1, sizeof *tv);
   int st0 = (!ti || !tj || !tv) ? UTIL_ERROR(UTIL_ERR_MEMORY, "la_chol: no memory for the interface") : 0;
-  for (int64_t i = 0; !st0 && i < nG; i++)
-    for (int64_t j = 0; j <= i; j++) {
-      double s = 0;
-      for (int64_t m = 0; m <= j; m++) s += d->Lgg[i + m * nG] * d->Lgg[j + m * nG];
-      int64_t a = i * nG + j, b = j * nG + i;
-      ti[a] = d->gfirst + i, tj[a] = d->gfirst + j, tv[a] = s;
-      ti[b] = d->gfirst + j, tj[b] = d->gfirst + i, tv[b] = s;
+  /* lower triangle of S_r, column by column (column-major in tv): rank-1 updates with the columns of L_ΓΓ */
+  for (int64_t e = 0; !st0 && e < nG * nG; e++) tv[e] = 0.0;
+  for (int64_t m = 0; !st0 && m < nG; m++) {
+    const double *lm = d->Lgg + m * nG;
+    for (int64_t j = m; j < nG; j++) {
+      double *sj = tv + j * nG, ljm = lm[j];
+      for (int64_t i = j; i < nG; i++) sj[i] += lm[i] * ljm;
+    }
+  }
+  for (int64_t j = 0; !st0 && j < nG; j++)
+    for (int64_t i = j; i < nG; i++) {
+      int64_t a = j * nG + i, b = i * nG + j;
+      tv[b] = tv[a];
+      ti[a] = d->gfirst + i, tj[a] = d->gfirst + j, ti[b] = d->gfirst + j, tj[b] = d->gfirst + i;
     }
   for (int64_t e = 0; !st0 && e < nct; e++) ti[nG * nG + e] = ct_i[e], tj[nG * nG + e] = ct_j[e], tv[nG * nG + e] = ct_v[e];
   UTIL_CHECK(util_agree(st0));
@@ -1055,8 +1065,7 @@ static int dd_units(chol_dd *d, const chol_raw *raw, int64_t first, int k_req, c
 }
 
 /* Set-up of the substructured solve (collective): units, exchange plan, classification, K, factor, Σ. */
-static int dd_setup(chol_dd *d, const chol_raw *raw, la_map rm, int k_req, la_chol_stats *st) {
-  int64_t first = raw->nrows ? la_map_min_gid(rm) : 0;
+static int dd_setup(chol_dd *d, const chol_raw *raw, int64_t first, int k_req, la_chol_stats *st) {
   int bad = 0;
   for (int i = 0; i < raw->nrows; i++) bad |= raw->row_gids[i] != first + i;
   UTIL_CHECK(util_agree(bad ? UTIL_ERROR(UTIL_ERR_INPUT, "la_chol: schur needs contiguous owned rows on every rank") : 0));
@@ -1085,17 +1094,248 @@ static int dd_setup(chol_dd *d, const chol_raw *raw, la_map rm, int k_req, la_ch
   for (int64_t i = 0; !rc && i < d->nu; i++) flag[i] = d->pos[i] >= d->nI ? d->gfirst + d->pos[i] - d->nI : -1;
   if (!rc) rc = dd_ask(d, flag, d->ext_gamma);
   if (!rc) rc = util_agree(dd_blocks(d, &u, &K, &ct_i, &ct_j, &ct_v, &nct));
+  double t0 = util_wtime();
   if (!rc) rc = util_agree(dd_factor(d, &K, st));
+  double t1 = util_wtime();
   if (!rc) {
     d->g = util_malloc((size_t)(d->nG * d->k) + 1, sizeof *d->g);
     rc = util_agree(d->g ? 0 : UTIL_ERROR(UTIL_ERR_MEMORY, "la_chol: no memory"));
   }
   if (!rc) rc = dd_sigma(d, ct_i, ct_j, ct_v, nct, st);
+  util_log(UTIL_LOG_DEBUG, "la_chol: substructured: %lld interior, %lld interface units on rank %d; local factor %.3f s, "
+           "interface Schur complement %.3f s", (long long)d->nI, (long long)d->nG, util_rank(), t1 - t0,
+           util_wtime() - t1);
   st->scalar_components = d->k, st->n_interface = d->gtot;
   if (u.gid == raw->row_gids) u.gid = NULL; /* borrowed (the scalar path made its own) */
   csr_free(&u), csr_free(&K);
   free(flag), free(ct_i), free(ct_j), free(ct_v);
   return rc;
+}
+
+/* ---- substructured mode: subdomains of the block's own graph ------------------------------------------
+ * The rows a rank owns follow the mesh partition (balanced over fluid and wall elements); for S and G alone
+ * their cut is long (refinement 2, 2 ranks: 2514 interface rows of S's 19,680). So the substructured solve
+ * takes its own subdomains: the matrix graph of groups of kk rows (the nodes when kk = components) is
+ * partitioned by METIS (k-way, one part per rank) on rank 0, the rows renumbered part by part, and every
+ * apply moves x to that layout and y back (an all-to-all of the vector: cheap against the solve). */
+typedef struct chol_rp_s {
+  int64_t nfirst;            /* first row of this rank in the new numbering */
+  int *to_counts, *to_displs, *from_counts, *from_displs;
+  int64_t *send_idx;         /* owned row (original order) of each value sent, grouped by destination */
+  int64_t *recv_pos;         /* new local row of each value received */
+  double *sbuf, *rbuf, *xn, *yn;
+  int nnew;                  /* rows of this rank in the new layout */
+} chol_rp;
+
+static void rp_free(chol_rp *r) {
+  if (!r) return;
+  free(r->to_counts), free(r->to_displs), free(r->from_counts), free(r->from_displs);
+  free(r->send_idx), free(r->recv_pos), free(r->sbuf), free(r->rbuf), free(r->xn), free(r->yn);
+  free(r);
+}
+
+/* Rank 0: part[g] for the ng groups of the gathered rows g (groups of kk consecutive gids). */
+static int rp_metis(const chol_raw *g, int kk, int64_t ng, int nparts, idx_t *part) {
+  idx_t n = (idx_t)ng, ncon = 1, np = nparts, objval = 0;
+  idx_t *xadj = util_calloc((size_t)ng + 1, sizeof *xadj), *adj = NULL;
+  int64_t *rowpos = util_malloc((size_t)g->nrows + 1, sizeof *rowpos);
+  int st = (!xadj || !rowpos) ? UTIL_ERROR(UTIL_ERR_MEMORY, "la_chol: no memory for the graph") : 0;
+  /* adjacency of group a: the groups of the columns of its rows (without a), duplicates kept (METIS sums) */
+  for (int i = 0; !st && i < g->nrows; i++) {
+    int64_t a = g->row_gids[i] / kk;
+    for (int e = g->rowptr[i]; e < g->rowptr[i + 1]; e++) xadj[a + 1] += g->col_gids[e] / kk != a && g->vals[e] != 0.0;
+  }
+  for (int64_t a = 0; !st && a < ng; a++) xadj[a + 1] += xadj[a];
+  if (!st) adj = util_malloc((size_t)xadj[ng] + 1, sizeof *adj);
+  if (!st && !adj) st = UTIL_ERROR(UTIL_ERR_MEMORY, "la_chol: no memory for the graph");
+  idx_t *fill = st ? NULL : util_malloc((size_t)ng + 1, sizeof *fill);
+  if (!st && !fill) st = UTIL_ERROR(UTIL_ERR_MEMORY, "la_chol: no memory for the graph");
+  for (int64_t a = 0; !st && a < ng; a++) fill[a] = xadj[a];
+  for (int i = 0; !st && i < g->nrows; i++) {
+    int64_t a = g->row_gids[i] / kk;
+    for (int e = g->rowptr[i]; e < g->rowptr[i + 1]; e++)
+      if (g->col_gids[e] / kk != a && g->vals[e] != 0.0) adj[fill[a]++] = (idx_t)(g->col_gids[e] / kk);
+  }
+  if (!st) {
+    idx_t options[METIS_NOPTIONS];
+    METIS_SetDefaultOptions(options);
+    int ms = METIS_PartGraphKway(&n, &ncon, xadj, adj, NULL, NULL, NULL, &np, NULL, NULL, options, &objval, part);
+    if (ms != METIS_OK) st = UTIL_ERROR(UTIL_ERR_LIBRARY, "la_chol: METIS_PartGraphKway failed (%d)", ms);
+  }
+  free(xadj), free(adj), free(fill), free(rowpos);
+  return st;
+}
+
+/* Rank 0: the new gid of every gathered row (newgid, gathered order), the rows of every part in new order
+ * as flat arrays (lengths, columns in new gids, values; rows_of[r] rows for part r) and the part starts. */
+static int rp_number(const chol_raw *g, int kk, int nparts, int64_t *newgid, int *rows_of, int64_t *starts,
+                     int **len_out, int64_t **col_out, double **val_out) {
+  int64_t n = g->nrows, ng = n / kk;
+  idx_t *part = util_malloc((size_t)ng + 1, sizeof *part);
+  int64_t *pos = util_malloc((size_t)n + 1, sizeof *pos), *gnew = util_malloc((size_t)ng + 1, sizeof *gnew);
+  int64_t *cnt = util_calloc((size_t)nparts + 1, sizeof *cnt);
+  int st = (!part || !pos || !gnew || !cnt) ? UTIL_ERROR(UTIL_ERR_MEMORY, "la_chol: no memory") : 0;
+  for (int64_t i = 0; !st && i < n; i++) {
+    if (g->row_gids[i] < 0 || g->row_gids[i] >= n) st = UTIL_ERROR(UTIL_ERR_INPUT, "la_chol: row gid %lld outside 0 .. %lld", (long long)g->row_gids[i], (long long)n - 1);
+    else pos[g->row_gids[i]] = i;
+  }
+  if (!st) st = rp_metis(g, kk, ng, nparts, part);
+  for (int64_t a = 0; !st && a < ng; a++) cnt[part[a] + 1]++;
+  for (int r = 0; !st && r < nparts; r++) cnt[r + 1] += cnt[r];
+  for (int r = 0; !st && r <= nparts; r++) starts[r] = cnt[r] * kk;
+  for (int64_t a = 0; !st && a < ng; a++) gnew[a] = cnt[part[a]]++;
+  for (int64_t i = 0; !st && i < n; i++) newgid[i] = gnew[g->row_gids[i] / kk] * kk + g->row_gids[i] % kk;
+  int64_t nnz = g->rowptr[n];
+  int *len = st ? NULL : util_malloc((size_t)n + 1, sizeof *len);
+  int64_t *col = st ? NULL : util_malloc((size_t)nnz + 1, sizeof *col);
+  double *val = st ? NULL : util_malloc((size_t)nnz + 1, sizeof *val);
+  if (!st && (!len || !col || !val)) st = UTIL_ERROR(UTIL_ERR_MEMORY, "la_chol: no memory");
+  /* rows in new-gid order: new gid q is gathered row pos[old gid of q] */
+  int64_t *old_of = st ? NULL : util_malloc((size_t)n + 1, sizeof *old_of);
+  if (!st && !old_of) st = UTIL_ERROR(UTIL_ERR_MEMORY, "la_chol: no memory");
+  for (int64_t i = 0; !st && i < n; i++) old_of[newgid[i]] = i;
+  for (int64_t q = 0, e0 = 0; !st && q < n; q++) {
+    int64_t i = old_of[q];
+    len[q] = g->rowptr[i + 1] - g->rowptr[i];
+    for (int e = g->rowptr[i]; e < g->rowptr[i + 1]; e++, e0++)
+      col[e0] = newgid[pos[g->col_gids[e]]], val[e0] = g->vals[e];
+  }
+  for (int r = 0; !st && r < nparts; r++) rows_of[r] = (int)(starts[r + 1] - starts[r]);
+  free(part), free(pos), free(gnew), free(cnt), free(old_of);
+  if (st) {
+    free(len), free(col), free(val);
+    return st;
+  }
+  *len_out = len, *col_out = col, *val_out = val;
+  return UTIL_OK;
+}
+
+/* Scatter the rows of every part from rank 0 (len, col, val in new order; starts) into nr (collective). */
+static int rp_scatter_rows(const int64_t *starts, const int *rows_of, const int *len, const int64_t *col,
+                           const double *val, chol_raw *nr) {
+  int size = util_size(), rank = util_rank(), n = 0, st = 0;
+  int *rd = NULL, *zc = NULL, *zd = NULL;
+  if (rank == 0) {
+    rd = util_calloc((size_t)size, sizeof *rd), zc = util_calloc((size_t)size, sizeof *zc);
+    zd = util_calloc((size_t)size, sizeof *zd);
+    if (!rd || !zc || !zd) st = UTIL_ERROR(UTIL_ERR_MEMORY, "la_chol: no memory");
+    for (int r = 0, q = 0, z = 0; !st && r < size; r++) {
+      rd[r] = (int)starts[r], zd[r] = z;
+      for (int i = 0; i < rows_of[r]; i++) zc[r] += len[q++];
+      z += zc[r];
+    }
+  }
+  UTIL_CHECK(util_agree(st));
+  MPI_Scatter(rows_of, 1, MPI_INT, &n, 1, MPI_INT, 0, comm());
+  int nz = 0;
+  MPI_Scatter(zc, 1, MPI_INT, &nz, 1, MPI_INT, 0, comm());
+  nr->nrows = n;
+  nr->row_gids = util_malloc((size_t)n + 1, sizeof(int64_t));
+  nr->rowptr = util_calloc((size_t)n + 1, sizeof(int));
+  nr->col_gids = util_malloc((size_t)nz + 1, sizeof(int64_t));
+  nr->vals = util_malloc((size_t)nz + 1, sizeof(double));
+  st = (!nr->row_gids || !nr->rowptr || !nr->col_gids || !nr->vals) ? UTIL_ERROR(UTIL_ERR_MEMORY, "la_chol: no memory") : 0;
+  st = util_agree(st);
+  if (!st) {
+    MPI_Scatterv(len, rows_of, rd, MPI_INT, nr->rowptr + 1, n, MPI_INT, 0, comm());
+    MPI_Scatterv(col, zc, zd, MPI_INT64_T, nr->col_gids, nz, MPI_INT64_T, 0, comm());
+    MPI_Scatterv(val, zc, zd, MPI_DOUBLE, nr->vals, nz, MPI_DOUBLE, 0, comm());
+    for (int i = 0; i < n; i++) nr->rowptr[i + 1] += nr->rowptr[i], nr->row_gids[i] = starts[rank] + i;
+  }
+  free(rd), free(zc), free(zd);
+  return st;
+}
+
+/* The exchange plan between the owned rows (new gids mynew, original order) and the new layout. */
+static int rp_plan(chol_rp *r, int nlocal, const int64_t *mynew, const int64_t *starts) {
+  int size = util_size();
+  r->to_counts = util_calloc((size_t)size, sizeof(int)), r->to_displs = util_calloc((size_t)size, sizeof(int));
+  r->from_counts = util_calloc((size_t)size, sizeof(int)), r->from_displs = util_calloc((size_t)size, sizeof(int));
+  r->send_idx = util_malloc((size_t)nlocal + 1, sizeof *r->send_idx);
+  int *dest = util_malloc((size_t)nlocal + 1, sizeof *dest);
+  int64_t *sg = util_malloc((size_t)nlocal + 1, sizeof *sg);
+  int st = (!r->to_counts || !r->to_displs || !r->from_counts || !r->from_displs || !r->send_idx || !dest || !sg)
+               ? UTIL_ERROR(UTIL_ERR_MEMORY, "la_chol: no memory") : 0;
+  for (int i = 0; !st && i < nlocal; i++) {
+    int lo = 0;
+    while (lo < size - 1 && mynew[i] >= starts[lo + 1]) lo++;
+    dest[i] = lo, r->to_counts[lo]++;
+  }
+  st = util_agree(st);
+  if (!st) {
+    MPI_Alltoall(r->to_counts, 1, MPI_INT, r->from_counts, 1, MPI_INT, comm());
+    int64_t ns = 0, nf = 0;
+    st = displacements(r->to_counts, r->to_displs, size, &ns);
+    if (!st) st = displacements(r->from_counts, r->from_displs, size, &nf);
+    int *fill = st ? NULL : util_malloc((size_t)size + 1, sizeof *fill);
+    r->recv_pos = st ? NULL : util_malloc((size_t)nf + 1, sizeof *r->recv_pos);
+    r->sbuf = util_malloc((size_t)nlocal + 1, sizeof *r->sbuf), r->rbuf = util_malloc((size_t)nf + 1, sizeof *r->rbuf);
+    r->xn = util_malloc((size_t)nf + 1, sizeof *r->xn), r->yn = util_malloc((size_t)nf + 1, sizeof *r->yn);
+    if (!st && (!fill || !r->recv_pos || !r->sbuf || !r->rbuf || !r->xn || !r->yn))
+      st = UTIL_ERROR(UTIL_ERR_MEMORY, "la_chol: no memory");
+    for (int q = 0; !st && q < size; q++) fill[q] = r->to_displs[q];
+    for (int i = 0; !st && i < nlocal; i++) r->send_idx[fill[dest[i]]] = i, sg[fill[dest[i]]++] = mynew[i];
+    free(fill);
+    st = util_agree(st);
+    if (!st) {
+      MPI_Alltoallv(sg, r->to_counts, r->to_displs, MPI_INT64_T, r->recv_pos, r->from_counts, r->from_displs,
+                    MPI_INT64_T, comm());
+      for (int64_t j = 0; j < nf; j++) r->recv_pos[j] -= r->nfirst;
+    }
+  }
+  free(dest), free(sg);
+  return st;
+}
+
+/* Gather the matrix on rank 0, partition and renumber it there, scatter the parts: nr on every rank. */
+static int rp_setup(la_chol *c, const chol_raw *raw, int kk, chol_raw *nr) {
+  int size = util_size(), rank = util_rank();
+  chol_raw g = {0};
+  UTIL_CHECK(gather_raw(raw, c, &g));
+  int64_t *newgid = NULL, *starts = util_calloc((size_t)size + 1, sizeof *starts), *mynew = NULL;
+  int *rows_of = NULL, *len = NULL;
+  int64_t *col = NULL;
+  double *val = NULL;
+  int st = starts ? 0 : UTIL_ERROR(UTIL_ERR_MEMORY, "la_chol: no memory");
+  if (!st && rank == 0) {
+    newgid = util_malloc((size_t)g.nrows + 1, sizeof *newgid);
+    rows_of = util_calloc((size_t)size, sizeof *rows_of);
+    st = (!newgid || !rows_of) ? UTIL_ERROR(UTIL_ERR_MEMORY, "la_chol: no memory")
+                               : rp_number(&g, kk, size, newgid, rows_of, starts, &len, &col, &val);
+  }
+  raw_free(&g);
+  st = util_agree(st);
+  if (!st) {
+    MPI_Bcast(starts, size + 1, MPI_INT64_T, 0, comm());
+    st = rp_scatter_rows(starts, rows_of, len, col, val, nr);
+  }
+  if (!st) {
+    mynew = util_malloc((size_t)raw->nrows + 1, sizeof *mynew);
+    c->rp = util_calloc(1, sizeof *c->rp);
+    st = util_agree(mynew && c->rp ? 0 : UTIL_ERROR(UTIL_ERR_MEMORY, "la_chol: no memory"));
+  }
+  if (!st) {
+    MPI_Scatterv(newgid, c->counts, c->displs, MPI_INT64_T, mynew, raw->nrows, MPI_INT64_T, 0, comm());
+    c->rp->nfirst = starts[rank], c->rp->nnew = nr->nrows;
+    st = rp_plan(c->rp, raw->nrows, mynew, starts);
+  }
+  free(newgid), free(starts), free(mynew), free(rows_of), free(len), free(col), free(val);
+  return st;
+}
+
+/* y = A^-1 x in the substructured mode: to the new layout, solve, back (collective). */
+static int rp_apply(la_chol *c, const double *x, double *y) {
+  chol_rp *r = c->rp;
+  for (int j = 0; j < c->nlocal; j++) r->sbuf[j] = x[r->send_idx[j]];
+  MPI_Alltoallv(r->sbuf, r->to_counts, r->to_displs, MPI_DOUBLE, r->rbuf, r->from_counts, r->from_displs, MPI_DOUBLE,
+                comm());
+  for (int j = 0; j < r->nnew; j++) r->xn[r->recv_pos[j]] = r->rbuf[j];
+  UTIL_CHECK(dd_apply(c->dd, r->xn, r->yn));
+  for (int j = 0; j < r->nnew; j++) r->rbuf[j] = r->yn[r->recv_pos[j]];
+  MPI_Alltoallv(r->rbuf, r->from_counts, r->from_displs, MPI_DOUBLE, r->sbuf, r->to_counts, r->to_displs, MPI_DOUBLE,
+                comm());
+  for (int j = 0; j < c->nlocal; j++) y[r->send_idx[j]] = r->sbuf[j];
+  return UTIL_OK;
 }
 
 /* ---- statistics over ranks ------------------------------------------------------------------------ */
@@ -1156,11 +1396,25 @@ static int create_gathered(la_chol *c, chol_raw *raw, int k) {
   return UTIL_OK;
 }
 
-/* Substructured mode: every rank factorises its interior with its interface last; Σ on rank 0. */
-static int create_schur(la_chol *c, chol_raw *raw, la_map rm, int k) {
-  c->dd = util_calloc(1, sizeof *c->dd);
-  UTIL_CHECK(util_agree(c->dd ? 0 : UTIL_ERROR(UTIL_ERR_MEMORY, "la_chol: no memory")));
-  return dd_setup(c->dd, raw, rm, k, &c->st);
+/* Substructured mode: the block's own subdomains (groups of kk rows: the k components of the scalar path,
+ * else 3 when the rows come in threes), then every rank factorises its interior with its interface last and
+ * rank 0 the interface Schur complement. */
+static int create_schur(la_chol *c, chol_raw *raw, int k) {
+  int kk = k > 1 ? k : 3;
+  int64_t bad = raw->nrows % kk != 0 || (raw->nrows > 0 && raw->row_gids[0] % kk != 0);
+  UTIL_CHECK(util_allreduce_max_int64(&bad, 1));
+  if (bad) kk = 1;
+  chol_raw nr = {0};
+  double t0 = util_wtime();
+  int st = rp_setup(c, raw, kk, &nr);
+  util_log(UTIL_LOG_DEBUG, "la_chol: substructured: subdomains (gather, METIS, scatter) %.3f s", util_wtime() - t0);
+  if (!st) {
+    c->dd = util_calloc(1, sizeof *c->dd);
+    st = util_agree(c->dd ? 0 : UTIL_ERROR(UTIL_ERR_MEMORY, "la_chol: no memory"));
+  }
+  if (!st) st = dd_setup(c->dd, &nr, c->rp->nfirst, k, &c->st);
+  raw_free(&nr);
+  return st;
 }
 
 static int create_impl(la_mat a, const la_chol_params *p, la_chol *c) {
@@ -1173,7 +1427,7 @@ static int create_impl(la_mat a, const la_chol_params *p, la_chol *c) {
   c->st.schur = c->mode == CHOL_MODE_SCHUR;
   int k = p->scalar_components > 1 ? p->scalar_components : 1;
   int st = c->mode == CHOL_MODE_LOCAL  ? create_local(c, &raw, la_mat_row_map(a), k)
-           : c->mode == CHOL_MODE_SCHUR ? create_schur(c, &raw, la_mat_row_map(a), k)
+           : c->mode == CHOL_MODE_SCHUR ? create_schur(c, &raw, k)
                                         : create_gathered(c, &raw, k);
   raw_free(&raw);
   if (st) return util_error_trace(st, __func__, __FILE__, __LINE__);
@@ -1227,7 +1481,7 @@ int la_chol_apply(void *ctx, la_vec x, la_vec y) {
   const double *xd = la_vec_data(x);
   double *yd = la_vec_data(y);
   if (c->mode == CHOL_MODE_GATHER) UTIL_CHECK(apply_gathered(c, xd, yd));
-  else if (c->mode == CHOL_MODE_SCHUR) UTIL_CHECK(dd_apply(c->dd, xd, yd));
+  else if (c->mode == CHOL_MODE_SCHUR) UTIL_CHECK(rp_apply(c, xd, yd));
   else if (c->nlocal > 0) UTIL_CHECK(sys_solve(c->sys, xd, yd));
   return UTIL_OK;
 }
@@ -1239,6 +1493,7 @@ void la_chol_destroy(la_chol **pc) {
   la_chol *c = *pc;
   sys_destroy(&c->sys);
   dd_free(c->dd);
+  rp_free(c->rp);
   free(c->counts), free(c->displs), free(c->xg), free(c->yg);
   free(c);
   *pc = NULL;

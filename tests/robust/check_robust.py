@@ -16,7 +16,7 @@ ranks   the 120-tet tube on 8 ranks (partition.imbalance = 2, so that a rank own
 keys    the retry keys (docs/running.md "Robust solves") on the forced failure of `retry` (1 rank):
         time.max_cuts = 0 stops at step 11 with the documented message (exit 1, "time.dt/1, the smallest
         allowed", 10 steps in steps.csv, the checkpoint of step 10); newton.stagnation = 0 with it runs the
-        failed attempt to newton.max_iterations ("did not converge ... after 10 iterations", not "stagnates");
+        failed attempt to newton.max_iterations = 6 ("did not converge ... after 6 iterations", not "stagnates");
         solver.retry_rebuild = false completes with one retry fewer per failed step (a cut at once, no
         rebuilt preconditioner) than the default (2 at steps 11 and 12).
 ale     [inlet] amplitude = 1e12 (2 ranks): the inverted ALE map stops the run (exit 1, one message) naming
@@ -167,9 +167,12 @@ def keys():
     expect(os.path.exists(os.path.join(out, "checkpoint_%08d.h5" % 10)), "time.max_cuts = 0: no checkpoint of step 10")
     out = "robust_keys_stag0"
     shutil.rmtree(out, ignore_errors=True)
-    rc, log = run(1, out, FORCED + end + ["-s", "time.max_cuts=0", "-s", "newton.stagnation=0"])
-    expect(rc == 1 and re.search(r"step 11 .*Newton did not converge at t = 0.0055 s \(step 11\): .* after 10 iterations", log)
-           and "stagnates" not in log, "newton.stagnation = 0: exit %d, no 'did not converge after 10 iterations': %s"
+    # newton.max_iterations = 6: the failing step 11 still has a scaled residual of ~1e-3 there (with 10 it
+    # may just converge at the last iteration, depending on the preconditioner reuse)
+    rc, log = run(1, out, FORCED + end + ["-s", "time.max_cuts=0", "-s", "newton.stagnation=0", "-s",
+                                          "newton.max_iterations=6"])
+    expect(rc == 1 and re.search(r"step 11 .*Newton did not converge at t = 0.0055 s \(step 11\): .* after 6 iterations", log)
+           and "stagnates" not in log, "newton.stagnation = 0: exit %d, no 'did not converge after 6 iterations': %s"
            % (rc, log[-900:]))
     out = "robust_keys_norebuild"
     shutil.rmtree(out, ignore_errors=True)
@@ -180,7 +183,7 @@ def keys():
     expect(retried == [("11", 1, 2), ("12", 1, 3)], "solver.retry_rebuild = false: retried steps %s, expected "
            "[('11', 1, 2), ('12', 1, 3)] (default: 2 retries each, the first a rebuild)" % retried)
     expect("rebuilt preconditioner" not in log, "solver.retry_rebuild = false still rebuilt the preconditioner")
-    print("keys: max_cuts=0 stops at step 11; stagnation=0 runs 10 iterations; retry_rebuild=false retried %s" % retried)
+    print("keys: max_cuts=0 stops at step 11; stagnation=0 runs 6 iterations; retry_rebuild=false retried %s" % retried)
 
 
 def ale():
