@@ -8,7 +8,9 @@
  *   -> optionally the scalar matrix of component 0 (scalar_components = k, verified);
  *   -> split into Dirichlet rows D and interior rows I, symmetry check of A_II, A_ID kept for the apply;
  *   -> lower triangle of A_II in CSC -> cholmod_l_analyze (ordering) -> cholmod_l_factorize.
- * MPI is used directly (util_comm) only for the gathered mode. */
+ * The substructured mode (schur = 1) instead gathers the matrix once to partition it (METIS), moves every
+ * part to its rank and factorises it there with its interface last (section "substructured exact solve").
+ * MPI is used directly (util_comm) for the gathered and the substructured modes. */
 #include "la/la_chol.h"
 
 #include <math.h>
@@ -601,7 +603,7 @@ typedef struct chol_dd_s {
   SuiteSparse_long *perm;/* factor position -> K index */
   double *Lgg;           /* nG x nG lower, column-major */
   double *xe;            /* external unit values (ne k) */
-  double *w, *g;         /* n k column-major workspace (in B->x), nG k interleaved */
+  double *g;             /* L_ΓΓ z_Γ, then y_Γ: nG x k interleaved */
   int *req_counts, *req_displs, *srv_counts, *srv_displs; /* exchange plan (units) */
   int64_t *srv_units;    /* owned units other ranks need, grouped by rank */
   double *srv_buf;
@@ -621,11 +623,6 @@ static void dd_free(chol_dd *d) {
   free(d);
 }
 
-static int cmp_int64(const void *a, const void *b) {
-  int64_t x = *(const int64_t *)a, y = *(const int64_t *)b;
-  return (x > y) - (x < y);
-}
-
 /* Owned rows as a CSR with extended column indices: owned column g -> g - first, external column ->
  * n + k e' + (g mod k) (e' = index of the external node g / k), so that scalar_try sees the components. */
 static int dd_extended(const chol_raw *r, int64_t first, int k, chol_csr *a, int64_t **ext_node, int64_t *next) {
@@ -636,7 +633,7 @@ static int dd_extended(const chol_raw *r, int64_t first, int k, chol_csr *a, int
     int64_t g = r->col_gids[e];
     if (g < first || g >= first + n) ex[m++] = g / k;
   }
-  qsort(ex, (size_t)m, sizeof *ex, cmp_int64);
+  util_sort_int64(ex, (size_t)m);
   int64_t u = 0;
   for (int64_t i = 0; i < m; i++)
     if (u == 0 || ex[i] != ex[u - 1]) ex[u++] = ex[i];
@@ -1138,8 +1135,7 @@ static void rp_free(chol_rp *r) {
 static int rp_metis(const chol_raw *g, int kk, int64_t ng, int nparts, idx_t *part) {
   idx_t n = (idx_t)ng, ncon = 1, np = nparts, objval = 0;
   idx_t *xadj = util_calloc((size_t)ng + 1, sizeof *xadj), *adj = NULL;
-  int64_t *rowpos = util_malloc((size_t)g->nrows + 1, sizeof *rowpos);
-  int st = (!xadj || !rowpos) ? UTIL_ERROR(UTIL_ERR_MEMORY, "la_chol: no memory for the graph") : 0;
+  int st = !xadj ? UTIL_ERROR(UTIL_ERR_MEMORY, "la_chol: no memory for the graph") : 0;
   /* adjacency of group a: the groups of the columns of its rows (without a), duplicates kept (METIS sums) */
   for (int i = 0; !st && i < g->nrows; i++) {
     int64_t a = g->row_gids[i] / kk;
@@ -1162,7 +1158,7 @@ static int rp_metis(const chol_raw *g, int kk, int64_t ng, int nparts, idx_t *pa
     int ms = METIS_PartGraphKway(&n, &ncon, xadj, adj, NULL, NULL, NULL, &np, NULL, NULL, options, &objval, part);
     if (ms != METIS_OK) st = UTIL_ERROR(UTIL_ERR_LIBRARY, "la_chol: METIS_PartGraphKway failed (%d)", ms);
   }
-  free(xadj), free(adj), free(fill), free(rowpos);
+  free(xadj), free(adj), free(fill);
   return st;
 }
 

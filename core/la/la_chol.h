@@ -18,11 +18,13 @@
  *     rank 0, solves, and scatters y (exact, serial on rank 0);
  *   - more ranks, local = 1: each rank factorises the block of its owned rows x owned columns and applies
  *     y_loc = A_loc^-1 x_loc (block Jacobi = additive Schwarz without overlap; no communication);
- *   - more ranks, schur = 1 (local = 0): exact and substructured. Each rank factorises its interior rows with
- *     its interface rows (rows coupled to another rank's rows) ordered last; the Schur complement of the
- *     interface, Σ = A_ΓΓ - Σ_r A_ΓI^r (A_II^r)^-1 A_IΓ^r, is assembled from the trailing blocks of the local
- *     factors and factorised on rank 0. Each apply runs the local sweeps on every rank at once and only the
- *     interface solve on rank 0 (docs/facsi.md "Substructured Cholesky"). Needs contiguous owned rows.
+ *   - more ranks, schur = 1 (local = 0): exact and substructured. The matrix graph is partitioned once by
+ *     METIS into one part per rank (independently of the row ownership) and every part moved to its rank;
+ *     each rank factorises its interior rows with its interface rows (rows coupled to another part's rows)
+ *     ordered last; the Schur complement of the interface, Σ = A_ΓΓ - Σ_r A_ΓI^r (A_II^r)^-1 A_IΓ^r, is
+ *     assembled from the trailing blocks of the local factors and factorised on rank 0. Each apply moves
+ *     x to the parts and y back, runs the local sweeps on every rank at once and only the interface solve
+ *     on rank 0 (docs/facsi.md "Substructured Cholesky").
  *
  * scalar_components = k > 1: if the (gathered or local) matrix is k identical, decoupled scalar blocks
  * interleaved node-major (local index r = k * node + component; the vector Laplacian of the harmonic
