@@ -481,7 +481,9 @@ int facsi_block_apply(void *ctx, la_vec X, la_vec Y) {
 int facsi_solve(facsi *fc, la_vec rhs, la_vec dx, const la_gmres_params *gp, la_gmres_result *res) {
   UTIL_CHECK(la_gmres_solve(NULL, facsi_block_apply, fc, fc->sys.mono_map, NULL, facsi_apply, fc, rhs, dx, gp, res));
   fc->last_rate = facsi_gmres_rate(res);
-  if (fc->ref_rate < 0) fc->ref_rate = fc->last_rate;
+  /* the reference is at least 1 iteration per decade, as the raw-count rule counted a 0-iteration first
+   * solve as 1: otherwise a first solve that converged at once would force a rebuild at the next update */
+  if (fc->ref_rate < 0) fc->ref_rate = fmax(fc->last_rate, 1.0);
   util_log(UTIL_LOG_DEBUG, "facsi: GMRES %d iterations to %.2e, %.2f per decade (fresh build: %.2f)", res->iterations,
            res->residual, fc->last_rate, fc->ref_rate);
   if (!res->converged) fc->stale = 1; /* never keep a preconditioner GMRES failed with */
