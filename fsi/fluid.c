@@ -2,6 +2,7 @@
 #include "fluid.h"
 
 #include <math.h>
+#include <stddef.h>
 #include <string.h>
 
 #include "util/util.h"
@@ -105,69 +106,104 @@ static void qp_fields(const fluid_params *prm, const double *phi, const double *
   }
 }
 
-/* Momentum Jacobian F, pressure blocks B, Bt at one quadrature point (docs "Jacobian blocks"):
- *   F_(bi)(ak) = wJ [ φ_b ρ( a0/Δt φ_a δ_ik + φ_a ∇u_ik + δ_ik c·G_a ) + μ( δ_ik G_a·G_b + G_a,i G_b,k ) ]
- *   Bt_(bi)(a) = B_(a)(bi) = −wJ ψ_a G_b,i */
-static void add_jac_u(const fluid_params *prm, const double *phi, const double *psi, const double G[10][3],
-                      const qp_state *s, fluid_elem_jac *jac) {
-  const double wJ = s->wJ, rho = prm->rho, mu = prm->mu, mass = prm->a0 / prm->dt;
-  double cG[10];
-  for (int a = 0; a < 10; a++) cG[a] = s->c[0] * G[a][0] + s->c[1] * G[a][1] + s->c[2] * G[a][2];
-  for (int b = 0; b < 10; b++) {
-    const double rb = wJ * rho * phi[b], mb = wJ * mu;
+/* The momentum Jacobian F and the shape derivatives SDu (docs "Jacobian blocks", "Shape derivatives"):
+ *   F_(bi)(ak)   = Σ_q wJ [ φ_b ρ( a0/Δt φ_a δ_ik + φ_a ∇u_ik + δ_ik c·G_a ) + μ( δ_ik G_a·G_b + G_a,i G_b,k ) ]
+ *   SDu_(bi)(ak) = Σ_q wJ [ G_a,k (φ_b f_i + (σ'G_b)_i) − ρ φ_b ∇u_ik (c·G_a + a0/Δt φ_a)
+ *                           − μ( ∇u_ik G_a·G_b + G_a,i (∇uᵀG_b)_k ) − (σ'G_a)_i G_b,k ]
+ * (δd = φ_a e_k: δJ = J G_a,k, δG_b = −G_a G_b,k, δ∇u = −(∇u e_k) ⊗ G_a, δw = a0/Δt φ_a e_k).
+ * Each term is summed over the quadrature points on its own, in a layout whose inner loop is contiguous
+ * (30 columns, or the 9 entries ik of ∇u), and the blocks are put together once per element (jac_finish).
+ * With conv_ab = ρ φ_b (c·G_a + a0/Δt φ_a) + μ G_a·G_b the δ_ik part of F is Σ wJ conv_ab and the ∇u_ik part
+ * of SDu is −Σ wJ conv_ab ∇u_ik. */
+typedef struct {
+  double K[30][30];  /* Σ wJ μ G_a,i G_b,k at [3a+i][3b+k] (F) */
+  double P[100][9];  /* Σ wJ ρ φ_b φ_a ∇u_ik at [10b+a][3i+k] (F) */
+  double D[10][10];  /* Σ wJ conv_ab at [b][a] (F, δ_ik) */
+  double M[30][30];  /* Σ wJ (φ_b f_i + (σ'G_b)_i) G_a,k at [3b+i][3a+k] (SDu) */
+  double L[30][30];  /* −Σ wJ (μ G_a,i (∇uᵀG_b)_k + (σ'G_a)_i G_b,k) at [3a+i][3b+k] (SDu) */
+  double E[100][9];  /* Σ wJ conv_ab ∇u_ik at [10b+a][3i+k] (SDu) */
+} jac_acc;
+
+/* The per-point Jacobian work is compiled twice, for x86-64-v3 (AVX2 + FMA) and the default target, and the
+ * loader picks the clone the CPU can run (GCC/clang target_clones, glibc ifunc); elsewhere it is plain C. */
+#if defined(__x86_64__) && defined(__GNUC__) && defined(__linux__)
+#define FLUID_SIMD_CLONES __attribute__((target_clones("arch=x86-64-v3", "default")))
+#else
+#define FLUID_SIMD_CLONES
+#endif
+
+/* acc[p][r] += x[p] y[r] over 30 x 30 */
+static void rank1_30(double acc[30][30], const double x[30], const double y[30]) {
+  for (int p = 0; p < 30; p++) {
+    const double xp = x[p];
+    for (int r = 0; r < 30; r++) acc[p][r] += xp * y[r];
+  }
+}
+
+/* acc[10b+a][ik] += c[b][a] g[ik] over 100 x 9 */
+static void outer_100x9(double acc[100][9], const double c[100], const double g[9]) {
+  for (int ba = 0; ba < 100; ba++) {
+    const double cb = c[ba];
+    for (int ik = 0; ik < 9; ik++) acc[ba][ik] += cb * g[ik];
+  }
+}
+
+/* One quadrature point's share of F (K, P, D), of B and Bt, and with shape derivatives of SDu (M, L, E). */
+FLUID_SIMD_CLONES static void add_jac(const fluid_params *prm, const double *phi, const double *psi, const double G[10][3],
+                    const qp_state *s, int sd, jac_acc *A, fluid_elem_jac *jac) {
+  const double wJ = s->wJ, wr = wJ * prm->rho, wm = wJ * prm->mu, mass = prm->a0 / prm->dt;
+  const double *g = &G[0][0]; /* g[3a+i] = G_a,i */
+  double x[30], h[10], conv[100], pp[100], wg[9];
+  for (int p = 0; p < 30; p++) x[p] = wm * g[p];
+  rank1_30(A->K, x, g);
+  for (int a = 0; a < 10; a++)
+    h[a] = mass * phi[a] + s->c[0] * G[a][0] + s->c[1] * G[a][1] + s->c[2] * G[a][2];
+  for (int b = 0; b < 10; b++)
     for (int a = 0; a < 10; a++) {
       const double GG = G[a][0] * G[b][0] + G[a][1] * G[b][1] + G[a][2] * G[b][2];
-      const double diag = rb * (mass * phi[a] + cG[a]) + mb * GG;
-      const double rba = rb * phi[a];
-      for (int i = 0; i < 3; i++) {
-        double *row = &jac->F[3 * b + i][3 * a];
-        for (int k = 0; k < 3; k++) row[k] += rba * s->gu[i][k] + mb * G[a][i] * G[b][k];
-        row[i] += diag;
-      }
+      conv[10 * b + a] = wr * phi[b] * h[a] + wm * GG;
+      pp[10 * b + a] = wr * phi[b] * phi[a];
+      A->D[b][a] += conv[10 * b + a];
     }
+  for (int ik = 0; ik < 9; ik++) wg[ik] = s->gu[ik / 3][ik % 3];
+  outer_100x9(A->P, pp, wg);
+  for (int b = 0; b < 10; b++)
     for (int a = 0; a < 4; a++)
       for (int i = 0; i < 3; i++) {
         const double v = -wJ * psi[a] * G[b][i];
         jac->Bt[3 * b + i][a] += v;
         jac->B[a][3 * b + i] += v;
       }
+  if (!sd) return;
+  double sb[30], sG[30], uTG[30], nx[30];
+  for (int a = 0; a < 10; a++)
+    for (int i = 0; i < 3; i++) {
+      sG[3 * a + i] = s->sig[i][0] * G[a][0] + s->sig[i][1] * G[a][1] + s->sig[i][2] * G[a][2];
+      uTG[3 * a + i] = s->gu[0][i] * G[a][0] + s->gu[1][i] * G[a][1] + s->gu[2][i] * G[a][2];
+      sb[3 * a + i] = wJ * (phi[a] * s->f[i] + sG[3 * a + i]);
+    }
+  rank1_30(A->M, sb, g);
+  for (int p = 0; p < 30; p++) nx[p] = -x[p], sG[p] *= -wJ;
+  rank1_30(A->L, nx, uTG);
+  rank1_30(A->L, sG, g);
+  outer_100x9(A->E, conv, wg);
+  /* SDp_(a')(ak) = −wJ ψ_a' [ G_a,k div u − (∇uᵀ G_a)_k ] */
+  for (int ap = 0; ap < 4; ap++) {
+    const double wp = -wJ * psi[ap];
+    for (int a = 0; a < 30; a++) jac->SDp[ap][a] += wp * (g[a] * s->divu - uTG[a]);
   }
 }
 
-/* Shape derivatives at one quadrature point, δd = φ_a e_k (docs "Shape derivatives"):
- *   δJ = J G_a,k,  δG_b = −G_a G_b,k,  δ∇u = −(∇u e_k) ⊗ G_a,  δw = a0/Δt φ_a e_k.
- *   SDu_(bi)(ak) = wJ [ G_a,k (φ_b f_i + (σ'G_b)_i) − ρ φ_b ∇u_ik (c·G_a + a0/Δt φ_a)
- *                       − μ( ∇u_ik G_a·G_b + G_a,i (∇uᵀG_b)_k ) − (σ'G_a)_i G_b,k ]
- *   SDp_(a')(ak) = −wJ ψ_a' [ G_a,k div u − (∇uᵀ G_a)_k ] */
-static void add_jac_shape(const fluid_params *prm, const double *phi, const double *psi, const double G[10][3],
-                          const qp_state *s, fluid_elem_jac *jac) {
-  const double wJ = s->wJ, rho = prm->rho, mu = prm->mu, mass = prm->a0 / prm->dt;
-  double cG[10], sG[10][3], uTG[10][3];
-  for (int a = 0; a < 10; a++) {
-    cG[a] = s->c[0] * G[a][0] + s->c[1] * G[a][1] + s->c[2] * G[a][2];
-    for (int i = 0; i < 3; i++) {
-      sG[a][i] = s->sig[i][0] * G[a][0] + s->sig[i][1] * G[a][1] + s->sig[i][2] * G[a][2];
-      uTG[a][i] = s->gu[0][i] * G[a][0] + s->gu[1][i] * G[a][1] + s->gu[2][i] * G[a][2];
-    }
-  }
-  for (int b = 0; b < 10; b++) {
-    double sb[3]; /* integrand of R_u for test φ_b e_i */
-    for (int i = 0; i < 3; i++) sb[i] = phi[b] * s->f[i] + sG[b][i];
-    for (int a = 0; a < 10; a++) {
-      const double GG = G[a][0] * G[b][0] + G[a][1] * G[b][1] + G[a][2] * G[b][2];
-      const double conv = rho * phi[b] * (cG[a] + mass * phi[a]) + mu * GG;
-      for (int i = 0; i < 3; i++) {
-        double *row = &jac->SDu[3 * b + i][3 * a];
-        for (int k = 0; k < 3; k++)
-          row[k] += wJ * (G[a][k] * sb[i] - conv * s->gu[i][k] - mu * G[a][i] * uTG[b][k] - sG[a][i] * G[b][k]);
-      }
-    }
-  }
-  for (int ap = 0; ap < 4; ap++) {
-    const double wp = -wJ * psi[ap];
-    for (int a = 0; a < 10; a++)
-      for (int k = 0; k < 3; k++) jac->SDp[ap][3 * a + k] += wp * (G[a][k] * s->divu - uTG[a][k]);
-  }
+/* F and SDu from the accumulators (the formulas above add_jac). */
+static void jac_finish(const jac_acc *A, int sd, fluid_elem_jac *jac) {
+  for (int b = 0; b < 10; b++)
+    for (int i = 0; i < 3; i++)
+      for (int a = 0; a < 10; a++)
+        for (int k = 0; k < 3; k++) {
+          const int ik = 3 * i + k, ba = 10 * b + a;
+          jac->F[3 * b + i][3 * a + k] = A->K[3 * a + i][3 * b + k] + A->P[ba][ik] + (i == k ? A->D[b][a] : 0.0);
+          if (sd) jac->SDu[3 * b + i][3 * a + k] = A->M[3 * b + i][3 * a + k] + A->L[3 * a + i][3 * b + k] - A->E[ba][ik];
+        }
 }
 
 int fluid_element(const fluid_params *prm, const fe_tet_p2_table *ref, const double u[10][3],
@@ -177,7 +213,8 @@ int fluid_element(const fluid_params *prm, const fe_tet_p2_table *ref, const dou
   UTIL_CHECK(check_params(prm));
   memset(Ru, 0, 30 * sizeof(double));
   memset(Rp, 0, 4 * sizeof(double));
-  if (jac) memset(jac, 0, sizeof(*jac));
+  jac_acc acc, *A = &acc;
+  if (jac) memset(jac, 0, sizeof(*jac)), memset(A, 0, shape_derivatives ? sizeof *A : offsetof(jac_acc, M));
   for (int q = 0; q < ref->npts; q++) {
     double G[10][3];
     int ok;
@@ -193,11 +230,9 @@ int fluid_element(const fluid_params *prm, const fe_tet_p2_table *ref, const dou
         Ru[3 * b + i] +=
             s.wJ * (phi[b] * s.f[i] + s.sig[i][0] * G[b][0] + s.sig[i][1] * G[b][1] + s.sig[i][2] * G[b][2]);
     for (int a = 0; a < 4; a++) Rp[a] -= s.wJ * psi[a] * s.divu;
-    if (jac) {
-      add_jac_u(prm, phi, psi, G, &s, jac);
-      if (shape_derivatives) add_jac_shape(prm, phi, psi, G, &s, jac);
-    }
+    if (jac) add_jac(prm, phi, psi, G, &s, shape_derivatives, A, jac);
   }
+  if (jac) jac_finish(A, shape_derivatives, jac);
   return UTIL_OK;
 }
 

@@ -450,15 +450,24 @@ static int la_mat_missing_entry(la_mat a, int row, int ncols, const int *cols) {
   return UTIL_ERROR(UTIL_ERR_LIBRARY, "la_mat_sum_block: Epetra SumIntoGlobalValues failed on row %d", row);
 }
 
-/* Owned row lrow += rv at the local columns clid[perm[0..n)] (sorted ascending, no -1): a forward walk
- * over the row's sorted local column indices, one step for the next component of a node and a binary
- * search for the jump to the next node, instead of one global-to-local lookup and one binary search per
- * entry. Returns the position in perm of a column not in the row, or -1. */
+/* Owned row lrow += rv at the local columns clid[perm[0..n)] (sorted ascending, no -1). pos[0..n) holds the
+ * positions in the row found for the previous row of the block: the rows of one node (its components) have
+ * the same column pattern, so they are tried first and checked entry by entry (n loads of the row's index
+ * array); when they do not fit, a forward walk over the row's sorted local column indices (one step for the
+ * next component of a node, a binary search for the jump to the next node) finds and stores new positions.
+ * Returns the position in perm of a column not in the row, or -1. */
 static int la_row_merge_sum(Epetra_CrsMatrix *A, int lrow, int n, const int *clid, const int *perm,
-                            const double *rv) {
+                            const double *rv, int *pos, int *pos_len) {
   int len = 0, *idx = nullptr;
   double *v = nullptr;
   if (A->ExtractMyRowView(lrow, len, v, idx) != 0) return 0;
+  bool same = *pos_len == len;
+  for (int jj = 0; same && jj < n; jj++) same = idx[pos[jj]] == clid[perm[jj]];
+  if (same) {
+    for (int jj = 0; jj < n; jj++) v[pos[jj]] += rv[perm[jj]];
+    return -1;
+  }
+  *pos_len = -1; /* the positions below are valid only once the whole row matched */
   int k = 0;
   for (int jj = 0; jj < n; jj++) {
     const int j = perm[jj], c = clid[j];
@@ -468,7 +477,9 @@ static int la_row_merge_sum(Epetra_CrsMatrix *A, int lrow, int n, const int *cli
     }
     if (k == len || idx[k] != c) return jj;
     v[k] += rv[j];
+    pos[jj] = k;
   }
+  *pos_len = len;
   return -1;
 }
 
@@ -510,19 +521,21 @@ static bool la_block_columns(const Epetra_CrsMatrix *A, int ncols, const int *co
 extern "C" int la_mat_sum_block(la_mat a, int nrows, const int64_t *row_gids, int ncols, const int64_t *col_gids,
                                 const double *vals) {
   LA_BEGIN
-  static thread_local std::vector<int> r, c, clid, perm; /* reused: called once per element */
+  static thread_local std::vector<int> r, c, clid, perm, pos; /* reused: called once per element */
   UTIL_CHECK(la_gids_to_int(nrows, row_gids, r, "row_gids"));
   UTIL_CHECK(la_gids_to_int(ncols, col_gids, c, "col_gids"));
   if (nrows == 0 || ncols == 0) return 0;
   const Epetra_Map &rm = a->A->RowMap();
   const bool fast = la_mat_sorted(a) && la_block_columns(a->A, ncols, c.data(), clid, perm);
+  int pos_len = -1; /* no positions of a previous row yet */
+  if (fast) pos.resize((size_t)ncols);
   for (int i = 0; i < nrows; i++) {
     int row = r[(size_t)i];
     const double *rv = vals + (size_t)i * (size_t)ncols;
     int lrow = rm.LID(row);
     if (lrow >= 0) {
       if (fast) {
-        if (la_row_merge_sum(a->A, lrow, ncols, clid.data(), perm.data(), rv) >= 0)
+        if (la_row_merge_sum(a->A, lrow, ncols, clid.data(), perm.data(), rv, pos.data(), &pos_len) >= 0)
           return la_mat_missing_entry(a, row, ncols, c.data());
         continue;
       }
