@@ -8,10 +8,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-#if defined(__GLIBC__)
-#include <malloc.h>
-#endif
-
 #include "apps/lamina_cmd.h"
 #include "util/usignal.h"
 #include "util/util.h"
@@ -114,19 +110,7 @@ static int lamina_help(int argc, char **argv) {
   return UTIL_EXIT_OK;
 }
 
-/* Keep freed memory in the heap (glibc): every GMRES solve allocates its Krylov basis afresh (AztecOO,
- * AZ_kspace vectors) and the FaCSI blocks their work vectors, which glibc would otherwise map and unmap
- * each time, so each solve paid a page fault per touched page again (refinement 2, 6 steps: 195,088 minor
- * faults against 92,067 with the heap kept, peak RSS 399 against 400 MB; bench/results/perf.md). */
-static void lamina_malloc_policy(void) {
-#if defined(__GLIBC__)
-  (void)mallopt(M_MMAP_THRESHOLD, 1 << 30);
-  (void)mallopt(M_TRIM_THRESHOLD, 1 << 30);
-#endif
-}
-
 int main(int argc, char **argv) {
-  lamina_malloc_policy();
   if (argc < 2) {
     lamina_print_usage(stderr);
     return UTIL_EXIT_USAGE;
