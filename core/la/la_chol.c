@@ -13,6 +13,7 @@
  * MPI is used directly (util_comm) for the gathered and the substructured modes. */
 #include "la/la_chol.h"
 
+#include <limits.h>
 #include <math.h>
 #include <mpi.h>
 #include <stdio.h>
@@ -879,11 +880,38 @@ static int dd_factor(chol_dd *d, const chol_csr *K, la_chol_stats *st) {
   return dd_extract_lgg(d);
 }
 
-/* Rank 0: Σ from the gathered triplets (gtot units, k right-hand sides), factorised like any other system. */
-static int dd_sigma_factor(chol_dd *d, const int64_t *gi, const int64_t *gj, const double *gv, int64_t nt,
-                           la_chol_stats *st) {
+/* Offset of entry (i, j), i >= j, of an n x n lower triangle packed column by column. */
+static int64_t packed_at(int64_t n, int64_t i, int64_t j) { return j * n - j * (j - 1) / 2 + (i - j); }
+
+/* The lower triangle of S_r = L_ΓΓ L_ΓΓ^T, packed column by column: rank-1 updates with the columns of L_ΓΓ. */
+static int dd_local_schur(const chol_dd *d, double **out, int64_t *len) {
+  int64_t nG = d->nG;
+  *len = nG * (nG + 1) / 2;
+  double *sp = util_calloc((size_t)*len + 1, sizeof *sp);
+  if (!sp) return UTIL_ERROR(UTIL_ERR_MEMORY, "la_chol: no memory for the %lld x %lld interface Schur complement", (long long)nG, (long long)nG);
+  for (int64_t m = 0; m < nG; m++) {
+    const double *lm = d->Lgg + m * nG;
+    for (int64_t j = m; j < nG; j++) {
+      double *sj = sp + packed_at(nG, j, j) - j, ljm = lm[j];
+      for (int64_t i = j; i < nG; i++) sj[i] += lm[i] * ljm;
+    }
+  }
+  *out = sp;
+  return UTIL_OK;
+}
+
+/* Rank 0: Σ (gtot units) as a CSR from the parts' packed S_r (part r: rows and columns gdispls[r] ...
+ * + gcounts[r], both triangles written, so Σ is exactly symmetric) and the cross couplings (triplets),
+ * factorised like any other system. The packed parts are freed (*sp = NULL) once copied. */
+static int dd_sigma_factor(chol_dd *d, double **sp, const int *pdispls, const int64_t *gi, const int64_t *gj,
+                           const double *gv, int64_t nt, la_chol_stats *st) {
+  int size = util_size();
+  int64_t nnz = nt;
+  for (int r = 0; r < size; r++) nnz += (int64_t)d->gcounts[r] * d->gcounts[r];
   chol_csr a = {0};
-  UTIL_CHECK(csr_alloc(&a, d->gtot, nt));
+  UTIL_CHECK(csr_alloc(&a, d->gtot, nnz));
+  for (int r = 0; r < size; r++)
+    for (int64_t i = 0; i < d->gcounts[r]; i++) a.rp[d->gdispls[r] + i + 1] = d->gcounts[r];
   for (int64_t e = 0; e < nt; e++) a.rp[gi[e] + 1]++;
   for (int64_t i = 0; i < d->gtot; i++) a.rp[i + 1] += a.rp[i];
   int64_t *fill = util_malloc((size_t)d->gtot + 1, sizeof *fill);
@@ -892,6 +920,17 @@ static int dd_sigma_factor(chol_dd *d, const int64_t *gi, const int64_t *gj, con
     return UTIL_ERROR(UTIL_ERR_MEMORY, "la_chol: no memory");
   }
   for (int64_t i = 0; i < d->gtot; i++) fill[i] = a.rp[i];
+  for (int r = 0; r < size; r++) {
+    int64_t n = d->gcounts[r], g0 = d->gdispls[r];
+    const double *pr = *sp + pdispls[r];
+    for (int64_t j = 0; j < n; j++)
+      for (int64_t i = j; i < n; i++) {
+        double v = pr[packed_at(n, i, j)];
+        a.ci[fill[g0 + i]] = g0 + j, a.v[fill[g0 + i]++] = v;
+        if (i != j) a.ci[fill[g0 + j]] = g0 + i, a.v[fill[g0 + j]++] = v;
+      }
+  }
+  free(*sp), *sp = NULL;
   for (int64_t e = 0; e < nt; e++) a.ci[fill[gi[e]]] = gj[e], a.v[fill[gi[e]]++] = gv[e];
   free(fill);
   int rc = csr_sort_rows(&a);
@@ -906,58 +945,59 @@ static int dd_sigma_factor(chol_dd *d, const int64_t *gi, const int64_t *gj, con
   return UTIL_OK;
 }
 
-/* S_r = L_ΓΓ L_ΓΓ^T (both triangles, the lower one mirrored so that Σ is exactly symmetric) and the cross
- * couplings, gathered as triplets on rank 0 into Σ (gtot units), which rank 0 factorises (collective). */
+/* Gather n_r items of type t from every rank on rank 0 (counts and displacements of rank 0 in cnt/dsp,
+ * *out allocated there with `size` bytes per item). Collective. */
+static int dd_gather(const void *in, int n, MPI_Datatype t, size_t size, void **out, int *cnt, int *dsp) {
+  int rank = util_rank(), st = 0;
+  int64_t tot = 0;
+  MPI_Gather(&n, 1, MPI_INT, cnt, 1, MPI_INT, 0, comm());
+  if (rank == 0) {
+    st = displacements(cnt, dsp, util_size(), &tot);
+    *out = st ? NULL : util_malloc((size_t)tot + 1, size);
+    if (!st && !*out) st = UTIL_ERROR(UTIL_ERR_MEMORY, "la_chol: no memory for the interface (%lld entries)", (long long)tot);
+  }
+  UTIL_CHECK(util_agree(st));
+  MPI_Gatherv(in, n, t, rank == 0 ? *out : NULL, cnt, dsp, t, 0, comm());
+  return UTIL_OK;
+}
+
+/* Σ = blockdiag(S_r) + the cross couplings, assembled and factorised on rank 0 (collective). Each rank sends
+ * the packed lower triangle of its S_r (8 bytes per entry) and its cross-coupling triplets; rank 0 builds
+ * the CSR of Σ from them directly. */
 static int dd_sigma(chol_dd *d, int64_t *ct_i, int64_t *ct_j, double *ct_v, int64_t nct, la_chol_stats *st) {
-  int64_t nG = d->nG, nt = nG * nG + nct;
-  int64_t *ti = util_malloc((size_t)nt + 1, sizeof *ti), *tj = util_malloc((size_t)nt + 1, sizeof *tj);
-  double *tv = util_malloc((size_t)nt + 1, sizeof *tv);
-  int st0 = (!ti || !tj || !tv) ? UTIL_ERROR(UTIL_ERR_MEMORY, "la_chol: no memory for the interface") : 0;
-  /* lower triangle of S_r, column by column (column-major in tv): rank-1 updates with the columns of L_ΓΓ */
-  for (int64_t e = 0; !st0 && e < nG * nG; e++) tv[e] = 0.0;
-  for (int64_t m = 0; !st0 && m < nG; m++) {
-    const double *lm = d->Lgg + m * nG;
-    for (int64_t j = m; j < nG; j++) {
-      double *sj = tv + j * nG, ljm = lm[j];
-      for (int64_t i = j; i < nG; i++) sj[i] += lm[i] * ljm;
-    }
-  }
-  for (int64_t j = 0; !st0 && j < nG; j++)
-    for (int64_t i = j; i < nG; i++) {
-      int64_t a = j * nG + i, b = i * nG + j;
-      tv[b] = tv[a];
-      ti[a] = d->gfirst + i, tj[a] = d->gfirst + j, ti[b] = d->gfirst + j, tj[b] = d->gfirst + i;
-    }
-  for (int64_t e = 0; !st0 && e < nct; e++) ti[nG * nG + e] = ct_i[e], tj[nG * nG + e] = ct_j[e], tv[nG * nG + e] = ct_v[e];
+  int size = util_size(), rank = util_rank();
+  double *sp = NULL, *gsp = NULL, *gv = NULL;
+  int64_t len = 0, *gi = NULL, *gj = NULL;
+  int st0 = dd_local_schur(d, &sp, &len);
+  if (!st0 && (len > INT_MAX || nct > INT_MAX))
+    st0 = UTIL_ERROR(UTIL_ERR_INPUT, "la_chol: the interface of rank %d (%lld units) is too large for cholesky_schur; "
+                     "use cholesky", rank, (long long)d->nG);
   UTIL_CHECK(util_agree(st0));
-  int size = util_size(), rank = util_rank(), ntc = (int)nt, *cnt = NULL, *dsp = NULL;
-  int64_t tot = 0, *gi = NULL, *gj = NULL;
-  double *gv = NULL;
+  int *cnt = util_calloc((size_t)size, sizeof *cnt), *dsp = util_calloc((size_t)size, sizeof *dsp);
+  int *pdsp = util_calloc((size_t)size, sizeof *pdsp);
   if (rank == 0) {
-    cnt = util_calloc((size_t)size, sizeof *cnt), dsp = util_calloc((size_t)size, sizeof *dsp);
     d->gcounts = util_calloc((size_t)size, sizeof(int)), d->gdispls = util_calloc((size_t)size, sizeof(int));
-  }
-  int nGi = (int)nG;
-  MPI_Gather(&ntc, 1, MPI_INT, cnt, 1, MPI_INT, 0, comm());
-  MPI_Gather(&nGi, 1, MPI_INT, d->gcounts, 1, MPI_INT, 0, comm());
-  if (rank == 0) {
-    int64_t ng = 0;
-    st0 = displacements(cnt, dsp, size, &tot);
-    if (!st0) st0 = displacements(d->gcounts, d->gdispls, size, &ng);
-    gi = util_malloc((size_t)tot + 1, sizeof *gi), gj = util_malloc((size_t)tot + 1, sizeof *gj);
-    gv = util_malloc((size_t)tot + 1, sizeof *gv);
     d->gbuf = util_malloc((size_t)(d->gtot * d->k) + 1, sizeof *d->gbuf);
-    if (!st0 && (!gi || !gj || !gv || !d->gbuf)) st0 = UTIL_ERROR(UTIL_ERR_MEMORY, "la_chol: no memory for the interface");
+    if (!d->gcounts || !d->gdispls || !d->gbuf) st0 = UTIL_ERROR(UTIL_ERR_MEMORY, "la_chol: no memory for the interface");
   }
+  if (!cnt || !dsp || !pdsp) st0 = UTIL_ERROR(UTIL_ERR_MEMORY, "la_chol: no memory");
   st0 = util_agree(st0);
+  int nGi = (int)d->nG;
   if (!st0) {
-    MPI_Gatherv(ti, ntc, MPI_INT64_T, gi, cnt, dsp, MPI_INT64_T, 0, comm());
-    MPI_Gatherv(tj, ntc, MPI_INT64_T, gj, cnt, dsp, MPI_INT64_T, 0, comm());
-    MPI_Gatherv(tv, ntc, MPI_DOUBLE, gv, cnt, dsp, MPI_DOUBLE, 0, comm());
+    MPI_Gather(&nGi, 1, MPI_INT, d->gcounts, 1, MPI_INT, 0, comm());
+    int64_t ng = 0;
+    if (rank == 0) st0 = displacements(d->gcounts, d->gdispls, size, &ng);
+    st0 = util_agree(st0);
   }
-  free(ti), free(tj), free(tv), free(cnt), free(dsp);
-  if (!st0 && rank == 0 && d->gtot > 0) st0 = dd_sigma_factor(d, gi, gj, gv, tot, st);
-  free(gi), free(gj), free(gv);
+  if (!st0) st0 = dd_gather(sp, (int)len, MPI_DOUBLE, sizeof(double), (void **)&gsp, cnt, pdsp);
+  free(sp);
+  if (!st0) st0 = dd_gather(ct_i, (int)nct, MPI_INT64_T, sizeof(int64_t), (void **)&gi, cnt, dsp);
+  if (!st0) st0 = dd_gather(ct_j, (int)nct, MPI_INT64_T, sizeof(int64_t), (void **)&gj, cnt, dsp);
+  if (!st0) st0 = dd_gather(ct_v, (int)nct, MPI_DOUBLE, sizeof(double), (void **)&gv, cnt, dsp);
+  int64_t tot = 0;
+  for (int r = 0; rank == 0 && r < size; r++) tot += cnt[r];
+  if (!st0 && rank == 0 && d->gtot > 0) st0 = dd_sigma_factor(d, &gsp, pdsp, gi, gj, gv, tot, st);
+  free(gsp), free(gi), free(gj), free(gv), free(cnt), free(dsp), free(pdsp);
   return util_agree(st0);
 }
 
