@@ -397,8 +397,8 @@ static const key_entry KEYS[] = {
    .min = 0, .max = 1, .offset = OFF(facsi.B.threshold),                                                       \
    .doc = NAME " ML: aggregation drop threshold (`aggregation: threshold`): connections weaker than this "    \
           "fraction are dropped when aggregating (helps thin, anisotropic cells); 0 keeps all."}
-    FACSI_BLOCK_KEYS(structure, "Structure block S", "cholesky", "sa", "3", "3", "0.1"),
-    FACSI_BLOCK_KEYS(geometry, "Geometry block G", "cholesky", "sa", "1", "2", "0"),
+    FACSI_BLOCK_KEYS(structure, "Structure block S", "cholesky_schur", "sa", "3", "3", "0.1"),
+    FACSI_BLOCK_KEYS(geometry, "Geometry block G", "cholesky_schur", "sa", "1", "2", "0"),
     FACSI_BLOCK_KEYS(momentum, "Fluid momentum block F", "ml", "nssa", "1", "2", "0"),
     FACSI_BLOCK_KEYS(schur, "Pressure Schur complement S_p", "ml", "sa", "1", "2", "0"),
 #undef FACSI_BLOCK_KEYS
