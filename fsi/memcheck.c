@@ -29,16 +29,37 @@ void fsi_mem_tube_counts(const config *c, double *nv, double *ntet, double *flui
   *fluid_fraction = qf / (qf + qs);
 }
 
+double fsi_mem_bytes_per_dof(const config *c, int ranks) {
+  int schur = c->facsi.structure.solver == CONFIG_BLOCK_CHOLESKY_SCHUR || c->facsi.geometry.solver == CONFIG_BLOCK_CHOLESKY_SCHUR;
+  return FSI_MEM_BYTES_PER_DOF * (schur && ranks > 1 ? FSI_MEM_SCHUR_FACTOR : 1.0);
+}
+
+/* The estimate with c's bytes per DoF instead of FSI_MEM_BYTES_PER_DOF. */
+static void mem_solver_scale(const config *c, fsi_mem_estimate *e) {
+  double f = fsi_mem_bytes_per_dof(c, util_size()) / FSI_MEM_BYTES_PER_DOF;
+  e->node_bytes = (e->node_bytes - e->mesh_bytes) * f + e->mesh_bytes;
+  e->dof_bytes *= f;
+}
+
+/* The advice of a refusal, with the gathered factors named when cholesky_schur raised the estimate. */
+static void mem_advice(const config *c, const char *coarser, char *out, size_t n) {
+  if (fsi_mem_bytes_per_dof(c, util_size()) > FSI_MEM_BYTES_PER_DOF)
+    snprintf(out, n, "%s, facsi.structure_solver = cholesky and facsi.geometry_solver = cholesky (gathered factors: "
+             "about %.0f %% less memory in all)", coarser, 100.0 * (1.0 - 1.0 / FSI_MEM_SCHUR_FACTOR));
+  else
+    snprintf(out, n, "%s", coarser);
+}
+
 int fsi_mem_check(const fsi_mem_estimate *e, double phys_bytes, const char *source, const char *advice) {
   const double gib = 1024.0 * 1024.0 * 1024.0;
   util_log(UTIL_LOG_DEBUG, "memory estimate of %s: %.3g DoFs, %.3g GiB on the fullest node (machine: %.3g GiB)",
            source, e->dofs, e->node_bytes / gib, phys_bytes / gib);
   if (phys_bytes <= 0 || !(e->node_bytes > phys_bytes)) return UTIL_OK;
   return UTIL_ERROR(UTIL_ERR_INPUT,
-                    "%s: the case needs about %.3g GiB (%.3g DoFs x %.0f KB per DoF on %d rank(s), %d per node, plus "
+                    "%s: the case needs about %.3g GiB (%.3g DoFs x %.1f KB per DoF on %d rank(s), %d per node, plus "
                     "%.3g GiB of mesh arrays) but this machine has %.3g GiB of physical memory; allowed: %s, or "
                     "mesh.memory_check = false to run anyway (docs/running.md \"Memory check\")",
-                    source, e->node_bytes / gib, e->dofs, FSI_MEM_BYTES_PER_DOF / 1024, util_size(),
+                    source, e->node_bytes / gib, e->dofs, e->dofs > 0 ? e->dof_bytes / e->dofs / 1024 : 0.0, util_size(),
                     util_node_ranks(), e->mesh_bytes / gib, phys_bytes / gib, advice);
 }
 
@@ -48,12 +69,13 @@ int fsi_mem_check_tube(const config *c) {
   fsi_mem_tube_counts(c, &nv, &ntet, &ff);
   fsi_mem_estimate e;
   fsi_mem_estimate_mesh(nv, ntet, ff, util_size(), util_node_ranks(), &e);
-  char source[160];
+  mem_solver_scale(c, &e);
+  char source[160], advice[320];
   snprintf(source, sizeof source, "memory check: [mesh] tube with refinement = %d (%.3g vertices, %.3g tets)",
            c->mesh.refinement, nv, ntet);
-  UTIL_CHECK(fsi_mem_check(&e, (double)util_phys_memory(), source,
-                           "a coarser tube (lower mesh.refinement, mesh.n_axial, mesh.n_circ, mesh.n_radial_lumen "
-                           "or mesh.n_radial_layer)"));
+  mem_advice(c, "a coarser tube (lower mesh.refinement, mesh.n_axial, mesh.n_circ, mesh.n_radial_lumen or "
+             "mesh.n_radial_layer)", advice, sizeof advice);
+  UTIL_CHECK(fsi_mem_check(&e, (double)util_phys_memory(), source, advice));
   return UTIL_OK;
 }
 
@@ -62,8 +84,10 @@ int fsi_mem_check_msh(void *config_user, int64_t nnode, int64_t nelem) {
   if (!c->mesh.memory_check) return UTIL_OK;
   fsi_mem_estimate e; /* elements counted as tets; fluid fraction unknown from the header: 1/2 */
   fsi_mem_estimate_mesh((double)nnode, (double)nelem, 0.5, util_size(), util_node_ranks(), &e);
-  char source[96];
+  mem_solver_scale(c, &e);
+  char source[96], advice[320];
   snprintf(source, sizeof source, "memory check: %lld nodes, %lld elements", (long long)nnode, (long long)nelem);
-  UTIL_CHECK(fsi_mem_check(&e, (double)util_phys_memory(), source, "a coarser mesh in [mesh] file"));
+  mem_advice(c, "a coarser mesh in [mesh] file", advice, sizeof advice);
+  UTIL_CHECK(fsi_mem_check(&e, (double)util_phys_memory(), source, advice));
   return UTIL_OK;
 }

@@ -10,6 +10,10 @@
 /* Bytes per DoF of a run: measured 5.4-6.7 KB per DoF with the Cholesky factors of FaCSI's blocks
  * (bench/results/README.md); 8 KB leaves a margin. */
 #define FSI_MEM_BYTES_PER_DOF 8192.0
+/* Factor on FSI_MEM_BYTES_PER_DOF when S or G use cholesky_schur on more than one rank: the factors split
+ * over the ranks plus the interface Schur complement and its factor need 8.28 instead of 6.92 GB on 2 ranks
+ * at refinement 5 (docs/facsi.md "Why these defaults"). */
+#define FSI_MEM_SCHUR_FACTOR 1.2
 /* Bytes per vertex and per tetrahedron of the global mesh on rank 0 (coordinates, connectivity, tags,
  * the partitioner's graph). */
 #define FSI_MEM_BYTES_PER_MESH_ENTITY 64.0
@@ -27,6 +31,10 @@ typedef struct {
  * nodes d_s (3). Counts are doubles: the estimate must not overflow for absurd keys. */
 void fsi_mem_estimate_mesh(double nv, double ntet, double fluid_fraction, int ranks, int node_ranks,
                            fsi_mem_estimate *e);
+/* Bytes per DoF of c's S and G solvers on `ranks` ranks: FSI_MEM_BYTES_PER_DOF, times FSI_MEM_SCHUR_FACTOR
+ * when [facsi] structure_solver or geometry_solver is cholesky_schur and ranks > 1 (on 1 rank it is the
+ * plain factor). */
+double fsi_mem_bytes_per_dof(const config *c, int ranks);
 /* Vertices, tets and fluid fraction of the built-in tube from the [mesh] keys (mesh_tube.c's counts). */
 void fsi_mem_tube_counts(const config *c, double *nv, double *ntet, double *fluid_fraction);
 /* UTIL_ERR_INPUT if e->node_bytes exceeds phys_bytes (> 0; 0 = unknown: no check); the message gives

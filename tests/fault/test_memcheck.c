@@ -119,12 +119,29 @@ static void test_refusal(void) {
   util_error_clear();
 }
 
+/* Bytes per DoF by solver: cholesky_schur on more than one rank costs FSI_MEM_SCHUR_FACTOR more (its
+ * measured 8.28 against 6.92 GB at refinement 5 on 2 ranks); on 1 rank, and with the gathered factors or ML,
+ * the base figure. */
+static void test_solver_factor(void) {
+  config c;
+  config_defaults(&c);
+  EXPECT(c.facsi.structure.solver == CONFIG_BLOCK_CHOLESKY_SCHUR && c.facsi.geometry.solver == CONFIG_BLOCK_CHOLESKY_SCHUR);
+  EXPECT(fsi_mem_bytes_per_dof(&c, 1) == FSI_MEM_BYTES_PER_DOF);
+  EXPECT(fsi_mem_bytes_per_dof(&c, 2) == FSI_MEM_BYTES_PER_DOF * FSI_MEM_SCHUR_FACTOR);
+  EXPECT(FSI_MEM_SCHUR_FACTOR * 6.92 >= 8.28); /* covers the measurement */
+  c.facsi.structure.solver = CONFIG_BLOCK_CHOLESKY;
+  EXPECT(fsi_mem_bytes_per_dof(&c, 4) == FSI_MEM_BYTES_PER_DOF * FSI_MEM_SCHUR_FACTOR); /* G still schur */
+  c.facsi.geometry.solver = CONFIG_BLOCK_ML;
+  EXPECT(fsi_mem_bytes_per_dof(&c, 4) == FSI_MEM_BYTES_PER_DOF);
+}
+
 int main(int argc, char **argv) {
   TEST_MUST(util_init(&argc, &argv));
   test_tube_counts();
   test_monotone();
   test_default_dofs();
   test_refusal();
+  test_solver_factor();
   printf("%s: %d failure(s)\n", fails ? "FAILED" : "passed", fails);
   util_finalize();
   return fails ? 1 : 0;
