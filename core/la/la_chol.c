@@ -588,6 +588,8 @@ static int gathered_csr(chol_raw *g, chol_csr *a) {
  * factorised on rank 0. Apply y = A^-1 x:
  *   b = x - A_ID x_D (x_D of other ranks exchanged);  z = L_r^-1 P b;  g_Γ = L_ΓΓ z_Γ  (= b_Γ - A_ΓI A_II^-1 b_I);
  *   Σ y_Γ = g (rank 0);  v = [z_I; L_ΓΓ^T y_Γ];  y = P^T L_r^-T v  (its Γ part is y_Γ);  y_D = x_D.
+ * Once S_r is in Σ, the factor's L_ΓΓ is replaced by the identity (dd_identity_gamma): the sweeps then give
+ * g_Γ and take y_Γ directly, with the same y.
  * Both triangular sweeps run on every rank at once, each over its own part of the factor. */
 typedef struct chol_dd_s {
   int64_t nu, ne;        /* owned units; external units (columns owned elsewhere) */
@@ -602,9 +604,9 @@ typedef struct chol_dd_s {
   chol_csr aid;          /* rows = K indices, columns = identity units (owned u, external nu + e) */
   chol_sys *loc;         /* cm and L of K_r */
   SuiteSparse_long *perm;/* factor position -> K index */
-  double *Lgg;           /* nG x nG lower, column-major */
+  double *Lgg;           /* nG x nG lower, column-major (set-up only: freed once S_r is in Σ) */
   double *xe;            /* external unit values (ne k) */
-  double *g;             /* L_ΓΓ z_Γ, then y_Γ: nG x k interleaved */
+  double *g;             /* g_Γ, then y_Γ: nG x k interleaved */
   int *req_counts, *req_displs, *srv_counts, *srv_displs; /* exchange plan (units) */
   int64_t *srv_units;    /* owned units other ranks need, grouped by rank */
   double *srv_buf;
@@ -851,6 +853,21 @@ static int dd_extract_lgg(chol_dd *d) {
   return UTIL_OK;
 }
 
+/* The Γ columns of the factor become those of the identity (L_ΓΓ := I; L_II and L_ΓI stay), once L_ΓΓ has
+ * been copied: then the forward sweep leaves z_Γ = b_Γ − L_ΓI L_II⁻¹ b_I = g_Γ (the interface right-hand
+ * side) and the backward sweep of [z_I; y_Γ] gives [y_I; y_Γ], with no product by L_ΓΓ in the apply. The
+ * supernodal sweeps read only the lower triangle of each diagonal block. */
+static void dd_identity_gamma(chol_dd *d) {
+  cholmod_factor *L = d->loc->L;
+  const SuiteSparse_long *super = L->super, *pi = L->pi, *px = L->px, *ls = L->s;
+  double *x = L->x;
+  for (size_t s = 0; s < L->nsuper; s++) {
+    int64_t k1 = super[s], k2 = super[s + 1], nrow = pi[s + 1] - pi[s];
+    for (int64_t j = k1 > d->nI ? k1 : d->nI; j < k2; j++)
+      for (int64_t rr = j - k1; rr < nrow; rr++) x[px[s] + (j - k1) * nrow + rr] = ls[pi[s] + rr] == j ? 1.0 : 0.0;
+  }
+}
+
 /* Local factor of K with the given ordering (no postordering: Γ stays last), L_ΓΓ, and the workspace. */
 static int dd_factor(chol_dd *d, const chol_csr *K, la_chol_stats *st) {
   int64_t n = d->nI + d->nG;
@@ -1001,20 +1018,14 @@ static int dd_sigma(chol_dd *d, int64_t *ct_i, int64_t *ct_j, double *ct_v, int6
   return util_agree(st0);
 }
 
-/* g (interleaved nG x k) = L_ΓΓ z_Γ (transpose = 0) or z_Γ := L_ΓΓ^T g (transpose = 1) on the Γ rows of the
- * column-major n x k array z. */
-static void dd_lgg(const chol_dd *d, int transpose, double *z, double *g) {
+/* g (interleaved nG x k) := the Γ rows of the column-major n x k array z (to_g = 1), or back (to_g = 0). */
+static void dd_gamma_copy(const chol_dd *d, int to_g, double *z, double *g) {
   int64_t nG = d->nG, n = d->nI + nG;
   for (int c = 0; c < d->k; c++) {
     double *zc = z + c * n + d->nI;
     for (int64_t i = 0; i < nG; i++) {
-      double s = 0;
-      if (!transpose)
-        for (int64_t m = 0; m <= i; m++) s += d->Lgg[i + m * nG] * zc[m];
-      else
-        for (int64_t m = i; m < nG; m++) s += d->Lgg[m + i * nG] * g[d->k * m + c];
-      if (!transpose) g[d->k * i + c] = s;
-      else zc[i] = s;
+      if (to_g) g[d->k * i + c] = zc[i];
+      else zc[i] = g[d->k * i + c];
     }
   }
 }
@@ -1053,11 +1064,11 @@ static int dd_apply(chol_dd *d, const double *x, double *y) {
   int st = 0;
   if (n > 0 && !cholmod_l_solve2(CHOLMOD_L, L->L, L->B, NULL, &L->X, NULL, &L->Y, &L->E, &L->cm))
     st = UTIL_ERROR(UTIL_ERR_LIBRARY, "la_chol: cholmod_l_solve2 (L) failed (status %d)", L->cm.status);
-  if (n > 0 && !st) dd_lgg(d, 0, L->X->x, d->g);
+  if (n > 0 && !st) dd_gamma_copy(d, 1, L->X->x, d->g); /* z_Γ = g_Γ (L_ΓΓ = I) */
   UTIL_CHECK(util_agree(st));
   UTIL_CHECK(dd_interface(d));
   if (n > 0) {
-    dd_lgg(d, 1, L->X->x, d->g);
+    dd_gamma_copy(d, 0, L->X->x, d->g); /* v = [z_I; y_Γ] */
     memcpy(b, L->X->x, sizeof(double) * (size_t)(n * k));
     if (!cholmod_l_solve2(CHOLMOD_Lt, L->L, L->B, NULL, &L->X, NULL, &L->Y, &L->E, &L->cm))
       st = UTIL_ERROR(UTIL_ERR_LIBRARY, "la_chol: cholmod_l_solve2 (L^T) failed (status %d)", L->cm.status);
@@ -1139,6 +1150,8 @@ static int dd_setup(chol_dd *d, const chol_raw *raw, int64_t first, int k_req, l
     rc = util_agree(d->g ? 0 : UTIL_ERROR(UTIL_ERR_MEMORY, "la_chol: no memory"));
   }
   if (!rc) rc = dd_sigma(d, ct_i, ct_j, ct_v, nct, st);
+  if (!rc && d->loc && d->loc->L) dd_identity_gamma(d);
+  free(d->Lgg), d->Lgg = NULL; /* S_r is in Σ; the apply needs no L_ΓΓ */
   util_log(UTIL_LOG_DEBUG, "la_chol: substructured: %lld interior, %lld interface units on rank %d; local factor %.3f s, "
            "interface Schur complement %.3f s", (long long)d->nI, (long long)d->nG, util_rank(), t1 - t0,
            util_wtime() - t1);
