@@ -124,8 +124,9 @@ typedef struct {
   double E[100][9];  /* Σ wJ conv_ab ∇u_ik at [10b+a][3i+k] (SDu) */
 } jac_acc;
 
-/* The per-point Jacobian work is compiled twice, for x86-64-v3 (AVX2 + FMA) and the default target, and the
- * loader picks the clone the CPU can run (GCC/clang target_clones, glibc ifunc); elsewhere it is plain C. */
+/* The per-point Jacobian work is compiled twice, for x86-64-v3 (AVX2) and the default target, and the
+ * loader picks the clone the CPU can run (GCC/clang target_clones, glibc ifunc); elsewhere it is plain C.
+ * The build is ISO C (no FMA contraction), so both clones give the same numbers. */
 #if defined(__x86_64__) && defined(__GNUC__) && defined(__linux__)
 #define FLUID_SIMD_CLONES __attribute__((target_clones("arch=x86-64-v3", "default")))
 #else

@@ -7,11 +7,11 @@
 #include "util/util.h"
 
 void fsi_mem_estimate_mesh(double nv, double ntet, double fluid_fraction, int ranks, int node_ranks,
-                           fsi_mem_estimate *e) {
+                           double bytes_per_dof, fsi_mem_estimate *e) {
   double f = fluid_fraction < 0 ? 0 : fluid_fraction > 1 ? 1 : fluid_fraction;
   double n2 = 2.0 * nv + ntet; /* P2 nodes: vertices + edges, edges ~ nv + ntet */
   e->dofs = f * (6.0 * n2 + nv) + (1.0 - f) * 3.0 * n2;
-  e->dof_bytes = FSI_MEM_BYTES_PER_DOF * e->dofs;
+  e->dof_bytes = bytes_per_dof * e->dofs;
   e->mesh_bytes = FSI_MEM_BYTES_PER_MESH_ENTITY * (nv + ntet);
   double share = ranks > 0 && node_ranks > 0 && node_ranks < ranks ? (double)node_ranks / ranks : 1.0;
   e->node_bytes = e->dof_bytes * share + e->mesh_bytes;
@@ -32,13 +32,6 @@ void fsi_mem_tube_counts(const config *c, double *nv, double *ntet, double *flui
 double fsi_mem_bytes_per_dof(const config *c, int ranks) {
   int schur = c->facsi.structure.solver == CONFIG_BLOCK_CHOLESKY_SCHUR || c->facsi.geometry.solver == CONFIG_BLOCK_CHOLESKY_SCHUR;
   return FSI_MEM_BYTES_PER_DOF * (schur && ranks > 1 ? FSI_MEM_SCHUR_FACTOR : 1.0);
-}
-
-/* The estimate with c's bytes per DoF instead of FSI_MEM_BYTES_PER_DOF. */
-static void mem_solver_scale(const config *c, fsi_mem_estimate *e) {
-  double f = fsi_mem_bytes_per_dof(c, util_size()) / FSI_MEM_BYTES_PER_DOF;
-  e->node_bytes = (e->node_bytes - e->mesh_bytes) * f + e->mesh_bytes;
-  e->dof_bytes *= f;
 }
 
 /* The advice of a refusal, with the gathered factors named when cholesky_schur raised the estimate. */
@@ -68,8 +61,7 @@ int fsi_mem_check_tube(const config *c) {
   double nv, ntet, ff;
   fsi_mem_tube_counts(c, &nv, &ntet, &ff);
   fsi_mem_estimate e;
-  fsi_mem_estimate_mesh(nv, ntet, ff, util_size(), util_node_ranks(), &e);
-  mem_solver_scale(c, &e);
+  fsi_mem_estimate_mesh(nv, ntet, ff, util_size(), util_node_ranks(), fsi_mem_bytes_per_dof(c, util_size()), &e);
   char source[160], advice[320];
   snprintf(source, sizeof source, "memory check: [mesh] tube with refinement = %d (%.3g vertices, %.3g tets)",
            c->mesh.refinement, nv, ntet);
@@ -83,8 +75,8 @@ int fsi_mem_check_msh(void *config_user, int64_t nnode, int64_t nelem) {
   const config *c = config_user;
   if (!c->mesh.memory_check) return UTIL_OK;
   fsi_mem_estimate e; /* elements counted as tets; fluid fraction unknown from the header: 1/2 */
-  fsi_mem_estimate_mesh((double)nnode, (double)nelem, 0.5, util_size(), util_node_ranks(), &e);
-  mem_solver_scale(c, &e);
+  fsi_mem_estimate_mesh((double)nnode, (double)nelem, 0.5, util_size(), util_node_ranks(),
+                        fsi_mem_bytes_per_dof(c, util_size()), &e);
   char source[96], advice[320];
   snprintf(source, sizeof source, "memory check: %lld nodes, %lld elements", (long long)nnode, (long long)nelem);
   mem_advice(c, "a coarser mesh in [mesh] file", advice, sizeof advice);

@@ -20,17 +20,17 @@
 
 typedef struct {
   double dofs;        /* estimated DoFs of the five fields */
-  double dof_bytes;   /* FSI_MEM_BYTES_PER_DOF x dofs, over all ranks */
+  double dof_bytes;   /* bytes per DoF (fsi_mem_bytes_per_dof) x dofs, over all ranks */
   double mesh_bytes;  /* global mesh on rank 0 */
   double node_bytes;  /* the most any node holds: dof_bytes x node_ranks / ranks + mesh_bytes */
 } fsi_mem_estimate;
 
 /* Estimate for a mesh of nv vertices and ntet tetrahedra, a fraction fluid_fraction of them fluid, run
- * on `ranks` ranks with at most node_ranks on one node. P2 nodes ~ nv + edges ~ 2 nv + ntet (Euler's
- * formula with ~2 faces per tet); fluid P2 nodes carry u and d_f (3 + 3), fluid vertices p, solid P2
- * nodes d_s (3). Counts are doubles: the estimate must not overflow for absurd keys. */
+ * on `ranks` ranks with at most node_ranks on one node, at bytes_per_dof per DoF. P2 nodes ~ nv + edges ~
+ * 2 nv + ntet (Euler's formula with ~2 faces per tet); fluid P2 nodes carry u and d_f (3 + 3), fluid
+ * vertices p, solid P2 nodes d_s (3). Counts are doubles: the estimate must not overflow for absurd keys. */
 void fsi_mem_estimate_mesh(double nv, double ntet, double fluid_fraction, int ranks, int node_ranks,
-                           fsi_mem_estimate *e);
+                           double bytes_per_dof, fsi_mem_estimate *e);
 /* Bytes per DoF of c's S and G solvers on `ranks` ranks: FSI_MEM_BYTES_PER_DOF, times FSI_MEM_SCHUR_FACTOR
  * when [facsi] structure_solver or geometry_solver is cholesky_schur and ranks > 1 (on 1 rank it is the
  * plain factor). */

@@ -511,10 +511,26 @@ static int displacements(const int *counts, int *displs, int size, int64_t *tota
   return UTIL_OK;
 }
 
+/* Gather n items of type t (`size` bytes each) of every rank on rank 0: the counts and displacements into
+ * cnt/dsp and *out allocated there (collective; rank 0's arrays only are written). */
+static int gather_root(const void *in, int n, MPI_Datatype t, size_t size, void **out, int *cnt, int *dsp) {
+  int rank = util_rank(), st = 0;
+  int64_t tot = 0;
+  MPI_Gather(&n, 1, MPI_INT, cnt, 1, MPI_INT, 0, comm());
+  if (rank == 0) {
+    st = displacements(cnt, dsp, util_size(), &tot);
+    *out = st ? NULL : util_malloc((size_t)tot + 1, size);
+    if (!st && !*out) st = UTIL_ERROR(UTIL_ERR_MEMORY, "la_chol: no memory to gather %lld entries on rank 0", (long long)tot);
+  }
+  UTIL_CHECK(util_agree(st));
+  MPI_Gatherv(in, n, t, rank == 0 ? *out : NULL, cnt, dsp, t, 0, comm());
+  return UTIL_OK;
+}
+
 /* Gather rows (gid, length, columns, values) of every rank on rank 0 (collective); g on rank 0. */
 static int gather_raw(const chol_raw *r, la_chol *c, chol_raw *g) {
   int size = util_size(), rank = util_rank(), nnz = r->rowptr[r->nrows], st = 0;
-  int *nz_counts = NULL, *nz_displs = NULL, *len = util_malloc((size_t)r->nrows + 1, sizeof *len);
+  int *nz_counts = NULL, *nz_displs = NULL, *glen = NULL, *len = util_malloc((size_t)r->nrows + 1, sizeof *len);
   if (!len) return UTIL_ERROR(UTIL_ERR_MEMORY, "la_chol: no memory");
   for (int i = 0; i < r->nrows; i++) len[i] = r->rowptr[i + 1] - r->rowptr[i];
   if (rank == 0) {
@@ -524,31 +540,22 @@ static int gather_raw(const chol_raw *r, la_chol *c, chol_raw *g) {
     nz_displs = util_calloc((size_t)size, sizeof(int));
     if (!c->counts || !c->displs || !nz_counts || !nz_displs) st = UTIL_ERROR(UTIL_ERR_MEMORY, "la_chol: no memory");
   }
-  MPI_Gather(&r->nrows, 1, MPI_INT, c->counts, 1, MPI_INT, 0, comm());
-  MPI_Gather(&nnz, 1, MPI_INT, nz_counts, 1, MPI_INT, 0, comm());
-  int64_t n = 0, nz = 0;
-  if (rank == 0 && !st) st = displacements(c->counts, c->displs, size, &n);
-  if (rank == 0 && !st) st = displacements(nz_counts, nz_displs, size, &nz);
-  if (rank == 0 && !st) {
-    g->nrows = (int)n;
-    g->row_gids = util_malloc((size_t)n + 1, sizeof(int64_t));
-    g->rowptr = util_calloc((size_t)n + 1, sizeof(int));
-    g->col_gids = util_malloc((size_t)nz + 1, sizeof(int64_t));
-    g->vals = util_malloc((size_t)nz + 1, sizeof(double));
-    if (!g->row_gids || !g->rowptr || !g->col_gids || !g->vals) st = UTIL_ERROR(UTIL_ERR_MEMORY, "la_chol: no memory");
-  }
   st = util_agree(st);
-  if (!st) {
-    c->nglobal = n;
-    MPI_Gatherv(r->row_gids, r->nrows, MPI_INT64_T, g->row_gids, c->counts, c->displs, MPI_INT64_T, 0, comm());
-    MPI_Gatherv(len, r->nrows, MPI_INT, rank == 0 ? g->rowptr + 1 : NULL, c->counts, c->displs, MPI_INT, 0, comm());
-    MPI_Gatherv(r->col_gids, nnz, MPI_INT64_T, g->col_gids, nz_counts, nz_displs, MPI_INT64_T, 0, comm());
-    MPI_Gatherv(r->vals, nnz, MPI_DOUBLE, g->vals, nz_counts, nz_displs, MPI_DOUBLE, 0, comm());
-    if (rank == 0)
-      for (int64_t i = 0; i < n; i++) g->rowptr[i + 1] += g->rowptr[i];
+  if (!st) st = gather_root(r->row_gids, r->nrows, MPI_INT64_T, sizeof(int64_t), (void **)&g->row_gids, c->counts, c->displs);
+  if (!st) st = gather_root(len, r->nrows, MPI_INT, sizeof(int), (void **)&glen, c->counts, c->displs);
+  if (!st) st = gather_root(r->col_gids, nnz, MPI_INT64_T, sizeof(int64_t), (void **)&g->col_gids, nz_counts, nz_displs);
+  if (!st) st = gather_root(r->vals, nnz, MPI_DOUBLE, sizeof(double), (void **)&g->vals, nz_counts, nz_displs);
+  int64_t n = 0;
+  if (!st && rank == 0) {
+    for (int q = 0; q < size; q++) n += c->counts[q];
+    g->nrows = (int)n;
+    g->rowptr = util_calloc((size_t)n + 1, sizeof(int));
+    if (!g->rowptr) st = UTIL_ERROR(UTIL_ERR_MEMORY, "la_chol: no memory");
+    for (int64_t i = 0; !st && i < n; i++) g->rowptr[i + 1] = g->rowptr[i] + glen[i];
   }
-  free(len), free(nz_counts), free(nz_displs);
-  return st;
+  c->nglobal = n;
+  free(len), free(glen), free(nz_counts), free(nz_displs);
+  return util_agree(st);
 }
 
 /* Rank 0: the gathered rows as a CSR over the gathered positions (column gid -> position of its row). */
@@ -588,7 +595,7 @@ static int gathered_csr(chol_raw *g, chol_csr *a) {
  * factorised on rank 0. Apply y = A^-1 x:
  *   b = x - A_ID x_D (x_D of other ranks exchanged);  z = L_r^-1 P b;  g_Γ = L_ΓΓ z_Γ  (= b_Γ - A_ΓI A_II^-1 b_I);
  *   Σ y_Γ = g (rank 0);  v = [z_I; L_ΓΓ^T y_Γ];  y = P^T L_r^-T v  (its Γ part is y_Γ);  y_D = x_D.
- * Once S_r is in Σ, the factor's L_ΓΓ is replaced by the identity (dd_identity_gamma): the sweeps then give
+ * Once S_r is computed, the factor's L_ΓΓ is replaced by the identity (dd_identity_gamma): the sweeps then give
  * g_Γ and take y_Γ directly, with the same y.
  * Both triangular sweeps run on every rank at once, each over its own part of the factor. */
 typedef struct chol_dd_s {
@@ -604,7 +611,6 @@ typedef struct chol_dd_s {
   chol_csr aid;          /* rows = K indices, columns = identity units (owned u, external nu + e) */
   chol_sys *loc;         /* cm and L of K_r */
   SuiteSparse_long *perm;/* factor position -> K index */
-  double *Lgg;           /* nG x nG lower, column-major (set-up only: freed once S_r is in Σ) */
   double *xe;            /* external unit values (ne k) */
   double *g;             /* g_Γ, then y_Γ: nG x k interleaved */
   int *req_counts, *req_displs, *srv_counts, *srv_displs; /* exchange plan (units) */
@@ -617,7 +623,7 @@ typedef struct chol_dd_s {
 
 static void dd_free(chol_dd *d) {
   if (!d) return;
-  free(d->ext_gid), free(d->ext_gamma), free(d->ext_dir), free(d->pos), free(d->unit_of), free(d->perm), free(d->Lgg), free(d->xe);
+  free(d->ext_gid), free(d->ext_gamma), free(d->ext_dir), free(d->pos), free(d->unit_of), free(d->perm), free(d->xe);
   free(d->g), free(d->req_counts), free(d->req_displs), free(d->srv_counts), free(d->srv_displs);
   free(d->srv_units), free(d->srv_buf), free(d->gcounts), free(d->gdispls), free(d->gbuf);
   csr_free(&d->aid);
@@ -835,12 +841,13 @@ done:
   return rc;
 }
 
-/* L_ΓΓ (the trailing nG columns of the supernodal factor, Γ ordered last) as a dense lower matrix. */
-static int dd_extract_lgg(chol_dd *d) {
+/* L_ΓΓ (the trailing nG columns of the supernodal factor, Γ ordered last) as a dense lower matrix *lgg
+ * (nG x nG, column-major). */
+static int dd_extract_lgg(const chol_dd *d, double **lgg) {
   const cholmod_factor *L = d->loc->L;
   int64_t nG = d->nG, nI = d->nI;
-  d->Lgg = util_calloc((size_t)(nG * nG) + 1, sizeof *d->Lgg);
-  if (!d->Lgg) return UTIL_ERROR(UTIL_ERR_MEMORY, "la_chol: no memory for the %lld x %lld interface factor", (long long)nG, (long long)nG);
+  double *Lgg = *lgg = util_calloc((size_t)(nG * nG) + 1, sizeof *Lgg);
+  if (!Lgg) return UTIL_ERROR(UTIL_ERR_MEMORY, "la_chol: no memory for the %lld x %lld interface factor", (long long)nG, (long long)nG);
   if (!L->is_super) return UTIL_ERROR(UTIL_ERR_INTERNAL, "la_chol: the local factor is not supernodal");
   const SuiteSparse_long *super = L->super, *pi = L->pi, *px = L->px, *ls = L->s;
   const double *x = L->x;
@@ -848,7 +855,7 @@ static int dd_extract_lgg(chol_dd *d) {
     int64_t k1 = super[s], k2 = super[s + 1], nrow = pi[s + 1] - pi[s];
     for (int64_t j = k1 > nI ? k1 : nI; j < k2; j++)
       for (int64_t rr = j - k1; rr < nrow; rr++)
-        d->Lgg[(ls[pi[s] + rr] - nI) + (j - nI) * nG] = x[px[s] + (j - k1) * nrow + rr];
+        Lgg[(ls[pi[s] + rr] - nI) + (j - nI) * nG] = x[px[s] + (j - k1) * nrow + rr];
   }
   return UTIL_OK;
 }
@@ -868,8 +875,32 @@ static void dd_identity_gamma(chol_dd *d) {
   }
 }
 
-/* Local factor of K with the given ordering (no postordering: Γ stays last), L_ΓΓ, and the workspace. */
-static int dd_factor(chol_dd *d, const chol_csr *K, la_chol_stats *st) {
+/* Offset of entry (i, j), i >= j, of an n x n lower triangle packed column by column. */
+static int64_t packed_at(int64_t n, int64_t i, int64_t j) { return j * n - j * (j - 1) / 2 + (i - j); }
+
+/* The lower triangle of S_r = L_ΓΓ L_ΓΓ^T (lgg: dd_extract_lgg), packed column by column: rank-1 updates
+ * with the columns of L_ΓΓ. */
+static int dd_local_schur(const chol_dd *d, const double *lgg, double **out, int64_t *len) {
+  int64_t nG = d->nG;
+  *len = nG * (nG + 1) / 2;
+  double *sp = util_calloc((size_t)*len + 1, sizeof *sp);
+  if (!sp) return UTIL_ERROR(UTIL_ERR_MEMORY, "la_chol: no memory for the %lld x %lld interface Schur complement", (long long)nG, (long long)nG);
+  for (int64_t m = 0; m < nG; m++) {
+    const double *lm = lgg + m * nG;
+    for (int64_t j = m; j < nG; j++) {
+      double *sj = sp + packed_at(nG, j, j) - j, ljm = lm[j];
+      for (int64_t i = j; i < nG; i++) sj[i] += lm[i] * ljm;
+    }
+  }
+  *out = sp;
+  return UTIL_OK;
+}
+
+/* Local factor of K with the given ordering (no postordering: Γ stays last), the workspace, and S_r =
+ * L_ΓΓ L_ΓΓ^T packed (*sp, *len; NULL, 0 without unknowns), after which the factor's L_ΓΓ becomes the
+ * identity (dd_identity_gamma). */
+static int dd_factor(chol_dd *d, const chol_csr *K, la_chol_stats *st, double **sp, int64_t *len) {
+  *sp = NULL, *len = 0;
   int64_t n = d->nI + d->nG;
   d->loc = util_calloc(1, sizeof *d->loc);
   if (!d->loc) return UTIL_ERROR(UTIL_ERR_MEMORY, "la_chol: no memory");
@@ -894,26 +925,12 @@ static int dd_factor(chol_dd *d, const chol_csr *K, la_chol_stats *st) {
   d->loc->B = cholmod_l_allocate_dense((size_t)n, (size_t)d->k, (size_t)n, CHOLMOD_REAL, &d->loc->cm);
   if (!d->loc->B) return UTIL_ERROR(UTIL_ERR_MEMORY, "la_chol: no memory for the right-hand sides");
   snprintf(st->ordering, sizeof st->ordering, "%s", ordering_name(d->ordering)); /* of A_II; Γ last */
-  return dd_extract_lgg(d);
-}
-
-/* Offset of entry (i, j), i >= j, of an n x n lower triangle packed column by column. */
-static int64_t packed_at(int64_t n, int64_t i, int64_t j) { return j * n - j * (j - 1) / 2 + (i - j); }
-
-/* The lower triangle of S_r = L_ΓΓ L_ΓΓ^T, packed column by column: rank-1 updates with the columns of L_ΓΓ. */
-static int dd_local_schur(const chol_dd *d, double **out, int64_t *len) {
-  int64_t nG = d->nG;
-  *len = nG * (nG + 1) / 2;
-  double *sp = util_calloc((size_t)*len + 1, sizeof *sp);
-  if (!sp) return UTIL_ERROR(UTIL_ERR_MEMORY, "la_chol: no memory for the %lld x %lld interface Schur complement", (long long)nG, (long long)nG);
-  for (int64_t m = 0; m < nG; m++) {
-    const double *lm = d->Lgg + m * nG;
-    for (int64_t j = m; j < nG; j++) {
-      double *sj = sp + packed_at(nG, j, j) - j, ljm = lm[j];
-      for (int64_t i = j; i < nG; i++) sj[i] += lm[i] * ljm;
-    }
-  }
-  *out = sp;
+  double *lgg = NULL;
+  rc = dd_extract_lgg(d, &lgg);
+  if (!rc) rc = dd_local_schur(d, lgg, sp, len);
+  free(lgg);
+  UTIL_CHECK(rc);
+  dd_identity_gamma(d);
   return UTIL_OK;
 }
 
@@ -962,31 +979,15 @@ static int dd_sigma_factor(chol_dd *d, double **sp, const int *pdispls, const in
   return UTIL_OK;
 }
 
-/* Gather n_r items of type t from every rank on rank 0 (counts and displacements of rank 0 in cnt/dsp,
- * *out allocated there with `size` bytes per item). Collective. */
-static int dd_gather(const void *in, int n, MPI_Datatype t, size_t size, void **out, int *cnt, int *dsp) {
-  int rank = util_rank(), st = 0;
-  int64_t tot = 0;
-  MPI_Gather(&n, 1, MPI_INT, cnt, 1, MPI_INT, 0, comm());
-  if (rank == 0) {
-    st = displacements(cnt, dsp, util_size(), &tot);
-    *out = st ? NULL : util_malloc((size_t)tot + 1, size);
-    if (!st && !*out) st = UTIL_ERROR(UTIL_ERR_MEMORY, "la_chol: no memory for the interface (%lld entries)", (long long)tot);
-  }
-  UTIL_CHECK(util_agree(st));
-  MPI_Gatherv(in, n, t, rank == 0 ? *out : NULL, cnt, dsp, t, 0, comm());
-  return UTIL_OK;
-}
-
 /* Σ = blockdiag(S_r) + the cross couplings, assembled and factorised on rank 0 (collective). Each rank sends
  * the packed lower triangle of its S_r (8 bytes per entry) and its cross-coupling triplets; rank 0 builds
  * the CSR of Σ from them directly. */
-static int dd_sigma(chol_dd *d, int64_t *ct_i, int64_t *ct_j, double *ct_v, int64_t nct, la_chol_stats *st) {
-  int size = util_size(), rank = util_rank();
-  double *sp = NULL, *gsp = NULL, *gv = NULL;
-  int64_t len = 0, *gi = NULL, *gj = NULL;
-  int st0 = dd_local_schur(d, &sp, &len);
-  if (!st0 && (len > INT_MAX || nct > INT_MAX))
+static int dd_sigma(chol_dd *d, double **sp, int64_t len, int64_t *ct_i, int64_t *ct_j, double *ct_v, int64_t nct,
+                    la_chol_stats *st) {
+  int size = util_size(), rank = util_rank(), st0 = 0;
+  double *gsp = NULL, *gv = NULL;
+  int64_t *gi = NULL, *gj = NULL;
+  if (len > INT_MAX || nct > INT_MAX)
     st0 = UTIL_ERROR(UTIL_ERR_INPUT, "la_chol: the interface of rank %d (%lld units) is too large for cholesky_schur; "
                      "use cholesky", rank, (long long)d->nG);
   UTIL_CHECK(util_agree(st0));
@@ -1006,11 +1007,11 @@ static int dd_sigma(chol_dd *d, int64_t *ct_i, int64_t *ct_j, double *ct_v, int6
     if (rank == 0) st0 = displacements(d->gcounts, d->gdispls, size, &ng);
     st0 = util_agree(st0);
   }
-  if (!st0) st0 = dd_gather(sp, (int)len, MPI_DOUBLE, sizeof(double), (void **)&gsp, cnt, pdsp);
-  free(sp);
-  if (!st0) st0 = dd_gather(ct_i, (int)nct, MPI_INT64_T, sizeof(int64_t), (void **)&gi, cnt, dsp);
-  if (!st0) st0 = dd_gather(ct_j, (int)nct, MPI_INT64_T, sizeof(int64_t), (void **)&gj, cnt, dsp);
-  if (!st0) st0 = dd_gather(ct_v, (int)nct, MPI_DOUBLE, sizeof(double), (void **)&gv, cnt, dsp);
+  if (!st0) st0 = gather_root(*sp, (int)len, MPI_DOUBLE, sizeof(double), (void **)&gsp, cnt, pdsp);
+  free(*sp), *sp = NULL;
+  if (!st0) st0 = gather_root(ct_i, (int)nct, MPI_INT64_T, sizeof(int64_t), (void **)&gi, cnt, dsp);
+  if (!st0) st0 = gather_root(ct_j, (int)nct, MPI_INT64_T, sizeof(int64_t), (void **)&gj, cnt, dsp);
+  if (!st0) st0 = gather_root(ct_v, (int)nct, MPI_DOUBLE, sizeof(double), (void **)&gv, cnt, dsp);
   int64_t tot = 0;
   for (int r = 0; rank == 0 && r < size; r++) tot += cnt[r];
   if (!st0 && rank == 0 && d->gtot > 0) st0 = dd_sigma_factor(d, &gsp, pdsp, gi, gj, gv, tot, st);
@@ -1143,17 +1144,18 @@ static int dd_setup(chol_dd *d, const chol_raw *raw, int64_t first, int k_req, l
   if (!rc) rc = dd_ask(d, flag, d->ext_gamma);
   if (!rc) rc = util_agree(dd_blocks(d, &u, &K, &ct_i, &ct_j, &ct_v, &nct));
   double t0 = util_wtime();
-  if (!rc) rc = util_agree(dd_factor(d, &K, st));
+  double *sp = NULL; /* S_r packed */
+  int64_t sp_len = 0;
+  if (!rc) rc = util_agree(dd_factor(d, &K, st, &sp, &sp_len));
   double t1 = util_wtime();
   if (!rc) {
     d->g = util_malloc((size_t)(d->nG * d->k) + 1, sizeof *d->g);
     rc = util_agree(d->g ? 0 : UTIL_ERROR(UTIL_ERR_MEMORY, "la_chol: no memory"));
   }
-  if (!rc) rc = dd_sigma(d, ct_i, ct_j, ct_v, nct, st);
-  if (!rc && d->loc && d->loc->L) dd_identity_gamma(d);
-  free(d->Lgg), d->Lgg = NULL; /* S_r is in Σ; the apply needs no L_ΓΓ */
-  util_log(UTIL_LOG_DEBUG, "la_chol: substructured: %lld interior, %lld interface units on rank %d; local factor %.3f s, "
-           "interface Schur complement %.3f s", (long long)d->nI, (long long)d->nG, util_rank(), t1 - t0,
+  if (!rc) rc = dd_sigma(d, &sp, sp_len, ct_i, ct_j, ct_v, nct, st);
+  free(sp);
+  util_log(UTIL_LOG_DEBUG, "la_chol: substructured: %lld interior, %lld interface units on rank %d; local factor and S_r "
+           "%.3f s, interface Schur complement %.3f s", (long long)d->nI, (long long)d->nG, util_rank(), t1 - t0,
            util_wtime() - t1);
   st->scalar_components = d->k, st->n_interface = d->gtot;
   if (u.gid == raw->row_gids) u.gid = NULL; /* borrowed (the scalar path made its own) */

@@ -49,14 +49,14 @@ static void test_tube_counts(void) {
 /* Monotone in every count; refinement r scales the estimate by about r^3. */
 static void test_monotone(void) {
   fsi_mem_estimate a, b;
-  fsi_mem_estimate_mesh(1000, 5000, 0.5, 1, 1, &a);
-  fsi_mem_estimate_mesh(1001, 5000, 0.5, 1, 1, &b);
+  fsi_mem_estimate_mesh(1000, 5000, 0.5, 1, 1, FSI_MEM_BYTES_PER_DOF, &a);
+  fsi_mem_estimate_mesh(1001, 5000, 0.5, 1, 1, FSI_MEM_BYTES_PER_DOF, &b);
   EXPECT(b.node_bytes > a.node_bytes && b.dofs > a.dofs);
-  fsi_mem_estimate_mesh(1000, 5001, 0.5, 1, 1, &b);
+  fsi_mem_estimate_mesh(1000, 5001, 0.5, 1, 1, FSI_MEM_BYTES_PER_DOF, &b);
   EXPECT(b.node_bytes > a.node_bytes && b.dofs > a.dofs);
-  fsi_mem_estimate_mesh(1000, 5000, 0.6, 1, 1, &b); /* fluid nodes carry 6 DoFs, solid 3 */
+  fsi_mem_estimate_mesh(1000, 5000, 0.6, 1, 1, FSI_MEM_BYTES_PER_DOF, &b); /* fluid nodes carry 6 DoFs, solid 3 */
   EXPECT(b.dofs > a.dofs);
-  fsi_mem_estimate_mesh(1000, 5000, 0.5, 4, 2, &b); /* two of four ranks on a node: half the DoF bytes */
+  fsi_mem_estimate_mesh(1000, 5000, 0.5, 4, 2, FSI_MEM_BYTES_PER_DOF, &b); /* two of four ranks on a node: half the DoF bytes */
   EXPECT(b.node_bytes < a.node_bytes && b.node_bytes == a.dof_bytes / 2 + a.mesh_bytes);
   config c;
   config_defaults(&c);
@@ -66,7 +66,7 @@ static void test_monotone(void) {
     double nv, ntet, ff;
     fsi_mem_tube_counts(&c, &nv, &ntet, &ff);
     fsi_mem_estimate e;
-    fsi_mem_estimate_mesh(nv, ntet, ff, 1, 1, &e);
+    fsi_mem_estimate_mesh(nv, ntet, ff, 1, 1, FSI_MEM_BYTES_PER_DOF, &e);
     EXPECT(e.node_bytes > prev);
     if (r == 2) EXPECT(e.node_bytes / prev > 6 && e.node_bytes / prev < 9);
     prev = e.node_bytes;
@@ -75,7 +75,7 @@ static void test_monotone(void) {
   double nv, ntet, ff;
   fsi_mem_tube_counts(&c, &nv, &ntet, &ff);
   fsi_mem_estimate e;
-  fsi_mem_estimate_mesh(nv, ntet, ff, 1, 1, &e);
+  fsi_mem_estimate_mesh(nv, ntet, ff, 1, 1, FSI_MEM_BYTES_PER_DOF, &e);
   printf("refinement 64: %.3g DoFs, %.3g GiB\n", e.dofs, e.node_bytes / (1 << 30));
   EXPECT(e.node_bytes > 1e14);
 }
@@ -88,7 +88,7 @@ static void test_default_dofs(void) {
   double nv, ntet, ff;
   fsi_mem_tube_counts(&c, &nv, &ntet, &ff);
   fsi_mem_estimate e;
-  fsi_mem_estimate_mesh(nv, ntet, ff, 1, 1, &e);
+  fsi_mem_estimate_mesh(nv, ntet, ff, 1, 1, FSI_MEM_BYTES_PER_DOF, &e);
   const double dofs = 92115;
   printf("default tube: estimate %.0f DoFs, actual %.0f (ratio %.3f)\n", e.dofs, dofs, e.dofs / dofs);
   EXPECT(e.dofs > 0.8 * dofs && e.dofs < 1.25 * dofs);
@@ -97,7 +97,7 @@ static void test_default_dofs(void) {
 /* The refusal: a fake machine memory below the estimate; unknown memory (0) and the override pass. */
 static void test_refusal(void) {
   fsi_mem_estimate e;
-  fsi_mem_estimate_mesh(1000, 5000, 0.5, 1, 1, &e);
+  fsi_mem_estimate_mesh(1000, 5000, 0.5, 1, 1, FSI_MEM_BYTES_PER_DOF, &e);
   EXPECT(fsi_mem_check(&e, e.node_bytes * 1.01, "x", "y") == 0);
   EXPECT(fsi_mem_check(&e, e.node_bytes * 0.99, "case X", "lower K") == UTIL_ERR_INPUT && has("case X") &&
          has("allowed: lower K, or mesh.memory_check = false"));
