@@ -86,6 +86,16 @@ int lamina_cmd_run(int argc, char **argv) {
   if (!st) st = lamina_cmd_load_config(nrest, rest, &c);
   free(rest);
   UTIL_CHECK(st);
+  if (c.solver.type == CONFIG_SOLVER_FACSI) { /* sub-solver names and options before the mesh is built */
+    facsi_params *fp = util_malloc(1, sizeof *fp);
+    if (!fp) return UTIL_ERROR(UTIL_ERR_MEMORY, "no memory for the FaCSI parameters");
+    st = solver_facsi_params(&c, fp);
+    free(fp);
+    if (st) {
+      lamina_usage_error = 1;
+      return util_error_trace(st, __func__, __FILE__, __LINE__);
+    }
+  }
   double t0 = util_wtime();
   fsi_problem *P = util_calloc(1, sizeof *P);
   if (!P) return UTIL_ERROR(UTIL_ERR_MEMORY, "no memory for the problem");

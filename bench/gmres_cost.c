@@ -140,34 +140,40 @@ static void gc_add_matrix(gc_passes *t, const char *name, la_mat a, double passe
 
 /* Matrix passes of one smoother application of `sweeps` sweeps: symmetric Gauss-Seidel sweeps the matrix
  * forward and backward, the other smoothers once per sweep (Chebyshev: one product per degree). */
-static double gc_smoother_passes(const la_ml_params *m) {
-  return (strcmp(m->smoother, "symmetric Gauss-Seidel") ? 1.0 : 2.0) * m->sweeps;
+static double gc_smoother_passes(const facsi_block_params *bp) {
+  const facsi_sub_kind *k = facsi_sub_find("ml");
+  return (strcmp(facsi_sub_opt_str(k, &bp->opts, "smoother"), "symmetric_gauss_seidel") ? 1.0 : 2.0) *
+         facsi_sub_opt_int(k, &bp->opts, "sweeps");
 }
 
 /* ML sub-solver on matrix a (cycles V-cycles): per V-cycle, on every level but the coarsest (direct, not
  * counted), pre- and post-smoothing (2 x gc_smoother_passes) and one residual product; level matrices
  * summed through ML's operator complexity OC = sum_l nnz(A_l) / nnz(A_0) (fine-level vectors only, transfer
  * operators not counted); cycles > 1 adds one residual product with A_0 per extra cycle (la_trilinos.cpp
- * la_prec_apply_mv). An exact (Amesos) sub-solver: its factors' size is not known here, not counted. */
-static void gc_add_sub(gc_passes *t, const char *name, la_mat a, la_prec pr, const facsi_block_params *bp,
+ * la_prec_apply_mv). Other kinds (exact, hypre): their factors or hierarchy are not counted here. */
+static void gc_add_sub(gc_passes *t, const char *name, la_mat a, facsi_sub *sub, const facsi_block_params *bp,
                        const char *context, const char *fragment) {
-  int levels = 0;
-  double oc = la_prec_ml_complexity(pr, &levels);
+  facsi_sub_stats ss;
+  facsi_sub_get_stats(sub, &ss);
+  const char *kind = facsi_sub_kind_of(sub) ? facsi_sub_kind_of(sub)->name : "?";
+  int ml = !strcmp(kind, "ml"), levels = ss.levels;
+  double oc = ss.complexity;
   int64_t nnz = la_mat_num_global_nonzeros(a), n = la_map_num_global(la_mat_row_map(a));
-  if (bp->solver != FACSI_SOLVER_ML || levels <= 1) {
+  if (!ml || levels <= 1) {
     gc_pass *p = gc_add(t, name, nnz, n, 0, "precond/facsi.c", context, fragment);
-    if (bp->solver != FACSI_SOLVER_ML) snprintf(p->note, sizeof p->note, "exact factorisation (Amesos): factors not counted");
+    if (!ml) snprintf(p->note, sizeof p->note, "sub-solver %s (%d level(s)): factors or hierarchy not counted", kind, levels);
     else snprintf(p->note, sizeof p->note, "ML with %d level(s): only the coarse direct solve (KLU), factors not counted", levels);
     return;
   }
   if (oc < 1) oc = 1; /* not reported by ML: count the fine level only */
-  double per_cycle = 2.0 * gc_smoother_passes(&bp->ml) + 1.0;
+  int cycles = facsi_sub_opt_int(facsi_sub_find("ml"), &bp->opts, "cycles");
+  double per_cycle = 2.0 * gc_smoother_passes(bp) + 1.0;
   double bytes_pass = 12.0 * (double)nnz * oc + 16.0 * (double)n;
-  gc_pass *p = gc_add(t, name, nnz, n, bp->ml.cycles * per_cycle + (bp->ml.cycles - 1), "precond/facsi.c", context,
-                      fragment);
-  p->bytes = bp->ml.cycles * per_cycle * bytes_pass + (bp->ml.cycles - 1) * gc_csr_bytes(a);
-  snprintf(p->note, sizeof p->note, "ML %.8s: %d level(s), OC %.3f, %d x (%g pre + %g post + 1 residual) passes per level", bp->ml.type, levels, oc,
-           bp->ml.cycles, gc_smoother_passes(&bp->ml), gc_smoother_passes(&bp->ml));
+  gc_pass *p = gc_add(t, name, nnz, n, cycles * per_cycle + (cycles - 1), "precond/facsi.c", context, fragment);
+  p->bytes = cycles * per_cycle * bytes_pass + (cycles - 1) * gc_csr_bytes(a);
+  snprintf(p->note, sizeof p->note, "ML %.8s: %d level(s), OC %.3f, %d x (%g pre + %g post + 1 residual) passes per level",
+           facsi_sub_opt_str(facsi_sub_find("ml"), &bp->opts, "type"), levels, oc, cycles, gc_smoother_passes(bp),
+           gc_smoother_passes(bp));
 }
 
 /* Cholesky sub-solver (la_chol): forward and backward triangular solve with L, k right-hand sides at once
@@ -188,7 +194,8 @@ static void gc_add_sg(gc_passes *t, const gc_case *g, int which, const char *con
   facsi_parts q;
   facsi_get_parts(g->fc, &q);
   const char *name = which ? "G^-1" : "S^-1";
-  if (which ? q.cg : q.cs) gc_add_chol(t, name, which ? q.cg : q.cs, context, fragment);
+  facsi_sub *sub = which ? q.pg : q.ps;
+  if (!strncmp(facsi_sub_kind_of(sub)->name, "cholesky", 8)) gc_add_chol(t, name, facsi_sub_state(sub), context, fragment);
   else
     gc_add_sub(t, name, g->sys.block[which ? FACSI_BLK_G : FACSI_BLK_S], which ? q.pg : q.ps,
                which ? &g->prm.geometry : &g->prm.structure, context, fragment);
@@ -206,9 +213,9 @@ static void gc_fluid_passes(gc_passes *t, const gc_case *g) {
     gc_add_matrix(t, "[F^ B^t; B 0]", q.Aup, 2, "precond/facsi.c", "static int up_solve(",
                   "la_mat_apply(fc->Aup, fc->up_x, fc->up_r)");
   } else {
-    gc_add_sub(t, "F^^-1", q.Fh, q.pf, &g->prm.momentum, fl, "la_prec_apply(fc->pf, w, z)");
+    gc_add_sub(t, "F^^-1", q.Fh, q.pf, &g->prm.momentum, fl, "facsi_sub_apply(fc->pf, w, z)");
     gc_add_block(t, g, FACSI_BLK_B, fl, "la_mat_apply(s->block[FACSI_BLK_B], z, sp)");
-    gc_add_sub(t, "S_p^-1", q.Sp, q.pschur, &g->prm.schur, fl, "la_prec_apply(fc->pschur, sp, yp)");
+    gc_add_sub(t, "S_p^-1", q.Sp, q.pschur, &g->prm.schur, fl, "facsi_sub_apply(fc->pschur, sp, yp)");
     gc_add_matrix(t, "B^t^ (coupled rows 0)", q.Bth, 1, "precond/facsi.c", fl, "la_mat_apply(fc->Bth, yp, s1)");
   }
   gc_add_block(t, g, FACSI_BLK_F, fl, "sub_apply(fc, FACSI_BLK_F, yu, zu, s2, s1)");
@@ -270,7 +277,7 @@ static int gc_setup(const gc_args *a, gc_case *g) {
   UTIL_CHECK(st);
   UTIL_CHECK(fsi_assemble(P, g->S.X, NULL, 1));
   UTIL_CHECK(solver_jacobian_monolithic(&g->s));
-  solver_facsi_params(&P->cfg, &g->prm);
+  UTIL_CHECK(solver_facsi_params(&P->cfg, &g->prm));
   UTIL_CHECK(solver_block_system(P, &g->sys, &g->cpl_lid, &g->cpl_gid));
   UTIL_CHECK(facsi_create(&g->sys, &g->prm, &g->fc));
   UTIL_CHECK(facsi_update(g->fc));

@@ -7,6 +7,7 @@
 #   lamina_deps::hdf5           parallel HDF5, C API
 #   lamina_deps::metis          METIS 5
 #   lamina_deps::suitesparse    UMFPACK and CHOLMOD
+#   lamina_deps::hypre          hypre (BoomerAMG)
 #   PkgConfig::INIH             inih (pkg-config)
 #
 # and, for the sources of core/la and core/partition only, LAMINA_TRILINOS_INCLUDE_DIRS,
@@ -93,6 +94,19 @@ if(NOT TARGET lamina_deps::metis)
   endif()
   add_library(lamina_deps::metis INTERFACE IMPORTED)
   set_target_properties(lamina_deps::metis PROPERTIES INTERFACE_LINK_LIBRARIES "${METIS_LIBRARY}")
+endif()
+
+# ---- hypre (BoomerAMG, the distributed S and G sub-solver precond/sub_hypre.c) ---------------------------
+if(NOT TARGET lamina_deps::hypre)
+  find_path(HYPRE_INCLUDE_DIR HYPRE_parcsr_ls.h PATH_SUFFIXES hypre HINTS ${_LAMINA_DEPS_HINT_HYPRE_INCLUDE})
+  find_library(HYPRE_LIBRARY HYPRE HINTS ${_LAMINA_DEPS_HINT_HYPRE_LIBDIR})
+  if(NOT HYPRE_INCLUDE_DIR OR NOT HYPRE_LIBRARY)
+    _lamina_dep_missing("lamina: hypre not found (HYPRE_parcsr_ls.h: ${HYPRE_INCLUDE_DIR}, library: ${HYPRE_LIBRARY}): "
+                        "add its prefix to CMAKE_PREFIX_PATH (Debian: libhypre-dev)")
+  endif()
+  add_library(lamina_deps::hypre INTERFACE IMPORTED)
+  set_target_properties(lamina_deps::hypre PROPERTIES INTERFACE_INCLUDE_DIRECTORIES "${HYPRE_INCLUDE_DIR}"
+                        INTERFACE_LINK_LIBRARIES "${HYPRE_LIBRARY}")
 endif()
 
 # ---- SuiteSparse: UMFPACK, CHOLMOD ---------------------------------------------------------------------

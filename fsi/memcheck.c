@@ -3,6 +3,7 @@
 #include "memcheck.h"
 
 #include <stdio.h>
+#include <string.h>
 
 #include "util/util.h"
 
@@ -29,8 +30,15 @@ void fsi_mem_tube_counts(const config *c, double *nv, double *ntet, double *flui
   *fluid_fraction = qf / (qf + qs);
 }
 
+/* Block solver `kind` on `ranks` ranks is the substructured Cholesky: named, or auto on at most
+ * FSI_MEM_AUTO_EXACT_RANKS ranks (the rule of precond/subsolver.h facsi_sub_resolve, docs/facsi.md "auto";
+ * fsi does not link precond, the test fault_memcheck keeps the two in step). */
+static int mem_is_schur(const char *kind, int ranks) {
+  return !strcmp(kind, "cholesky_schur") || (!strcmp(kind, "auto") && ranks <= FSI_MEM_AUTO_EXACT_RANKS);
+}
+
 double fsi_mem_bytes_per_dof(const config *c, int ranks) {
-  int schur = c->facsi.structure.solver == CONFIG_BLOCK_CHOLESKY_SCHUR || c->facsi.geometry.solver == CONFIG_BLOCK_CHOLESKY_SCHUR;
+  int schur = mem_is_schur(c->facsi.structure.solver, ranks) || mem_is_schur(c->facsi.geometry.solver, ranks);
   return FSI_MEM_BYTES_PER_DOF * (schur && ranks > 1 ? FSI_MEM_SCHUR_FACTOR : 1.0);
 }
 

@@ -14,6 +14,7 @@
  * over the ranks plus the interface Schur complement and its factor need 8.28 instead of 6.92 GB on 2 ranks
  * at refinement 5 (docs/facsi.md "Why these defaults"). */
 #define FSI_MEM_SCHUR_FACTOR 1.2
+#define FSI_MEM_AUTO_EXACT_RANKS 2 /* auto = cholesky_schur up to this many ranks (precond/subsolver.h FACSI_AUTO_MAX_RANKS) */
 /* Bytes per vertex and per tetrahedron of the global mesh on rank 0 (coordinates, connectivity, tags,
  * the partitioner's graph). */
 #define FSI_MEM_BYTES_PER_MESH_ENTITY 64.0

@@ -15,7 +15,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "la/la_chol.h"
 #include "util/util.h"
 
 enum { NV = 6 }; /* scratch vectors per field */
@@ -23,10 +22,9 @@ enum { NV = 6 }; /* scratch vectors per field */
 struct facsi {
   facsi_system sys;
   facsi_params prm;
-  char kind[16];           /* direct kind used for EXACT sub-solves */
-  la_prec ps, pg;          /* S^-1, G^-1 (built once): ML or exact */
-  la_chol *cs, *cg;        /* or their Cholesky factors (FACSI_SOLVER_CHOLESKY) */
-  la_prec pf, pschur;      /* F^-1 (SIMPLE), S_p^-1 */
+  char kind[16];           /* direct kind used for exact sub-solves */
+  facsi_sub *ps, *pg;      /* S^-1, G^-1 (built once; precond/subsolver.h) */
+  facsi_sub *pf, *pschur;  /* F^-1 (SIMPLE), S_p^-1 */
   la_mat Fh, Bth, Sp;      /* F^ (coupled rows identity), B^t (coupled rows zero), S_p = B D^-1 B^t */
   la_vec D, Dinv;          /* on the u owned map */
   /* scratch field vectors v[k][f] on the owned maps */
@@ -56,79 +54,59 @@ int facsi_block_col(int b) { return BLOCK_RC[b][1]; }
 const char *facsi_block_name(int b) { return BLOCK_NAMES[b]; }
 
 /* ---- parameters -------------------------------------------------------------------------------- */
-static void block_default(facsi_block_params *b, const char *type, int pde) {
-  b->solver = FACSI_SOLVER_ML;
-  la_ml_params_default(&b->ml);
-  snprintf(b->ml.type, sizeof b->ml.type, "%s", type);
-  b->ml.pde_equations = pde;
+/* The program's defaults ([facsi] keys, docs/facsi.md): S and G auto, F^ and S_p ml. */
+static void block_default(facsi_block_params *b, const char *kind) {
+  memset(b, 0, sizeof *b);
+  snprintf(b->kind, sizeof b->kind, "%s", kind);
 }
 
 void facsi_params_default(facsi_params *p) {
   memset(p, 0, sizeof *p);
   p->variant = FACSI_VARIANT_FACSI;
   p->fluid = FACSI_FLUID_SIMPLE;
-  block_default(&p->structure, "SA", 3);
-  block_default(&p->geometry, "SA", 3);
-  block_default(&p->momentum, "NSSA", 3);
-  block_default(&p->schur, "SA", 1);
+  block_default(&p->structure, "auto");
+  block_default(&p->geometry, "auto");
+  block_default(&p->momentum, "ml");
+  block_default(&p->schur, "ml");
   p->direct[0] = '\0';
   p->shape_derivatives = 1;
-  p->reuse = 0;
+  p->reuse = 1;
   p->reuse_factor = 1.5;
 }
 
-/* One block preconditioner: ML (with optional coordinates for the rigid-body null space) or exact. */
-static int block_prec(const facsi *fc, la_mat a, const facsi_block_params *b, const double *coords,
-                      const char *name, la_prec *out) {
-  int st = b->solver == FACSI_SOLVER_EXACT ? la_prec_direct_create(a, fc->kind, out)
-                                           : la_prec_ml_create(a, &b->ml, coords, out);
-  if (st) return util_error_trace(st, __func__, __FILE__, __LINE__);
-  util_log(UTIL_LOG_DEBUG, "facsi: %s preconditioner (%s) set up in %.3f s\n", name,
-           b->solver == FACSI_SOLVER_EXACT ? fc->kind : b->ml.type, la_prec_setup_seconds(*out));
-  return UTIL_OK;
-}
-
-/* Cholesky sub-solver of S (k = 0) or G (k = 1, scalar_components = 3): gathered on rank 0
- * (FACSI_SOLVER_CHOLESKY, exact), substructured over the ranks (FACSI_SOLVER_CHOLESKY_SCHUR, exact) or of
- * each rank's owned block (FACSI_SOLVER_CHOLESKY_LOCAL: block Jacobi); core/la/la_chol.h. */
-static int is_cholesky(int solver) {
-  return solver == FACSI_SOLVER_CHOLESKY || solver == FACSI_SOLVER_CHOLESKY_LOCAL || solver == FACSI_SOLVER_CHOLESKY_SCHUR;
-}
-static int chol_block(facsi *fc, la_mat a, int scalar_components, int k, la_chol **out) {
-  la_chol_params p;
-  la_chol_params_default(&p);
-  p.scalar_components = scalar_components;
-  int solver = k ? fc->prm.geometry.solver : fc->prm.structure.solver;
-  p.local = solver == FACSI_SOLVER_CHOLESKY_LOCAL;
-  p.schur = solver == FACSI_SOLVER_CHOLESKY_SCHUR;
-  UTIL_CHECK(la_chol_create(a, &p, out));
-  la_chol_stats s;
-  la_chol_get_stats(*out, &s);
-  fc->st.chol_nnz_l[k] = s.nnz_l;
-  fc->st.chol_bytes[k] = s.memory_bytes;
-  util_log(UTIL_LOG_DEBUG, "facsi: %s Cholesky (%s, %s): nnz(L) %lld, %.1f MB, set-up %.3f s", k ? "geometry" : "structure",
-           s.ordering, s.supernodal ? "supernodal" : "simplicial", (long long)s.nnz_l, s.memory_bytes / 1048576.0,
-           s.setup_seconds);
+/* The sub-solver of block `block` (FACSI_SUB_*) on matrix a: auto resolved for S and G (the choice and
+ * its reason go into the stats), created through the registry (subsolver.h). */
+static int block_prec(facsi *fc, la_mat a, int block, const facsi_block_params *b, facsi_sub **out) {
+  const char *kind = b->kind;
+  if (!strcmp(kind, "auto")) {
+    facsi_auto_input in = {.block = block, .nranks = util_size(), .nglobal = la_map_num_global(la_mat_row_map(a)),
+                           .node_memory_bytes = (double)util_phys_memory()};
+    kind = facsi_sub_resolve(&in, fc->st.auto_why[block], sizeof fc->st.auto_why[block]);
+    util_log(UTIL_LOG_INFO, "facsi: %s_solver = auto -> %s: %s", facsi_sub_block_name(block), kind,
+             fc->st.auto_why[block]);
+  }
+  snprintf(fc->st.kind[block], sizeof fc->st.kind[block], "%s", kind);
+  facsi_sub_block sb = {.block = block, .a = a, .pde_equations = block == FACSI_SUB_SCHUR ? 1 : 3,
+                        .coords = block == FACSI_SUB_STRUCTURE ? fc->sys.structure_coords : NULL,
+                        .scalar_components = block == FACSI_SUB_GEOMETRY ? 3 : 0, .direct = fc->kind};
+  UTIL_CHECK(facsi_sub_create(kind, &sb, &b->opts, out));
+  if (block <= FACSI_SUB_GEOMETRY) {
+    facsi_sub_stats ss;
+    facsi_sub_get_stats(*out, &ss);
+    fc->st.chol_nnz_l[block] = ss.chol_nnz_l;
+    fc->st.chol_bytes[block] = ss.memory_bytes;
+  }
   return UTIL_OK;
 }
 
 /* y = S^-1 x (which = 0) or G^-1 x (which = 1) with the block's sub-solver. */
-static int sg_solve(facsi *fc, int which, la_vec x, la_vec y) {
-  la_chol *c = which ? fc->cg : fc->cs;
-  if (c) return la_chol_apply(c, x, y);
-  return la_prec_apply(which ? fc->pg : fc->ps, x, y);
-}
+static int sg_solve(facsi *fc, int which, la_vec x, la_vec y) { return facsi_sub_apply(which ? fc->pg : fc->ps, x, y); }
 
 /* ---- create / destroy ---------------------------------------------------------------------------- */
 int facsi_update_structure(facsi *fc) {
-  if (fc->ps) la_prec_destroy(&fc->ps);
-  la_chol_destroy(&fc->cs);
+  facsi_sub_destroy(&fc->ps);
   double t0 = util_wtime();
-  if (is_cholesky(fc->prm.structure.solver))
-    UTIL_CHECK(chol_block(fc, fc->sys.block[FACSI_BLK_S], 0, 0, &fc->cs));
-  else
-    UTIL_CHECK(block_prec(fc, fc->sys.block[FACSI_BLK_S], &fc->prm.structure, fc->sys.structure_coords, "structure",
-                          &fc->ps));
+  UTIL_CHECK(block_prec(fc, fc->sys.block[FACSI_BLK_S], FACSI_SUB_STRUCTURE, &fc->prm.structure, &fc->ps));
   fc->st.setup_structure = util_wtime() - t0;
   return UTIL_OK;
 }
@@ -141,10 +119,7 @@ static int facsi_init(facsi *fc) {
   UTIL_CHECK(la_vec_create(s->field_map[FACSI_U], &fc->Dinv));
   UTIL_CHECK(facsi_update_structure(fc));
   double t0 = util_wtime();
-  if (is_cholesky(fc->prm.geometry.solver))
-    UTIL_CHECK(chol_block(fc, s->block[FACSI_BLK_G], 3, 1, &fc->cg));
-  else
-    UTIL_CHECK(block_prec(fc, s->block[FACSI_BLK_G], &fc->prm.geometry, NULL, "geometry", &fc->pg));
+  UTIL_CHECK(block_prec(fc, s->block[FACSI_BLK_G], FACSI_SUB_GEOMETRY, &fc->prm.geometry, &fc->pg));
   fc->st.setup_geometry = util_wtime() - t0;
   return UTIL_OK;
 }
@@ -157,9 +132,8 @@ int facsi_create(const facsi_system *sys, const facsi_params *prm, facsi **out) 
   if (prm->fluid < 0 || prm->fluid > FACSI_FLUID_EXACT)
     return UTIL_ERROR(UTIL_ERR_INPUT, "facsi: fluid approximation %d unknown (0 SIMPLE, 1 SIMPLEC, 2 exact)",
                       prm->fluid);
-  if (is_cholesky(prm->momentum.solver) || is_cholesky(prm->schur.solver))
-    return UTIL_ERROR(UTIL_ERR_INPUT, "[facsi] momentum_solver / schur_solver = cholesky: a Cholesky factorisation needs a "
-                                      "symmetric positive definite block; allowed for structure and geometry only");
+  const facsi_block_params *bp[FACSI_SUB_NBLOCKS] = {&prm->structure, &prm->geometry, &prm->momentum, &prm->schur};
+  for (int b = 0; b < FACSI_SUB_NBLOCKS; b++) UTIL_CHECK(facsi_sub_check(b, bp[b]->kind, &bp[b]->opts));
   facsi *fc = util_calloc(1, sizeof *fc);
   if (!fc) return UTIL_ERROR(UTIL_ERR_MEMORY, "facsi: no memory");
   fc->sys = *sys;
@@ -176,8 +150,8 @@ int facsi_create(const facsi_system *sys, const facsi_params *prm, facsi **out) 
 }
 
 static void fluid_free(facsi *fc) {
-  if (fc->pf) la_prec_destroy(&fc->pf);
-  if (fc->pschur) la_prec_destroy(&fc->pschur);
+  facsi_sub_destroy(&fc->pf);
+  facsi_sub_destroy(&fc->pschur);
   if (fc->Sp) la_mat_destroy(&fc->Sp);
   if (fc->Fh) la_mat_destroy(&fc->Fh);
   if (fc->Bth) la_mat_destroy(&fc->Bth);
@@ -187,10 +161,8 @@ void facsi_destroy(facsi **pfc) {
   facsi *fc = *pfc;
   if (!fc) return;
   fluid_free(fc);
-  if (fc->ps) la_prec_destroy(&fc->ps);
-  if (fc->pg) la_prec_destroy(&fc->pg);
-  la_chol_destroy(&fc->cs);
-  la_chol_destroy(&fc->cg);
+  facsi_sub_destroy(&fc->ps);
+  facsi_sub_destroy(&fc->pg);
   for (int k = 0; k < NV; k++)
     for (int f = 0; f < FACSI_NFIELDS; f++)
       if (fc->v[k][f]) la_vec_destroy(&fc->v[k][f]);
@@ -210,7 +182,7 @@ void facsi_destroy(facsi **pfc) {
 
 void facsi_get_stats(const facsi *fc, facsi_stats *s) { *s = fc->st; }
 void facsi_get_parts(const facsi *fc, facsi_parts *p) {
-  *p = (facsi_parts){fc->Fh, fc->Bth, fc->Sp, fc->Aup, fc->ps, fc->pg, fc->pf, fc->pschur, fc->cs, fc->cg};
+  *p = (facsi_parts){fc->Fh, fc->Bth, fc->Sp, fc->Aup, fc->ps, fc->pg, fc->pf, fc->pschur};
 }
 
 /* ---- exact fluid saddle point [F^ B^t; B 0] on the (u, p) map ------------------------------------- */
@@ -333,8 +305,8 @@ int facsi_update(facsi *fc) {
     else UTIL_CHECK(la_mat_get_diagonal(fc->Fh, fc->D));
     UTIL_CHECK(la_vec_reciprocal(fc->Dinv, fc->D));
     UTIL_CHECK(la_mat_triple_bdbt(s->block[FACSI_BLK_B], fc->D, fc->Bth, &fc->Sp));
-    UTIL_CHECK(block_prec(fc, fc->Fh, &fc->prm.momentum, NULL, "fluid momentum", &fc->pf));
-    UTIL_CHECK(block_prec(fc, fc->Sp, &fc->prm.schur, NULL, "pressure Schur", &fc->pschur));
+    UTIL_CHECK(block_prec(fc, fc->Fh, FACSI_SUB_MOMENTUM, &fc->prm.momentum, &fc->pf));
+    UTIL_CHECK(block_prec(fc, fc->Sp, FACSI_SUB_SCHUR, &fc->prm.schur, &fc->pschur));
   }
   fc->st.setup_fluid = util_wtime() - t0;
   fc->st.setup_fluid_total += fc->st.setup_fluid;
@@ -380,10 +352,10 @@ static int fluid_lambda(facsi *fc, la_vec zu, la_vec zp, la_vec zl, la_vec yu, l
   } else {
     /* SIMPLE: z = F^-1 w; y_p = S_p^-1 (B z - z_p); y_u = z - D^-1 B^t y_p */
     la_vec z = s2;
-    UTIL_CHECK(la_prec_apply(fc->pf, w, z));
+    UTIL_CHECK(facsi_sub_apply(fc->pf, w, z));
     UTIL_CHECK(la_mat_apply(s->block[FACSI_BLK_B], z, sp));
     UTIL_CHECK(la_vec_axpby(sp, -1.0, zp, 1.0));
-    UTIL_CHECK(la_prec_apply(fc->pschur, sp, yp));
+    UTIL_CHECK(facsi_sub_apply(fc->pschur, sp, yp));
     UTIL_CHECK(la_mat_apply(fc->Bth, yp, s1));
     UTIL_CHECK(la_vec_pointwise_mult(s1, fc->Dinv, s1));
     UTIL_CHECK(la_vec_copy(yu, z));

@@ -19,6 +19,7 @@
 #include <stdint.h>
 
 #include "la/la.h"
+#include "subsolver.h"
 
 #define FACSI_MUST_CHECK __attribute__((warn_unused_result))
 
@@ -72,25 +73,21 @@ enum {
   FACSI_FLUID_SIMPLEC = 1, /* D = absolute row sums of F^ */
   FACSI_FLUID_EXACT = 2    /* direct factorisation of the assembled [F^ B^t; B 0] on the (u, p) map */
 };
-/* Sub-solver of one block: ML V-cycles, an exact direct factorisation (Amesos/UMFPACK), or a sparse
- * Cholesky factorisation (CHOLMOD, core/la/la_chol.h; S and G only: symmetric positive definite once their
- * identity rows are set aside; G as one scalar factor applied to its three components). */
-enum { FACSI_SOLVER_ML = 0, FACSI_SOLVER_EXACT = 1, FACSI_SOLVER_CHOLESKY = 2, FACSI_SOLVER_CHOLESKY_LOCAL = 3,
-       FACSI_SOLVER_CHOLESKY_SCHUR = 4 /* exact, substructured over the ranks (la_chol_params.schur) */ };
-
+/* Sub-solver of one block: a kind of the sub-solver registry (precond/subsolver.h, docs/facsi.md
+ * "Sub-solvers") by name, with its options; "auto" for S and G lets facsi_create choose (facsi_sub_resolve). */
 typedef struct facsi_block_params {
-  int solver;      /* FACSI_SOLVER_ML | FACSI_SOLVER_EXACT */
-  la_ml_params ml; /* used when solver = ML (ml.cycles V-cycles per application) */
+  char kind[FACSI_SUB_NAME_MAX]; /* "auto", "hypre", "ml", "exact", "cholesky", "cholesky_schur", ... */
+  facsi_sub_opts opts;           /* OPTION = value of that kind (the kind's defaults for the rest) */
 } facsi_block_params;
 
 typedef struct facsi_params {
   int variant;                  /* FACSI_VARIANT_* */
   int fluid;                    /* FACSI_FLUID_* */
-  facsi_block_params structure; /* S:   SA, PDE equations 3, rigid-body null space from the d_s coordinates */
-  facsi_block_params geometry;  /* G:   SA, PDE equations 3 */
-  facsi_block_params momentum;  /* F^:  NSSA, PDE equations 3 */
-  facsi_block_params schur;     /* S_p: SA */
-  char direct[16];              /* EXACT sub-solver kind: "" = UMFPACK on 1 rank, KLU otherwise */
+  facsi_block_params structure; /* S:   default auto; 3 unknowns per node, rigid-body modes from the d_s coordinates */
+  facsi_block_params geometry;  /* G:   default auto; 3 unknowns per node (3 identical scalar Laplacians) */
+  facsi_block_params momentum;  /* F^:  default ml (NSSA); 3 unknowns per node */
+  facsi_block_params schur;     /* S_p: default ml (SA) */
+  char direct[16];              /* exact sub-solver kind: "" = UMFPACK on 1 rank, KLU otherwise */
   int shape_derivatives;        /* 1: step 4 subtracts SDu y_g, SDp y_g (FaCSI variant only) */
   /* Fluid preconditioner reuse (docs/facsi.md "Reuse"): with reuse = 1, facsi_update keeps F^, B^t, D, S_p
    * and their preconditioners from the last fresh build while the GMRES iterations per decade of residual
@@ -111,6 +108,8 @@ typedef struct facsi_stats {
   double setup_structure, setup_geometry; /* seconds, facsi_create / facsi_update_structure */
   int64_t chol_nnz_l[2];                  /* CHOLMOD factor non-zeros of S, G (0 when not Cholesky) */
   int64_t chol_bytes[2];                  /* bytes of those factors */
+  char kind[FACSI_SUB_NBLOCKS][FACSI_SUB_NAME_MAX]; /* the sub-solver used per block (auto resolved) */
+  char auto_why[2][256];                  /* S, G: why auto chose its kind ("" when not auto) */
   double setup_fluid;                     /* seconds of the last facsi_update (F^, B^t, D, S_p, preconditioners) */
   double setup_fluid_total;               /* accumulated over all facsi_update calls */
   int updates;                            /* facsi_update calls */
@@ -140,11 +139,10 @@ FACSI_MUST_CHECK int facsi_solve(facsi *fc, la_vec rhs, la_vec dx, const la_gmre
 void facsi_get_stats(const facsi *fc, facsi_stats *s);
 /* Read-only view of what one facsi_apply works with (bench/gmres_cost.c counts their non-zeros): F^, B^t,
  * S_p and the (u, p) saddle-point matrix (NULL when not built), the ML or exact sub-solvers (NULL when not
- * used) and the Cholesky factors of S and G (NULL unless their solver is cholesky). Owned by fc. */
+ * used); facsi_sub_state gives a kind's own object (la_prec for ml/exact, la_chol for cholesky*). Owned by fc. */
 typedef struct facsi_parts {
   la_mat Fh, Bth, Sp, Aup;
-  la_prec ps, pg, pf, pschur;
-  struct la_chol_s *cs, *cg;
+  facsi_sub *ps, *pg, *pf, *pschur; /* sub-solvers of S, G, F^, S_p (NULL when not built) */
 } facsi_parts;
 void facsi_get_parts(const facsi *fc, facsi_parts *p);
 void facsi_destroy(facsi **fc);

@@ -16,7 +16,7 @@ PKGS=(
   libtrilinos-teuchos-dev libtrilinos-epetra-dev libtrilinos-epetraext-dev
   libtrilinos-aztecoo-dev libtrilinos-ml-dev libtrilinos-amesos-dev libtrilinos-ifpack-dev
   libtrilinos-triutils-dev libtrilinos-galeri-dev libtrilinos-zoltan-dev libtrilinos-isorropia-dev
-  libmetis-dev libhdf5-openmpi-dev libsuitesparse-dev libinih-dev
+  libmetis-dev libhdf5-openmpi-dev libsuitesparse-dev libinih-dev libhypre-dev
   libblas-dev liblapack-dev libopenblas0-serial
   gmsh python3 python3-numpy python3-h5py python3-meshio python3-matplotlib
 )

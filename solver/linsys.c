@@ -61,33 +61,84 @@ int solver_block_system(const fsi_problem *P, facsi_system *sys, int **lid, int6
   return UTIL_OK;
 }
 
-static void ml_from_config(const config_facsi_block *b, facsi_block_params *out) {
-  static const char *const smoothers[] = {"symmetric Gauss-Seidel", "Gauss-Seidel", "Jacobi", "Chebyshev", "ILU"};
-  static const char *const aggregations[] = {"Uncoupled", "MIS", "Uncoupled-MIS"};
-  out->solver = b->solver == CONFIG_BLOCK_EXACT      ? FACSI_SOLVER_EXACT
-                : b->solver == CONFIG_BLOCK_CHOLESKY ? FACSI_SOLVER_CHOLESKY
-                : b->solver == CONFIG_BLOCK_CHOLESKY_LOCAL ? FACSI_SOLVER_CHOLESKY_LOCAL
-                : b->solver == CONFIG_BLOCK_CHOLESKY_SCHUR ? FACSI_SOLVER_CHOLESKY_SCHUR
-                                                      : FACSI_SOLVER_ML;
-  snprintf(out->ml.type, sizeof out->ml.type, "%s", b->type == CONFIG_ML_NSSA ? "NSSA" : "SA");
-  snprintf(out->ml.smoother, sizeof out->ml.smoother, "%s", smoothers[b->smoother]);
-  snprintf(out->ml.aggregation, sizeof out->ml.aggregation, "%s", aggregations[b->aggregation]);
-  out->ml.cycles = b->cycles;
-  out->ml.sweeps = b->sweeps;
-  out->ml.max_levels = b->max_levels;
-  out->ml.threshold = b->threshold;
+/* The legacy [facsi] BLOCK_type/_cycles/... keys are the options of the `ml` kind (docs/facsi.md
+ * "Sub-solvers"); an explicit BLOCK.ml.OPTION key takes precedence over them. */
+static void opts_add(facsi_sub_opts *o, const char *name, const char *value) {
+  for (int i = 0; i < o->n; i++)
+    if (!strcmp(o->name[i], name)) return; /* given explicitly */
+  if (o->n >= FACSI_SUB_MAX_OPTS) return;
+  snprintf(o->name[o->n], sizeof o->name[o->n], "%s", name);
+  snprintf(o->value[o->n], sizeof o->value[o->n], "%s", value);
+  o->n++;
 }
 
-/* pde_equations and null spaces stay those of facsi_params_default. */
-void solver_facsi_params(const config *c, facsi_params *p) {
+static void ml_legacy_opts(const config_facsi_block *b, facsi_sub_opts *o) {
+  static const char *const smoothers[] = {"symmetric_gauss_seidel", "gauss_seidel", "jacobi", "chebyshev", "ilu"};
+  static const char *const aggregations[] = {"uncoupled", "mis", "uncoupled_mis"};
+  char buf[32];
+  opts_add(o, "type", b->type == CONFIG_ML_NSSA ? "nssa" : "sa");
+  opts_add(o, "smoother", smoothers[b->smoother]);
+  opts_add(o, "aggregation", aggregations[b->aggregation]);
+  snprintf(buf, sizeof buf, "%d", b->cycles), opts_add(o, "cycles", buf);
+  snprintf(buf, sizeof buf, "%d", b->sweeps), opts_add(o, "sweeps", buf);
+  snprintf(buf, sizeof buf, "%d", b->max_levels), opts_add(o, "max_levels", buf);
+  snprintf(buf, sizeof buf, "%.17g", b->threshold), opts_add(o, "threshold", buf);
+}
+
+/* Where an option came from, for messages: "FILE:LINE" or "-s". */
+static void opt_origin(const config *c, const config_facsi_opt *o, char *buf, size_t n) {
+  if (o->line > 0) snprintf(buf, n, "%s:%d", c->source_file, o->line);
+  else snprintf(buf, n, "-s facsi.%s", o->name);
+}
+
+/* Block k's kind and its options: the dotted keys BLOCK.KIND.OPTION of that block whose KIND is the
+ * block's kind (or, for auto, either kind auto may pick), then the legacy ML keys. Every dotted key is
+ * checked against its kind (unknown kind or option, bad value: UTIL_ERR_INPUT naming the allowed ones). */
+static int block_from_config(const config *c, int k, const config_facsi_block *b, facsi_block_params *out) {
+  memset(out, 0, sizeof *out);
+  snprintf(out->kind, sizeof out->kind, "%s", b->solver);
+  UTIL_CHECK(facsi_sub_check(k, b->solver, NULL));
+  const char *bname = facsi_sub_block_name(k);
+  size_t bl = strlen(bname);
+  for (int i = 0; i < c->facsi.nopt; i++) {
+    const config_facsi_opt *o = &c->facsi.opt[i];
+    if (strncmp(o->name, bname, bl) || o->name[bl] != '.') continue;
+    const char *kind = o->name + bl + 1, *dot = strchr(kind, '.');
+    char kname[FACSI_SUB_NAME_MAX], where[CONFIG_PATH_MAX + 64];
+    snprintf(kname, sizeof kname, "%.*s", (int)(dot - kind), kind);
+    opt_origin(c, o, where, sizeof where);
+    facsi_sub_opts one = {.n = 1};
+    snprintf(one.name[0], sizeof one.name[0], "%s", dot + 1);
+    snprintf(one.value[0], sizeof one.value[0], "%s", o->value);
+    int st = facsi_sub_check(k, kname, &one);
+    if (st) return UTIL_ERROR(st, "%s: the option above ([facsi] %s) is refused", where, o->name);
+    int used = !strcmp(kname, out->kind) ||
+               (!strcmp(out->kind, "auto") && (!strcmp(kname, "hypre") || !strncmp(kname, "cholesky", 8)));
+    if (!used) {
+      util_log(UTIL_LOG_WARN, "%s: [facsi] %s = %s is not used: %s_solver = %s", where, o->name, o->value, bname,
+               out->kind);
+      continue;
+    }
+    if (out->opts.n >= FACSI_SUB_MAX_OPTS)
+      return UTIL_ERROR(UTIL_ERR_INPUT, "%s: more than %d options for the %s block", where, FACSI_SUB_MAX_OPTS, bname);
+    out->opts.n++;
+    snprintf(out->opts.name[out->opts.n - 1], FACSI_SUB_OPT_MAX, "%s", dot + 1);
+    snprintf(out->opts.value[out->opts.n - 1], FACSI_SUB_OPT_MAX, "%s", o->value);
+  }
+  if (!strcmp(out->kind, "ml")) ml_legacy_opts(b, &out->opts);
+  return UTIL_OK;
+}
+
+int solver_facsi_params(const config *c, facsi_params *p) {
   facsi_params_default(p);
   p->variant = c->facsi.variant;
   p->fluid = c->facsi.fluid;
   p->shape_derivatives = c->facsi.shape_derivatives;
   p->reuse = c->facsi.reuse;
   p->reuse_factor = c->facsi.reuse_factor;
-  ml_from_config(&c->facsi.structure, &p->structure);
-  ml_from_config(&c->facsi.geometry, &p->geometry);
-  ml_from_config(&c->facsi.momentum, &p->momentum);
-  ml_from_config(&c->facsi.schur, &p->schur);
+  UTIL_CHECK(block_from_config(c, FACSI_SUB_STRUCTURE, &c->facsi.structure, &p->structure));
+  UTIL_CHECK(block_from_config(c, FACSI_SUB_GEOMETRY, &c->facsi.geometry, &p->geometry));
+  UTIL_CHECK(block_from_config(c, FACSI_SUB_MOMENTUM, &c->facsi.momentum, &p->momentum));
+  UTIL_CHECK(block_from_config(c, FACSI_SUB_SCHUR, &c->facsi.schur, &p->schur));
+  return UTIL_OK;
 }

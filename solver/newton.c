@@ -96,7 +96,7 @@ static int facsi_prepare(solver *s, double *setup_seconds) {
   double t0 = util_wtime();
   if (!s->fc) {
     facsi_params prm;
-    solver_facsi_params(&P->cfg, &prm);
+    UTIL_CHECK(solver_facsi_params(&P->cfg, &prm));
     UTIL_CHECK(solver_block_system(P, &s->sys, &s->cpl_u_lid, &s->cpl_u_gid));
     UTIL_CHECK(facsi_create(&s->sys, &prm, &s->fc));
   } else if (s->fc_bdf_order != P->bdf.order || s->fc_bdf_dt != P->bdf.dt || s->fc_bdf_a0 != P->bdf.a[0]) {

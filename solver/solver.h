@@ -106,8 +106,10 @@ typedef struct solver {
 /* FaCSI's view of P's blocks (fields, named blocks, coupled rows). The coupled-row arrays are allocated
  * into *lid / *gid (caller frees). */
 SOLVER_MUST_CHECK int solver_block_system(const fsi_problem *P, facsi_system *sys, int **lid, int64_t **gid);
-/* FaCSI parameters from [facsi]. */
-void solver_facsi_params(const config *c, facsi_params *p);
+/* FaCSI parameters from [facsi]: the sub-solver kinds and their options are checked against the sub-solver
+ * registry (precond/subsolver.h; UTIL_ERR_INPUT naming the allowed names). lamina run calls it before the
+ * mesh is built so a bad name stops the run at once. */
+SOLVER_MUST_CHECK int solver_facsi_params(const config *c, facsi_params *p);
 
 /* ---- newton.c [collective] --------------------------------------------------------------------- */
 SOLVER_MUST_CHECK int solver_create(fsi_problem *P, solver *s);

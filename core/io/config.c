@@ -62,7 +62,7 @@ typedef struct section_entry {
 #define CAP(field) sizeof(((config *)0)->field)
 #define NITEMS(field) (sizeof(((config *)0)->field) / sizeof(((config *)0)->field[0]))
 
-static const char *const MESH_TYPES[] = {"tube", "gmsh", "stenosis", "stented", NULL};
+static const char *const MESH_TYPES[] = {"tube", "gmsh", "stenosis", "stented", "partitioned", NULL};
 static const char *const PARTITION_METHODS[] = {"metis", "block", NULL};
 static const char *const TIME_SCHEMES[] = {"bdf2", "bdf1", NULL};
 static const char *const INLET_TYPES[] = {"pulse", "csv", "sine2", NULL};
@@ -73,7 +73,6 @@ static const char *const EXTENSIONS[] = {"harmonic", "elastic", NULL};
 static const char *const ON_FAILURE[] = {"error", "continue", NULL};
 static const char *const FACSI_VARIANTS[] = {"facsi", "block_jacobi", "block_gauss_seidel", NULL};
 static const char *const FACSI_FLUIDS[] = {"simple", "simplec", "exact", NULL};
-static const char *const BLOCK_SOLVERS[] = {"ml", "exact", "cholesky", "cholesky_local", "cholesky_schur", NULL};
 static const char *const ML_TYPES[] = {"sa", "nssa", NULL};
 static const char *const ML_SMOOTHERS[] = {"symmetric_gauss_seidel", "gauss_seidel", "jacobi", "chebyshev", "ilu", NULL};
 static const char *const ML_AGGREGATIONS[] = {"uncoupled", "mis", "uncoupled_mis", NULL};
@@ -115,10 +114,12 @@ static const key_entry KEYS[] = {
      .offset = OFF(mesh.type),
      .doc = "Mesh source: `tube` builds the straight tube from the keys below, `gmsh` reads `file`, "
             "`stenosis` / `stented` build the tube with the plaque of the `plaque_*` keys protruding into the "
-            "lumen / bulging the wall outward (docs/mesh.md)."},
+            "lumen / bulging the wall outward (docs/mesh.md), `partitioned` reads the offline-partitioned mesh "
+            "directory `file` written by `lamina partition --write` (each rank reads only its part; docs/parallel.md)."},
     {.section = "mesh", .key = "file", .type = K_STRING, .unit = "", .def = "", .flags = F_PATH,
      .offset = OFF(mesh.file), .size = CAP(mesh.file),
-     .doc = "Gmsh MSH 4.1 file (physical groups give the region tags); required when type = gmsh."},
+     .doc = "Gmsh MSH 4.1 file (physical groups give the region tags); required when type = gmsh. With type = "
+            "partitioned: the directory written by `lamina partition --write`."},
     {.section = "mesh", .key = "radius", .type = K_DOUBLE, .unit = "cm", .def = "0.5", .flags = GT,
      .offset = OFF(mesh.radius), .doc = "Lumen radius of the tube."},
     {.section = "mesh", .key = "length", .type = K_DOUBLE, .unit = "cm", .def = "5", .flags = GT,
@@ -379,8 +380,10 @@ static const key_entry KEYS[] = {
     {.section = "facsi", .key = "reuse_factor", .type = K_DOUBLE, .unit = "", .def = "1.5", .flags = GE, .min = 1,
      .offset = OFF(facsi.reuse_factor), .doc = "Rebuild trigger of facsi.reuse (growth factor of the GMRES iterations per decade)."},
 #define FACSI_BLOCK_KEYS(B, NAME, SOLVER, TYPE, CYCLES, SWEEPS, THRESHOLD)                                                \
-  {.section = "facsi", .key = #B "_solver", .type = K_ENUM, .unit = "", .def = SOLVER, .choices = BLOCK_SOLVERS, \
-   .offset = OFF(facsi.B.solver), .doc = NAME " sub-solver: `ml` (algebraic multigrid), `exact` (direct), `cholesky` (CHOLMOD, gathered on rank 0: exact), `cholesky_schur` (CHOLMOD substructured over the ranks: exact; the interface Schur complement on rank 0) or `cholesky_local` (CHOLMOD of each rank's owned block: block Jacobi, exact on 1 rank); the Cholesky ones for S, G only (docs/facsi.md)."}, \
+  {.section = "facsi", .key = #B "_solver", .type = K_STRING, .unit = "", .def = SOLVER, .flags = F_NONEMPTY,      \
+   .offset = OFF(facsi.B.solver), .size = CAP(facsi.B.solver),                                                   \
+   .doc = NAME " sub-solver, a name of the sub-solver registry (`lamina precond --list`, docs/facsi.md \"Sub-solvers\"): " \
+          "`auto`, `hypre`, `ml`, `exact`, `cholesky`, `cholesky_schur`, `cholesky_local`; per-block options as `" #B ".KIND.OPTION = value`."}, \
   {.section = "facsi", .key = #B "_type", .type = K_ENUM, .unit = "", .def = TYPE, .choices = ML_TYPES,        \
    .offset = OFF(facsi.B.type), .doc = NAME " ML: `sa` (smoothed aggregation) or `nssa` (non-symmetric SA)."}, \
   {.section = "facsi", .key = #B "_cycles", .type = K_INT, .unit = "", .def = CYCLES, .flags = GE | LE,        \
@@ -397,8 +400,8 @@ static const key_entry KEYS[] = {
    .min = 0, .max = 1, .offset = OFF(facsi.B.threshold),                                                       \
    .doc = NAME " ML: aggregation drop threshold (`aggregation: threshold`): connections weaker than this "    \
           "fraction are dropped when aggregating (helps thin, anisotropic cells); 0 keeps all."}
-    FACSI_BLOCK_KEYS(structure, "Structure block S", "cholesky_schur", "sa", "3", "3", "0.1"),
-    FACSI_BLOCK_KEYS(geometry, "Geometry block G", "cholesky_schur", "sa", "1", "2", "0"),
+    FACSI_BLOCK_KEYS(structure, "Structure block S", "auto", "sa", "3", "3", "0.1"),
+    FACSI_BLOCK_KEYS(geometry, "Geometry block G", "auto", "sa", "1", "2", "0"),
     FACSI_BLOCK_KEYS(momentum, "Fluid momentum block F", "ml", "nssa", "1", "2", "0"),
     FACSI_BLOCK_KEYS(schur, "Pressure Schur complement S_p", "ml", "sa", "1", "2", "0"),
 #undef FACSI_BLOCK_KEYS
@@ -1166,6 +1169,12 @@ int config_get(const config *c, const char *name, char *buf, size_t n) {
   if (split_name(name, name + strlen(name), section, sizeof section, key, sizeof key))
     return UTIL_ERROR(UTIL_ERR_INPUT, "config_get: '%s' is not of the form section.key", name);
   const key_entry *e = find_key(section, key);
+  for (int i = 0; !e && !strcmp(section, "facsi") && i < c->facsi.nopt; i++)
+    if (!strcmp(c->facsi.opt[i].name, key)) {
+      if (strlen(c->facsi.opt[i].value) >= n) return UTIL_ERROR(UTIL_ERR_INPUT, "config_get: buffer too small for %s", name);
+      snprintf(buf, n, "%s", c->facsi.opt[i].value);
+      return 0;
+    }
   if (!e) {
     char msg[MSG_MAX];
     unknown_message(msg, sizeof msg, "config_get", section, key, "?");
@@ -1285,6 +1294,63 @@ static int handler_family_key(parse_ctx *p, const char *loc, const char *key, co
   return 1;
 }
 
+/* ---- [facsi] BLOCK.KIND.OPTION: per-block sub-solver options (docs/facsi.md "Sub-solvers") ---------- */
+static const char *const FACSI_OPT_BLOCKS[] = {"structure", "geometry", "momentum", "schur", NULL};
+
+/* 1 if key has the shape BLOCK.KIND.OPTION (two dots); *cause set when it has the dots but is malformed. */
+static int facsi_opt_shape(const char *key, char *cause, size_t n) {
+  const char *d1 = strchr(key, '.');
+  if (!d1) return 0;
+  const char *d2 = strchr(d1 + 1, '.');
+  cause[0] = '\0';
+  int blk_ok = 0;
+  for (int i = 0; FACSI_OPT_BLOCKS[i]; i++)
+    if (strlen(FACSI_OPT_BLOCKS[i]) == (size_t)(d1 - key) && !strncmp(key, FACSI_OPT_BLOCKS[i], (size_t)(d1 - key)))
+      blk_ok = 1;
+  if (!blk_ok)
+    snprintf(cause, n, "unknown block '%.*s' of a sub-solver option; allowed: structure, geometry, momentum, schur",
+             (int)(d1 - key), key);
+  else if (!d2 || d2 == d1 + 1 || !d2[1] || strchr(d2 + 1, '.'))
+    snprintf(cause, n, "a sub-solver option is named BLOCK.KIND.OPTION (e.g. structure.hypre.strong_threshold)");
+  else if (strlen(key) >= CONFIG_FACSI_OPT_MAX)
+    snprintf(cause, n, "option name longer than %d characters", CONFIG_FACSI_OPT_MAX - 1);
+  for (const char *p = key; !cause[0] && *p; p++)
+    if (!(isalnum((unsigned char)*p) || *p == '_' || *p == '.'))
+      snprintf(cause, n, "character '%c' in a sub-solver option name; allowed: letters, digits, _ and the two dots", *p);
+  return 1;
+}
+
+/* Store (or, with replace, overwrite) option key = text; 0 on success, else msg filled. */
+static int facsi_opt_store(config *c, const char *loc, const char *key, const char *text, int line, int replace,
+                           char *msg, size_t n) {
+  char cause[CAUSE_MAX];
+  facsi_opt_shape(key, cause, sizeof cause);
+  if (!cause[0] && !*text) snprintf(cause, sizeof cause, "empty value");
+  if (!cause[0] && strlen(text) >= CONFIG_FACSI_OPT_MAX)
+    snprintf(cause, sizeof cause, "value longer than %d characters", CONFIG_FACSI_OPT_MAX - 1);
+  int i = 0;
+  while (!cause[0] && i < c->facsi.nopt && strcmp(c->facsi.opt[i].name, key)) i++;
+  if (!cause[0] && i < c->facsi.nopt && !replace)
+    snprintf(cause, sizeof cause, "duplicate key (already set on line %d)", c->facsi.opt[i].line);
+  if (!cause[0] && i == c->facsi.nopt && i >= CONFIG_MAX_FACSI_OPTS)
+    snprintf(cause, sizeof cause, "more than %d sub-solver options", CONFIG_MAX_FACSI_OPTS);
+  if (cause[0]) {
+    say(msg, n, "%s: [facsi] %s = %s: %s", loc, key, text, cause);
+    return 1;
+  }
+  config_facsi_opt *o = &c->facsi.opt[i];
+  if (i == c->facsi.nopt) c->facsi.nopt++;
+  snprintf(o->name, sizeof o->name, "%s", key);
+  snprintf(o->value, sizeof o->value, "%s", text);
+  o->line = line;
+  return 0;
+}
+
+static void print_facsi_opts(const config *c, FILE *f) {
+  if (c->facsi.nopt) fprintf(f, "; per-block sub-solver options (docs/facsi.md \"Sub-solvers\")\n");
+  for (int i = 0; i < c->facsi.nopt; i++) fprintf(f, "%s = %s\n", c->facsi.opt[i].name, c->facsi.opt[i].value);
+}
+
 static int config_handler(void *user, const char *section_raw, const char *key, const char *text) {
   parse_ctx *p = user;
   if (p->status) return 0;
@@ -1305,6 +1371,15 @@ static int config_handler(void *user, const char *section_raw, const char *key, 
   snprintf(p->prev_key, sizeof p->prev_key, "%s", key);
   if (p->cur_family) return handler_family_key(p, loc, key, text);
   const key_entry *e = find_key(section, key);
+  if (!e && !strcmp(section, "facsi") && facsi_opt_shape(key, cause, sizeof cause)) {
+    char val[CONFIG_PATH_MAX];
+    trim_copy(val, sizeof val, text, strlen(text));
+    if (facsi_opt_store(p->c, loc, key, val, p->lineno, 0, p->msg, sizeof p->msg)) {
+      ctx_fail(p);
+      return 0;
+    }
+    return 1;
+  }
   if (!e) {
     unknown_message(p->msg, sizeof p->msg, loc, section, key, text);
     ctx_fail(p);
@@ -1412,6 +1487,10 @@ int config_set(config *c, const char *assignment) {
   char text[CONFIG_PATH_MAX];
   trim_copy(text, sizeof text, eq + 1, strlen(eq + 1));
   const key_entry *e = find_key(section, key);
+  if (!e && !strcmp(section, "facsi") && facsi_opt_shape(key, cause, sizeof cause)) {
+    if (facsi_opt_store(c, loc, key, text, 0, 1, msg, sizeof msg)) return UTIL_ERROR(UTIL_ERR_INPUT, "%s", msg);
+    return 0;
+  }
   if (!e) {
     unknown_message(msg, sizeof msg, loc, section, key, text);
     return UTIL_ERROR(UTIL_ERR_INPUT, "%s", msg);
@@ -1516,6 +1595,10 @@ int config_validate(const config *c) {
     return UTIL_ERROR(UTIL_ERR_INPUT,
                       "invalid configuration: [mesh] type = gmsh but [mesh] file is empty; allowed: give the .msh "
                       "file in [mesh] file");
+  if (c->mesh.type == CONFIG_MESH_PARTITIONED && !c->mesh.file[0])
+    return UTIL_ERROR(UTIL_ERR_INPUT,
+                      "invalid configuration: [mesh] type = partitioned but [mesh] file is empty; allowed: give the "
+                      "directory written by `lamina partition CASE --parts N --write DIR` in [mesh] file");
   UTIL_CHECK(plaque_validate(c));
   return 0;
 }
@@ -1580,6 +1663,7 @@ int config_print(const config *c, FILE *f) {
     fprintf(f, "\n[%s]\n", SECTIONS[s].name);
     for (int i = 0; i < NKEYS; i++)
       if (!strcmp(KEYS[i].section, SECTIONS[s].name)) print_key(f, &KEYS[i], c);
+    if (!strcmp(SECTIONS[s].name, "facsi")) print_facsi_opts(c, f);
   }
   print_families(c, f);
   if (fflush(f) || ferror(f)) return UTIL_ERROR(UTIL_ERR_IO, "config_print: write error: %s", strerror(errno));

@@ -35,7 +35,8 @@
 #define CONFIG_MAX_STEPS 100000000 /* time.end / time.dt at most 1e8 steps (docs/running.md "Input limits") */
 
 /* Enumerated values: the integer stored is the index of the name in the table's choice list. */
-enum { CONFIG_MESH_TUBE = 0, CONFIG_MESH_GMSH = 1, CONFIG_MESH_STENOSIS = 2, CONFIG_MESH_STENTED = 3 };
+enum { CONFIG_MESH_TUBE = 0, CONFIG_MESH_GMSH = 1, CONFIG_MESH_STENOSIS = 2, CONFIG_MESH_STENTED = 3,
+       CONFIG_MESH_PARTITIONED = 4 /* offline parts (lamina partition --write), docs/parallel.md */ };
 enum { CONFIG_PARTITION_METIS = 0, CONFIG_PARTITION_BLOCK = 1 };
 enum { CONFIG_TIME_BDF2 = 0, CONFIG_TIME_BDF1 = 1 };
 enum { CONFIG_INLET_PULSE = 0, CONFIG_INLET_CSV = 1, CONFIG_INLET_SINE2 = 2 };
@@ -47,8 +48,6 @@ enum { CONFIG_EXTENSION_HARMONIC = 0, CONFIG_EXTENSION_ELASTIC = 1 };
 enum { CONFIG_ON_FAILURE_ERROR = 0, CONFIG_ON_FAILURE_CONTINUE = 1 };
 enum { CONFIG_FACSI_FACSI = 0, CONFIG_FACSI_BLOCK_JACOBI = 1, CONFIG_FACSI_BLOCK_GAUSS_SEIDEL = 2 }; /* = FACSI_VARIANT_* */
 enum { CONFIG_FACSI_SIMPLE = 0, CONFIG_FACSI_SIMPLEC = 1, CONFIG_FACSI_EXACT_FLUID = 2 };           /* = FACSI_FLUID_* */
-enum { CONFIG_BLOCK_ML = 0, CONFIG_BLOCK_EXACT = 1, CONFIG_BLOCK_CHOLESKY = 2, CONFIG_BLOCK_CHOLESKY_LOCAL = 3,
-       CONFIG_BLOCK_CHOLESKY_SCHUR = 4 };                                            /* = FACSI_SOLVER_* */
 enum { CONFIG_ML_SA = 0, CONFIG_ML_NSSA = 1 };
 enum { CONFIG_SMOOTHER_SGS = 0, CONFIG_SMOOTHER_GS = 1, CONFIG_SMOOTHER_JACOBI = 2, CONFIG_SMOOTHER_CHEBYSHEV = 3,
        CONFIG_SMOOTHER_ILU = 4 };
@@ -192,9 +191,18 @@ typedef struct config_solver {
   bool retry_rebuild;              /* a failed step's first retry rebuilds the preconditioner (linear causes) */
 } config_solver;
 
+#define CONFIG_FACSI_NAME_MAX 32  /* capacity of a sub-solver kind name (with the NUL) */
+#define CONFIG_MAX_FACSI_OPTS 32  /* per-block sub-solver options "BLOCK.KIND.OPTION" per configuration */
+#define CONFIG_FACSI_OPT_MAX 64   /* capacity of such an option's name and of its value (with the NUL) */
+typedef struct config_facsi_opt {
+  char name[CONFIG_FACSI_OPT_MAX];  /* "structure.hypre.strong_threshold" */
+  char value[CONFIG_FACSI_OPT_MAX]; /* "0.5" */
+  int line;                         /* line in source_file; 0 = from -s */
+} config_facsi_opt;
+
 /* One FaCSI block sub-solver (docs/facsi.md). */
 typedef struct config_facsi_block {
-  int solver;                      /* CONFIG_BLOCK_*: ml, exact, cholesky, cholesky_local, cholesky_schur (S, G only) */
+  char solver[CONFIG_FACSI_NAME_MAX]; /* sub-solver kind, a name of precond/subsolver.h's registry (checked there) */
   int type;                        /* CONFIG_ML_SA | CONFIG_ML_NSSA */
   int cycles;                      /* V-cycles per application */
   int sweeps;                      /* smoother sweeps */
@@ -211,6 +219,11 @@ typedef struct config_facsi {
   bool reuse;                      /* keep the fluid preconditioners while GMRES stays within reuse_factor */
   double reuse_factor;             /* rebuild when GMRES iterations exceed this factor x the fresh count */
   config_facsi_block structure, geometry, momentum, schur;
+  /* per-block sub-solver options "BLOCK.KIND.OPTION = value" (docs/facsi.md "Sub-solvers"): stored as text in
+   * the order given (a later -s of the same name replaces the value); names and values are checked against
+   * the sub-solver registry by solver_facsi_params, which knows the kinds */
+  int nopt;
+  config_facsi_opt opt[CONFIG_MAX_FACSI_OPTS];
 } config_facsi;
 
 typedef struct config_probe {

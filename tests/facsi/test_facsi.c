@@ -82,23 +82,28 @@ static double rel_diff(la_vec a, la_vec b, la_vec tmp) {
   return nd / (nb > 0 ? nb : 1.0);
 }
 
-/* 1. Exactness of FaCSI with exact sub-solves: S and G by the direct solver (sg = FACSI_SOLVER_EXACT) or by
- * their Cholesky factors (FACSI_SOLVER_CHOLESKY, and FACSI_SOLVER_CHOLESKY_LOCAL on 1 rank, where the owned
- * block is the whole block), the fluid saddle point exact. On more ranks FACSI_SOLVER_CHOLESKY_LOCAL is block
- * Jacobi: test_local_not_exact checks that it is not exact there (the local path is taken). */
-static const char *sg_name(int sg) {
-  return sg == FACSI_SOLVER_CHOLESKY ? "Cholesky (CHOLMOD)"
-         : sg == FACSI_SOLVER_CHOLESKY_LOCAL ? "Cholesky of the owned blocks (CHOLMOD)"
-         : sg == FACSI_SOLVER_CHOLESKY_SCHUR ? "substructured Cholesky (CHOLMOD)"
-                                             : "the direct solver";
+/* 1. Exactness of FaCSI with exact sub-solves: S and G by the direct solver (sg = "exact") or by their
+ * Cholesky factors ("cholesky", "cholesky_schur", and "cholesky_local" on 1 rank, where the owned block is
+ * the whole block), the fluid saddle point exact. On more ranks "cholesky_local" is block Jacobi:
+ * test_local_not_exact checks that it is not exact there (the local path is taken). */
+static const char *sg_name(const char *sg) {
+  return !strcmp(sg, "cholesky") ? "Cholesky (CHOLMOD)"
+         : !strcmp(sg, "cholesky_local") ? "Cholesky of the owned blocks (CHOLMOD)"
+         : !strcmp(sg, "cholesky_schur") ? "substructured Cholesky (CHOLMOD)"
+                                          : "the direct solver";
+}
+static void set_kind(facsi_block_params *b, const char *kind) {
+  memset(b, 0, sizeof *b);
+  snprintf(b->kind, sizeof b->kind, "%s", kind);
 }
 /* FaCSI with S and G by sg and the fluid saddle point exact, applied to a random x: r = J P^-1 x - x, its
  * field norms nr and |x|; returns the preconditioner (the caller destroys it). */
-static facsi *exactness_residual(fsi_problem *P, la_vec x, la_vec y, la_vec r, int sg, double nr[FSI_NFIELDS],
+static facsi *exactness_residual(fsi_problem *P, la_vec x, la_vec y, la_vec r, const char *sg, double nr[FSI_NFIELDS],
                                  double *nx) {
   facsi_params prm;
   facsi_params_default(&prm);
-  prm.structure.solver = prm.geometry.solver = sg;
+  set_kind(&prm.structure, sg);
+  set_kind(&prm.geometry, sg);
   prm.fluid = FACSI_FLUID_EXACT;
   facsi *fc;
   CHECK(facsi_create(&SYS, &prm, &fc));
@@ -114,14 +119,14 @@ static facsi *exactness_residual(fsi_problem *P, la_vec x, la_vec y, la_vec r, i
 }
 static void test_local_not_exact(fsi_problem *P, la_vec x, la_vec y, la_vec r) {
   double nr[FSI_NFIELDS], nx;
-  facsi *fc = exactness_residual(P, x, y, r, FACSI_SOLVER_CHOLESKY_LOCAL, nr, &nx);
+  facsi *fc = exactness_residual(P, x, y, r, "cholesky_local", nr, &nx);
   util_log(UTIL_LOG_INFO, "block Jacobi Cholesky on %d ranks: |r_d_f| / |x| = %.3e (not exact)", util_size(),
            nr[FSI_DF] / nx);
   EXPECT(nr[FSI_DF] / nx > 1e-8, "cholesky_local on %d ranks is exact on the d_f rows (%.3e): not block Jacobi",
          util_size(), nr[FSI_DF] / nx);
   facsi_destroy(&fc);
 }
-static void test_exactness(fsi_problem *P, la_vec x, la_vec y, la_vec r, int sg) {
+static void test_exactness(fsi_problem *P, la_vec x, la_vec y, la_vec r, const char *sg) {
   util_log(UTIL_LOG_INFO, "exactness with S and G by %s", sg_name(sg));
   double nr[FSI_NFIELDS], nx;
   facsi *fc = exactness_residual(P, x, y, r, sg, nr, &nx);
@@ -206,7 +211,8 @@ static int test_gmres(fsi_problem *P, la_vec R, la_vec dx, la_vec ref) {
     if (v == 2) prm.variant = FACSI_VARIANT_BLOCK_JACOBI;
     if (v == 3) prm.variant = FACSI_VARIANT_BLOCK_GAUSS_SEIDEL;
     if (v == 4) /* SIMPLE with exact S, G, F^ and S_p: only the SIMPLE error remains */
-      prm.structure.solver = prm.geometry.solver = prm.momentum.solver = prm.schur.solver = FACSI_SOLVER_EXACT;
+      set_kind(&prm.structure, "exact"), set_kind(&prm.geometry, "exact"), set_kind(&prm.momentum, "exact"),
+          set_kind(&prm.schur, "exact");
     facsi *fc;
     CHECK(facsi_create(&SYS, &prm, &fc));
     CHECK(facsi_update(fc));
@@ -328,10 +334,10 @@ static int run(const char *out) {
   CHECK(la_vec_create(P.mono.map, &r));
   CHECK(fsi_assemble(&P, S.X, NULL, 1));
   double t0 = util_wtime();
-  test_exactness(&P, x, y, r, FACSI_SOLVER_EXACT);
-  test_exactness(&P, x, y, r, FACSI_SOLVER_CHOLESKY);
-  test_exactness(&P, x, y, r, FACSI_SOLVER_CHOLESKY_SCHUR);
-  if (util_size() == 1) test_exactness(&P, x, y, r, FACSI_SOLVER_CHOLESKY_LOCAL);
+  test_exactness(&P, x, y, r, "exact");
+  test_exactness(&P, x, y, r, "cholesky");
+  test_exactness(&P, x, y, r, "cholesky_schur");
+  if (util_size() == 1) test_exactness(&P, x, y, r, "cholesky_local");
   else test_local_not_exact(&P, x, y, r);
   double t1 = util_wtime();
   test_block_apply(&P, x, y, r);

@@ -125,13 +125,16 @@ static void test_refusal(void) {
 static void test_solver_factor(void) {
   config c;
   config_defaults(&c);
-  EXPECT(c.facsi.structure.solver == CONFIG_BLOCK_CHOLESKY_SCHUR && c.facsi.geometry.solver == CONFIG_BLOCK_CHOLESKY_SCHUR);
+  EXPECT(!strcmp(c.facsi.structure.solver, "auto") && !strcmp(c.facsi.geometry.solver, "auto"));
   EXPECT(fsi_mem_bytes_per_dof(&c, 1) == FSI_MEM_BYTES_PER_DOF);
   EXPECT(fsi_mem_bytes_per_dof(&c, 2) == FSI_MEM_BYTES_PER_DOF * FSI_MEM_SCHUR_FACTOR);
   EXPECT(FSI_MEM_SCHUR_FACTOR * 6.92 >= 8.28); /* covers the measurement */
-  c.facsi.structure.solver = CONFIG_BLOCK_CHOLESKY;
-  EXPECT(fsi_mem_bytes_per_dof(&c, 4) == FSI_MEM_BYTES_PER_DOF * FSI_MEM_SCHUR_FACTOR); /* G still schur */
-  c.facsi.geometry.solver = CONFIG_BLOCK_ML;
+  EXPECT(fsi_mem_bytes_per_dof(&c, 4) == FSI_MEM_BYTES_PER_DOF); /* auto on 4 ranks: hypre */
+  snprintf(c.facsi.structure.solver, sizeof c.facsi.structure.solver, "cholesky");
+  EXPECT(fsi_mem_bytes_per_dof(&c, 2) == FSI_MEM_BYTES_PER_DOF * FSI_MEM_SCHUR_FACTOR); /* G still schur (auto) */
+  snprintf(c.facsi.geometry.solver, sizeof c.facsi.geometry.solver, "cholesky_schur");
+  EXPECT(fsi_mem_bytes_per_dof(&c, 4) == FSI_MEM_BYTES_PER_DOF * FSI_MEM_SCHUR_FACTOR); /* named: any rank count */
+  snprintf(c.facsi.geometry.solver, sizeof c.facsi.geometry.solver, "ml");
   EXPECT(fsi_mem_bytes_per_dof(&c, 4) == FSI_MEM_BYTES_PER_DOF);
 }
 

@@ -1,0 +1,224 @@
+/* facsi_sub: registry, option checks, `auto` and the sub-solver object (subsolver.h; docs/facsi.md
+ * "Sub-solvers"). */
+#include "subsolver.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "util/util.h"
+
+/* The built-in kinds: one file precond/sub_KIND.c each, one line here. */
+extern const facsi_sub_kind facsi_sub_kind_hypre, facsi_sub_kind_ml, facsi_sub_kind_exact, facsi_sub_kind_cholesky,
+    facsi_sub_kind_cholesky_schur, facsi_sub_kind_cholesky_local;
+static const facsi_sub_kind *const BUILTIN[] = {&facsi_sub_kind_hypre,          &facsi_sub_kind_ml,
+                                                &facsi_sub_kind_exact,          &facsi_sub_kind_cholesky,
+                                                &facsi_sub_kind_cholesky_schur, &facsi_sub_kind_cholesky_local};
+enum { NBUILTIN = sizeof BUILTIN / sizeof BUILTIN[0], MAX_EXTRA = 16 };
+static const facsi_sub_kind *extra[MAX_EXTRA];
+static int nextra;
+
+static const char *const BLOCK_NAMES[FACSI_SUB_NBLOCKS] = {"structure", "geometry", "momentum", "schur"};
+const char *facsi_sub_block_name(int block) {
+  return block >= 0 && block < FACSI_SUB_NBLOCKS ? BLOCK_NAMES[block] : "?";
+}
+
+int facsi_sub_count(void) { return NBUILTIN + nextra; }
+const facsi_sub_kind *facsi_sub_at(int i) {
+  if (i < 0 || i >= facsi_sub_count()) return NULL;
+  return i < NBUILTIN ? BUILTIN[i] : extra[i - NBUILTIN];
+}
+const facsi_sub_kind *facsi_sub_find(const char *name) {
+  for (int i = 0; i < facsi_sub_count(); i++)
+    if (!strcmp(facsi_sub_at(i)->name, name)) return facsi_sub_at(i);
+  return NULL;
+}
+
+int facsi_sub_register(const facsi_sub_kind *k) {
+  if (!k || !k->name || !k->create || !k->apply || !k->destroy)
+    return UTIL_ERROR(UTIL_ERR_INPUT, "facsi_sub_register: a kind needs a name and create, apply and destroy");
+  if (!strcmp(k->name, "auto") || facsi_sub_find(k->name))
+    return UTIL_ERROR(UTIL_ERR_INPUT, "facsi_sub_register: a sub-solver named '%s' exists already", k->name);
+  if (strlen(k->name) >= FACSI_SUB_NAME_MAX)
+    return UTIL_ERROR(UTIL_ERR_INPUT, "facsi_sub_register: name '%s' longer than %d characters", k->name,
+                      FACSI_SUB_NAME_MAX - 1);
+  if (nextra >= MAX_EXTRA)
+    return UTIL_ERROR(UTIL_ERR_INPUT, "facsi_sub_register: more than %d added kinds", MAX_EXTRA);
+  extra[nextra++] = k;
+  return UTIL_OK;
+}
+
+static int auto_allowed(int block) { return block == FACSI_SUB_STRUCTURE || block == FACSI_SUB_GEOMETRY; }
+
+void facsi_sub_list_names(int block, char *buf, size_t n) {
+  size_t len = 0;
+  buf[0] = '\0';
+  if (auto_allowed(block)) len += (size_t)snprintf(buf, n, "auto");
+  for (int i = 0; i < facsi_sub_count() && len < n; i++)
+    if (facsi_sub_at(i)->blocks & (1u << block))
+      len += (size_t)snprintf(buf + len, n - len, "%s%s", len ? ", " : "", facsi_sub_at(i)->name);
+}
+
+/* ---- options ------------------------------------------------------------------------------------ */
+static const facsi_sub_option *find_option(const facsi_sub_kind *k, const char *name) {
+  for (int i = 0; i < k->noptions; i++)
+    if (!strcmp(k->options[i].name, name)) return &k->options[i];
+  return NULL;
+}
+
+static void list_options(const facsi_sub_kind *k, char *buf, size_t n) {
+  size_t len = 0;
+  buf[0] = '\0';
+  for (int i = 0; i < k->noptions && len < n; i++)
+    len += (size_t)snprintf(buf + len, n - len, "%s%s", i ? ", " : "", k->options[i].name);
+  if (!k->noptions) snprintf(buf, n, "(none)");
+}
+
+/* 0 if text is a valid value of option o; else the allowed range in allowed. */
+static int option_value_ok(const facsi_sub_option *o, const char *text, char *allowed, size_t n) {
+  char *end;
+  errno = 0;
+  if (o->type == FACSI_SUB_OPT_CHOICE) {
+    size_t len = 0;
+    for (int i = 0; o->choices[i]; i++) {
+      if (!strcmp(o->choices[i], text)) return 0;
+      len += (size_t)snprintf(allowed + len, n > len ? n - len : 0, "%s%s", i ? ", " : "", o->choices[i]);
+    }
+    return 1;
+  }
+  double v = strtod(text, &end);
+  int ok = end != text && !*end && errno == 0 && isfinite(v) && v >= o->min && v <= o->max;
+  if (o->type == FACSI_SUB_OPT_INT) ok = ok && v == floor(v);
+  snprintf(allowed, n, "%s in [%g, %g]", o->type == FACSI_SUB_OPT_INT ? "an integer" : "a number", o->min, o->max);
+  return !ok;
+}
+
+static int check_kind_options(int block, const facsi_sub_kind *k, const facsi_sub_opts *o) {
+  for (int i = 0; i < o->n; i++) {
+    const facsi_sub_option *op = find_option(k, o->name[i]);
+    char allowed[512];
+    if (!op) {
+      list_options(k, allowed, sizeof allowed);
+      return UTIL_ERROR(UTIL_ERR_INPUT, "[facsi] %s.%s.%s = %s: unknown option of sub-solver '%s'; allowed: %s",
+                        facsi_sub_block_name(block), k->name, o->name[i], o->value[i], k->name, allowed);
+    }
+    if (option_value_ok(op, o->value[i], allowed, sizeof allowed))
+      return UTIL_ERROR(UTIL_ERR_INPUT, "[facsi] %s.%s.%s = %s: bad value; allowed: %s", facsi_sub_block_name(block),
+                        k->name, o->name[i], o->value[i], allowed);
+  }
+  return UTIL_OK;
+}
+
+int facsi_sub_check(int block, const char *kind, const facsi_sub_opts *o) {
+  char names[512];
+  facsi_sub_list_names(block, names, sizeof names);
+  if (!strcmp(kind, "auto")) {
+    if (!auto_allowed(block))
+      return UTIL_ERROR(UTIL_ERR_INPUT, "[facsi] %s_solver = auto: auto chooses for S and G only; allowed: %s",
+                        facsi_sub_block_name(block), names);
+    return UTIL_OK; /* options of the kind auto picks are checked in facsi_sub_create */
+  }
+  const facsi_sub_kind *k = facsi_sub_find(kind);
+  if (!k || !(k->blocks & (1u << block)))
+    return UTIL_ERROR(UTIL_ERR_INPUT, "[facsi] %s_solver = %s: %s; allowed: %s", facsi_sub_block_name(block), kind,
+                      k ? "this sub-solver does not apply to this block (it needs a symmetric positive definite block)"
+                        : "unknown sub-solver",
+                      names);
+  if (o) UTIL_CHECK(check_kind_options(block, k, o));
+  return UTIL_OK;
+}
+
+static const char *given(const facsi_sub_opts *o, const char *name) {
+  for (int i = 0; o && i < o->n; i++)
+    if (!strcmp(o->name[i], name)) return o->value[i];
+  return NULL;
+}
+const char *facsi_sub_opt_str(const facsi_sub_kind *k, const facsi_sub_opts *o, const char *name) {
+  const char *v = given(o, name);
+  if (v) return v;
+  const facsi_sub_option *op = find_option(k, name);
+  return op ? op->def : "";
+}
+double facsi_sub_opt_double(const facsi_sub_kind *k, const facsi_sub_opts *o, const char *name) {
+  return strtod(facsi_sub_opt_str(k, o, name), NULL);
+}
+int facsi_sub_opt_int(const facsi_sub_kind *k, const facsi_sub_opts *o, const char *name) {
+  return (int)lround(facsi_sub_opt_double(k, o, name));
+}
+
+/* ---- auto ----------------------------------------------------------------------------------------- */
+/* Bytes of the serial CHOLMOD factor of S (3 components) or G (one scalar factor): a fit
+ * bytes = c n^1.2 to the factors of data/tube.ini at refinements 1-3 (docs/facsi.md "auto"). With
+ * cholesky_schur the interface factor on rank 0 approaches the serial factor as the rank count grows
+ * (the interface is 51 % of S on 16 ranks), so the serial factor is the bound used. */
+double facsi_auto_rank0_bytes(const facsi_auto_input *in) {
+  double n = (double)in->nglobal;
+  double c = in->block == FACSI_SUB_GEOMETRY ? 1.3 : 5.5; /* G: scalar factor of n/3 unknowns */
+  return c * pow(n, 1.2);
+}
+
+const char *facsi_sub_resolve(const facsi_auto_input *in, char *why, size_t n) {
+  double est = facsi_auto_rank0_bytes(in), limit = FACSI_AUTO_MEMORY_FRACTION * in->node_memory_bytes;
+  if (in->nranks > FACSI_AUTO_MAX_RANKS) {
+    snprintf(why, n, "%d ranks > %d: the substructured factor would put %.0f MB on rank 0 while the others hold their "
+             "share, so the distributed AMG is used", in->nranks, FACSI_AUTO_MAX_RANKS, est / 1048576.0);
+    return "hypre";
+  }
+  if (in->node_memory_bytes > 0 && est > limit) {
+    snprintf(why, n, "the exact factor (estimated %.0f MB on rank 0) exceeds %.0f %% of the node's %.1f GiB, so the "
+             "distributed AMG is used", est / 1048576.0, 100 * FACSI_AUTO_MEMORY_FRACTION,
+             in->node_memory_bytes / 1073741824.0);
+    return "hypre";
+  }
+  snprintf(why, n, "%d rank%s <= %d and the exact factor (estimated %.0f MB on rank 0) fits in %.0f %% of the node's "
+           "memory: exact substructured Cholesky", in->nranks, in->nranks == 1 ? "" : "s", FACSI_AUTO_MAX_RANKS,
+           est / 1048576.0, 100 * FACSI_AUTO_MEMORY_FRACTION);
+  return "cholesky_schur";
+}
+
+/* ---- the object ------------------------------------------------------------------------------------ */
+struct facsi_sub {
+  const facsi_sub_kind *kind;
+  void *state;
+};
+
+int facsi_sub_create(const char *kind, const facsi_sub_block *b, const facsi_sub_opts *o, facsi_sub **out) {
+  *out = NULL;
+  UTIL_CHECK(facsi_sub_check(b->block, kind, o));
+  const facsi_sub_kind *k = facsi_sub_find(kind);
+  if (!k) return UTIL_ERROR(UTIL_ERR_INPUT, "facsi_sub_create: '%s' is not a concrete sub-solver (resolve auto first)", kind);
+  facsi_sub *s = util_calloc(1, sizeof *s);
+  if (!s) return UTIL_ERROR(UTIL_ERR_MEMORY, "facsi_sub_create: no memory");
+  s->kind = k;
+  double t0 = util_wtime();
+  int st = k->create(b, o, &s->state);
+  if (st) {
+    free(s);
+    return util_error_trace(st, __func__, __FILE__, __LINE__);
+  }
+  facsi_sub_stats ss;
+  facsi_sub_get_stats(s, &ss);
+  util_log(UTIL_LOG_DEBUG, "facsi: %s sub-solver %s set up in %.3f s%s%s", facsi_sub_block_name(b->block), k->name,
+           util_wtime() - t0, ss.detail[0] ? ": " : "", ss.detail);
+  *out = s;
+  return UTIL_OK;
+}
+
+int facsi_sub_apply(facsi_sub *s, la_vec x, la_vec y) { return s->kind->apply(s->state, x, y); }
+
+void facsi_sub_get_stats(const facsi_sub *s, facsi_sub_stats *st) {
+  memset(st, 0, sizeof *st);
+  if (s && s->kind->stats) s->kind->stats(s->state, st);
+}
+const facsi_sub_kind *facsi_sub_kind_of(const facsi_sub *s) { return s ? s->kind : NULL; }
+void *facsi_sub_state(const facsi_sub *s) { return s ? s->state : NULL; }
+
+void facsi_sub_destroy(facsi_sub **ps) {
+  facsi_sub *s = *ps;
+  if (!s) return;
+  s->kind->destroy(s->state);
+  free(s);
+  *ps = NULL;
+}
