@@ -1,5 +1,6 @@
 /* lamina mesh: build (tube, stenosis or stented generator) or read (Gmsh MSH 4.1) the mesh of a case on rank 0,
- * partition it with METIS (two balance constraints), distribute it, and write to
+ * partition it with METIS (two balance constraints), distribute it (or, with mesh.type = partitioned, read each
+ * rank's part of an offline-partitioned directory, docs/parallel.md "Offline partitioning"), and write to
  * <output.directory>/ the blocks
  *   mesh.xdmf      all tets as Tetrahedron_10 with cell fields region, kind, partition and the node
  *                  field flags (DOF_NODE_* bits: boundary tags, Gamma, rings)
@@ -30,7 +31,8 @@ void lamina_cmd_mesh_usage(FILE *f) {
           "plaque_* keys (region atheroma), printing the achieved stenosis and the atheroma volume;\n"
           "type = gmsh: read mesh.file, a Gmsh MSH 4.1 ASCII file), check\n"
           "it, partition it over the MPI ranks with METIS ([partition]; two balance constraints, fluid\n"
-          "and solid tets) and write to <output.directory>/:\n"
+          "and solid tets) and write to <output.directory>/ (type = partitioned: each rank reads its part\n"
+          "of the directory mesh.file written by lamina partition --write; as many ranks as parts):\n"
           "  mesh.xdmf      the P2 tets (Tetrahedron_10) with cell fields region, kind, partition and\n"
           "                 the node field flags (boundary tags, interface, rings)\n"
           "  boundary.xdmf  the tagged boundary faces and the interface (Triangle_6), fields tag, partition\n"
@@ -171,44 +173,53 @@ static void lamina_log_partition(const dof_mesh *dm) {
            (long long)maxc[1]);
 }
 
-/* Rank 0 builds (or reads) and checks the mesh, prints the statistics if asked and records the
- * counts in the provenance; the status is agreed. */
-static int lamina_mesh_build(const config *c, mesh *m, io_prov *prov) {
-  double t0 = util_wtime();
-  int st = util_rank() == 0 ? fsi_case_build_mesh(c, m) : UTIL_OK;
-  if (!st && util_rank() == 0) st = mesh_check(m);
-  st = util_agree(st);
-  if (!st && util_rank() == 0) {
-    util_log(UTIL_LOG_INFO, "mesh: %lld vertices, %lld tets, %lld boundary faces, %lld interface faces (%.2f s)",
-             (long long)m->nv, (long long)m->ntet, (long long)m->nface, (long long)m->niface, util_wtime() - t0);
-    if (!st) st = io_prov_set_int(prov, "mesh.vertices", m->nv);
-    if (!st) st = io_prov_set_int(prov, "mesh.tets", m->ntet);
-    if (!st) st = io_prov_set_int(prov, "mesh.boundary_faces", m->nface);
-    if (!st) st = io_prov_set_int(prov, "mesh.interface_faces", m->niface);
-    if (!st && c->mesh.stats) {
-      mesh_stats s;
-      st = mesh_compute_stats(m, &s);
-      if (!st) mesh_print_stats(m, &s);
-    }
+/* mesh.stats: rank 0 builds the global mesh once more and prints its statistics (a diagnostic; there is no
+ * global mesh with mesh.type = partitioned: a warning names the way to get them). */
+static int lamina_mesh_stats(const config *c) {
+  if (!c->mesh.stats) return UTIL_OK;
+  if (c->mesh.type == CONFIG_MESH_PARTITIONED) {
+    util_log(UTIL_LOG_WARN, "mesh.stats needs the global mesh, which a partitioned mesh does not have: run lamina "
+             "mesh on the case that was partitioned");
+    return UTIL_OK;
   }
+  mesh m;
+  memset(&m, 0, sizeof m);
+  int st = UTIL_OK;
+  if (util_rank() == 0) {
+    mesh_stats s;
+    st = fsi_case_build_mesh(c, &m);
+    if (!st) st = mesh_compute_stats(&m, &s);
+    if (!st) mesh_print_stats(&m, &s);
+  }
+  mesh_free(&m);
   st = util_agree(st);
   return st ? util_error_trace(st, __func__, __FILE__, __LINE__) : UTIL_OK;
 }
 
-/* Distribute the mesh of rank 0 (freed here), log the partition and write mesh.xdmf/boundary.xdmf. */
-static int lamina_mesh_distribute_write(const config *c, mesh *m, io_prov *prov) {
+/* This rank's part of the mesh as a run gets it (fsi_case_dof_mesh: built on rank 0 and distributed, or read
+ * from an offline-partitioned directory), the counts in the log and the provenance, the partition log, then
+ * mesh.xdmf/boundary.xdmf. */
+static int lamina_mesh_distribute_write(const config *c, io_prov *prov) {
   double t0 = util_wtime();
   dof_mesh dm;
+  fsi_mesh_info info;
   memset(&dm, 0, sizeof dm);
-  const char *method = c->partition.method == CONFIG_PARTITION_BLOCK ? "block" : "metis";
-  int st = dof_mesh_build(util_rank() == 0 ? m : NULL, method, c->partition.imbalance, &dm);
-  mesh_free(m);
+  int st = fsi_case_dof_mesh(c, &dm, &info);
+  if (!st) {
+    util_log(UTIL_LOG_INFO, "mesh: %lld vertices, %lld tets, %lld boundary faces, %lld interface faces (%.2f s)",
+             (long long)info.nv, (long long)info.ntet, (long long)info.nface, (long long)info.niface, util_wtime() - t0);
+    st = io_prov_set_int(prov, "mesh.vertices", info.nv);
+    if (!st) st = io_prov_set_int(prov, "mesh.tets", info.ntet);
+    if (!st) st = io_prov_set_int(prov, "mesh.boundary_faces", info.nface);
+    if (!st) st = io_prov_set_int(prov, "mesh.interface_faces", info.niface);
+    if (!st) st = io_prov_set_int(prov, "mesh.p2_nodes", dm.nnode_global);
+    if (!st) st = io_prov_set_int(prov, "mesh.parts", dm.nparts);
+    st = util_agree(st);
+  }
   if (!st) {
     lamina_log_partition(&dm);
     util_log(UTIL_LOG_INFO, "P2 nodes: %lld (vertices %lld, edges %lld)", (long long)dm.nnode_global,
              (long long)dm.nv, (long long)dm.ne);
-    st = io_prov_set_int(prov, "mesh.p2_nodes", dm.nnode_global);
-    if (!st) st = io_prov_set_int(prov, "mesh.parts", dm.nparts);
   }
   if (!st) st = lamina_write_volume(c, &dm);
   if (!st) st = lamina_write_surface(c, &dm);
@@ -238,11 +249,8 @@ int lamina_cmd_mesh(int argc, char **argv) {
   UTIL_CHECK(lamina_cmd_load_config(argc, argv, &c));
   io_prov *prov = NULL;
   UTIL_CHECK(lamina_mesh_prov_start(&c, &prov));
-  mesh m;
-  memset(&m, 0, sizeof m);
-  int st = lamina_mesh_build(&c, &m, prov);
-  if (!st) st = lamina_mesh_distribute_write(&c, &m, prov);
-  else mesh_free(&m);
+  int st = lamina_mesh_stats(&c);
+  if (!st) st = lamina_mesh_distribute_write(&c, prov);
   st = util_agree(st);
   if (st == UTIL_ERR_INPUT) lamina_usage_error = 1; /* a bad mesh file, the memory check: exit 2 (as lamina run) */
   int wst = io_prov_finish(prov, st ? (st == UTIL_ERR_INPUT ? UTIL_EXIT_USAGE : UTIL_EXIT_FAILURE) : UTIL_EXIT_OK,

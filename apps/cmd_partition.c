@@ -1,5 +1,7 @@
 /* lamina partition: the partition report of a case for any number of parts without that many ranks
- * (docs/hpc.md "Partition report"). Rank 0 builds the global mesh exactly as a run does ([mesh]),
+ * (docs/hpc.md "Partition report"), and with --write DIR the offline partitioning: the parts a run on N
+ * ranks would hold, one HDF5 file per part plus a manifest, read by a run with mesh.type = partitioned
+ * (core/dof/dof_part.h; docs/parallel.md "Offline partitioning"). Rank 0 builds the global mesh exactly as a run does ([mesh]),
  * partitions it as dof_mesh_build does for N ranks ([partition]: METIS with the two constraints fluid
  * and solid tets, or the block split) and counts, per part, the tets, the owned and halo DoFs of the
  * five fields and the neighbours (core/partition/report.h), then prints a table and writes
@@ -13,6 +15,8 @@
 #include <string.h>
 
 #include "apps/lamina_cmd.h"
+#include "dof/dof.h"
+#include "dof/dof_part.h"
 #include "io/csv.h"
 #include "io/mesh_config.h"
 #include "mesh/mesh.h"
@@ -27,6 +31,7 @@ enum { PR_PART_COLS = 3 + 2 * (PARTITION_NFIELDS + 1) + 3, PR_SUMMARY_COLS = 28 
 void lamina_cmd_partition_usage(FILE *f) {
   fprintf(f,
           "usage: lamina partition CASE.ini --parts N[,N2,...] [-s section.key=value ...]\n"
+          "       lamina partition CASE.ini --parts N --write DIR [-s section.key=value ...]\n"
           "\n"
           "Partition report for N parts without N ranks (serial; on more ranks, rank 0 does the work).\n"
           "Builds the case's global mesh as `lamina run` does ([mesh]), partitions it as a run on N ranks\n"
@@ -39,8 +44,18 @@ void lamina_cmd_partition_usage(FILE *f) {
           "partition_summary.csv (one row per N). Plot: python3 scripts/plot_partition.py\n"
           "<output.directory>/partition_summary.csv (imbalance per field and halo fraction against N).\n"
           "\n"
+          "Offline partitioning (--write DIR, one N): instead of the report, write to DIR exactly what each\n"
+          "rank of a run on N ranks would hold after the in-memory distribution (its tets, P2 nodes with\n"
+          "global ids, coordinates, owners, flags, face tags, interface triangles, the region and boundary\n"
+          "tables and the global counts): DIR/part_<r>.h5 for r = 0..N-1 and DIR/manifest.h5 (format,\n"
+          "version, N, mesh fingerprint, global counts, per-part sizes and checksums; written last).\n"
+          "Then run on exactly N ranks with -s mesh.type=partitioned -s mesh.file=DIR: each rank reads\n"
+          "only its own part, so no rank builds or holds the whole mesh (docs/parallel.md \"Offline\n"
+          "partitioning\"). A run on another number of ranks is refused (exit status 2).\n"
+          "\n"
           "options:\n"
           "  --parts N[,N2,...]     part counts to report (each >= 1), e.g. --parts 64,256,1024,4096\n"
+          "  --write DIR            write the N parts of the (single) --parts N to the directory DIR\n"
           "  -s section.key=value   override a data-file key (repeatable), e.g. -s mesh.refinement=2\n"
           "  -h, --help             this text\n",
           PR_TABLE_MAX_ROWS);
@@ -67,23 +82,33 @@ static int pr_parse_parts(const char *s, int **parts, int *nparts) {
   return UTIL_OK;
 }
 
-/* Take --parts LIST / --parts=LIST out of argv; the other arguments go to rest (for
- * lamina_cmd_load_config). */
-static int pr_split_args(int argc, char **argv, char **rest, int *nrest, int **parts, int *nparts) {
+/* Take --parts LIST / --parts=LIST and --write DIR / --write=DIR out of argv; the other arguments go to
+ * rest (for lamina_cmd_load_config). */
+static int pr_split_args(int argc, char **argv, char **rest, int *nrest, int **parts, int *nparts,
+                         const char **write) {
   const char *list = NULL;
   *nrest = 0;
+  *write = NULL;
   for (int i = 0; i < argc; i++) {
     if (!strcmp(argv[i], "--parts")) {
       if (i + 1 >= argc) return UTIL_ERROR(UTIL_ERR_INPUT, "option --parts needs an argument N[,N2,...]");
       list = argv[++i];
     } else if (!strncmp(argv[i], "--parts=", 8)) {
       list = argv[i] + 8;
+    } else if (!strcmp(argv[i], "--write")) {
+      if (i + 1 >= argc || !argv[i + 1][0]) return UTIL_ERROR(UTIL_ERR_INPUT, "option --write needs a directory DIR");
+      *write = argv[++i];
+    } else if (!strncmp(argv[i], "--write=", 8)) {
+      if (!argv[i][8]) return UTIL_ERROR(UTIL_ERR_INPUT, "option --write needs a directory DIR");
+      *write = argv[i] + 8;
     } else {
       rest[(*nrest)++] = argv[i];
     }
   }
   if (!list) return UTIL_ERROR(UTIL_ERR_INPUT, "option --parts N[,N2,...] is required");
   UTIL_CHECK(pr_parse_parts(list, parts, nparts));
+  if (*write && *nparts != 1)
+    return UTIL_ERROR(UTIL_ERR_INPUT, "--write DIR takes one part count (--parts '%s' has %d)", list, *nparts);
   return UTIL_OK;
 }
 
@@ -94,6 +119,9 @@ static int pr_split_args(int argc, char **argv, char **rest, int *nrest, int **p
  * fsi/case.c, as this file is also linked without lamina_fsi); then mesh_check. */
 static int pr_build_mesh(const config *c, mesh *m) {
   memset(m, 0, sizeof *m);
+  if (c->mesh.type == CONFIG_MESH_PARTITIONED)
+    return UTIL_ERROR(UTIL_ERR_INPUT, "lamina partition needs the case's global mesh ([mesh] type = tube, stenosis, "
+                      "stented or gmsh); type = partitioned ('%s') is already partitioned", c->mesh.file);
   if (c->mesh.type == CONFIG_MESH_GMSH) {
     UTIL_CHECK(mesh_read_msh(c->mesh.file, m));
   } else if (c->mesh.type == CONFIG_MESH_STENOSIS || c->mesh.type == CONFIG_MESH_STENTED) {
@@ -288,15 +316,137 @@ static int pr_run(const config *c, const int *parts, int nparts) {
   return st ? util_error_trace(st, __func__, __FILE__, __LINE__) : UTIL_OK;
 }
 
+/* ============================== offline partitioning (--write) ============================== */
+
+typedef struct {
+  const char *dir;
+  dof_part_info *info;
+  int64_t min_tet, max_tet, max_node, bytes;
+} pw_ctx;
+
+/* dof_mesh_parts callback: write part r and record its counts, checksum and size for the manifest. */
+static int pw_emit(void *user, int r, const dof_mesh *dm) {
+  pw_ctx *w = user;
+  dof_part_info *in = w->info;
+  dof_part_counts(dm, in->part_counts + (size_t)DOF_PART_NCOUNT * r);
+  UTIL_CHECK(dof_part_write(w->dir, dm, in->fingerprint, &in->part_checksum[r], &in->part_bytes[r]));
+  if (r == 0) {
+    in->nnode_global = dm->nnode_global, in->ntet_kind[0] = dm->ntet_kind_global[0];
+    in->ntet_kind[1] = dm->ntet_kind_global[1], in->nface_global = dm->nface_global;
+    in->niface_global = dm->niface_global;
+    w->min_tet = dm->ntet;
+  }
+  if (dm->ntet < w->min_tet) w->min_tet = dm->ntet;
+  if (dm->ntet > w->max_tet) w->max_tet = dm->ntet;
+  if (dm->nnode > w->max_node) w->max_node = dm->nnode;
+  w->bytes += in->part_bytes[r];
+  return UTIL_OK;
+}
+
+/* The "section.key=value\n" lines of the [mesh] and [partition] keys of c (the manifest's source_keys). */
+static int pw_keys(const config *c, char **out) {
+  size_t cap = 256, len = 0;
+  UTIL_ALLOC(*out, cap);
+  (*out)[0] = 0;
+  char name[160], val[CONFIG_PATH_MAX + 64];
+  for (int i = 0; i < config_key_count(); i++) {
+    const char *sec, *key;
+    UTIL_CHECK(config_key_at(i, &sec, &key));
+    if (strcmp(sec, "mesh") && strcmp(sec, "partition")) continue;
+    snprintf(name, sizeof name, "%s.%s", sec, key);
+    UTIL_CHECK(config_get(c, name, val, sizeof val));
+    size_t need = strlen(name) + strlen(val) + 3;
+    if (len + need > cap) {
+      char *p = util_realloc(*out, cap = 2 * (len + need), 1);
+      if (!p) return util_error_trace(UTIL_ERR_MEMORY, __func__, __FILE__, __LINE__);
+      *out = p;
+    }
+    len += (size_t)snprintf(*out + len, cap - len, "%s=%s\n", name, val);
+  }
+  return UTIL_OK;
+}
+
+/* The arguments of this invocation without --parts (a refused run appends --parts <its ranks>). */
+static void pw_command(int argc, char **argv, char *buf, size_t n) {
+  size_t k = 0;
+  buf[0] = 0;
+  for (int i = 0; i < argc && k + 1 < n; i++) {
+    if (!strcmp(argv[i], "--parts")) { i++; continue; }
+    if (!strncmp(argv[i], "--parts=", 8)) continue;
+    int w = snprintf(buf + k, n - k, "%s%s", k ? " " : "", argv[i]);
+    if (w < 0 || (size_t)w >= n - k) break;
+    k += (size_t)w;
+  }
+}
+
+/* Rank 0: build the global mesh once, partition it for nparts ranks as dof_mesh_build does, write every
+ * part and then the manifest (core/dof/dof_part.h). */
+static int pw_write(const config *c, int nparts, const char *dir, int argc, char **argv) {
+  double t0 = util_wtime();
+  mesh m;
+  dof_part_info in;
+  memset(&in, 0, sizeof in);
+  int *part = NULL;
+  int st = pr_build_mesh(c, &m);
+  double t1 = util_wtime(), t2 = t1, t3 = t1;
+  const char *method = c->partition.method == CONFIG_PARTITION_BLOCK ? "block" : "metis";
+  if (!st && !(part = util_malloc((size_t)m.ntet + 1, sizeof *part)))
+    st = util_error_trace(UTIL_ERR_MEMORY, __func__, __FILE__, __LINE__);
+  if (!st) st = dof_mesh_partition(&m, method, nparts, c->partition.imbalance, part);
+  t2 = util_wtime();
+  in.version = DOF_PART_VERSION, in.nparts = nparts;
+  in.part_counts = util_calloc((size_t)DOF_PART_NCOUNT * nparts + 1, sizeof *in.part_counts);
+  in.part_bytes = util_calloc((size_t)nparts + 1, sizeof *in.part_bytes);
+  in.part_checksum = util_calloc((size_t)nparts + 1, sizeof *in.part_checksum);
+  if (!st && (!in.part_counts || !in.part_bytes || !in.part_checksum))
+    st = util_error_trace(UTIL_ERR_MEMORY, __func__, __FILE__, __LINE__);
+  pw_ctx w = {.dir = dir, .info = &in};
+  if (!st) {
+    in.fingerprint = mesh_fingerprint(&m);
+    in.mesh_nv = m.nv, in.mesh_ntet = m.ntet, in.mesh_nface = m.nface, in.mesh_niface = m.niface;
+    snprintf(in.method, sizeof in.method, "%s", method);
+    in.imbalance = c->partition.imbalance;
+    snprintf(in.source, sizeof in.source, "%s", c->source_file);
+    pw_command(argc, argv, in.command, sizeof in.command);
+    st = pw_keys(c, &in.keys);
+  }
+  if (!st) st = dof_part_begin(dir);
+  if (!st) st = dof_mesh_parts(&m, part, nparts, pw_emit, &w);
+  t3 = util_wtime();
+  if (!st) st = dof_part_write_manifest(dir, &in);
+  if (!st) {
+    int64_t rss, peak;
+    util_rss(&rss, &peak);
+    util_log(UTIL_LOG_INFO, "partitioned mesh: %lld vertices, %lld tets, %lld P2 nodes, fingerprint %016llx",
+             (long long)m.nv, (long long)m.ntet, (long long)in.nnode_global, (unsigned long long)in.fingerprint);
+    util_log(UTIL_LOG_INFO, "wrote %s: %d part(s) (%s, imbalance %.3g), tets per part %lld-%lld, up to %lld P2 nodes, "
+             "%.1f MB in all; mesh %.2f s, partition %.2f s, parts %.2f s; peak resident %.0f MB", dir, nparts, method,
+             c->partition.imbalance, (long long)w.min_tet, (long long)w.max_tet, (long long)w.max_node,
+             (double)w.bytes / 1048576.0, t1 - t0, t2 - t1, t3 - t2, (double)peak / 1048576.0);
+    util_log(UTIL_LOG_INFO, "run it on %d rank(s): mpiexec -n %d lamina run CASE -s mesh.type=partitioned -s "
+             "mesh.file=%s", nparts, nparts, dir);
+  }
+  free(part);
+  dof_part_info_free(&in);
+  mesh_free(&m);
+  return st ? util_error_trace(st, __func__, __FILE__, __LINE__) : UTIL_OK;
+}
+
 int lamina_cmd_partition(int argc, char **argv) {
   char **rest = util_malloc((size_t)argc + 1, sizeof *rest);
   if (!rest) return util_error_trace(UTIL_ERR_MEMORY, __func__, __FILE__, __LINE__);
   int nrest = 0, nparts = 0, *parts = NULL;
-  int st = pr_split_args(argc, argv, rest, &nrest, &parts, &nparts);
+  const char *write = NULL;
+  int st = pr_split_args(argc, argv, rest, &nrest, &parts, &nparts, &write);
   if (st) lamina_usage_error = 1;
   config c;
   if (!st) st = lamina_cmd_load_config(nrest, rest, &c);
-  if (!st) st = pr_run(&c, parts, nparts);
+  if (!st && write) {
+    st = util_agree(util_rank() == 0 ? pw_write(&c, parts[0], write, argc, argv) : UTIL_OK);
+    if (st == UTIL_ERR_INPUT) lamina_usage_error = 1;
+  } else if (!st) {
+    st = pr_run(&c, parts, nparts);
+  }
   free(rest), free(parts);
   return st ? util_error_trace(st, __func__, __FILE__, __LINE__) : UTIL_OK;
 }

@@ -104,8 +104,27 @@ typedef struct fsi_state {
 } fsi_state;
 
 /* ---- case set-up (case.c) ----------------------------------------------------------------------- */
-/* Rank 0: the case's global mesh from [mesh] (tube, stenosis or stented generator, or Gmsh file). */
+/* Rank 0: the case's global mesh from [mesh] (tube, stenosis or stented generator, or Gmsh file); with
+ * mesh.type = partitioned there is no global mesh (UTIL_ERR_INPUT: use fsi_case_dof_mesh). */
 __attribute__((warn_unused_result)) int fsi_case_build_mesh(const config *c, mesh *m);
+/* What a run knows of the global mesh without holding it (the same on every rank). */
+typedef struct fsi_mesh_info {
+  uint64_t fingerprint;                 /* mesh_fingerprint (core/mesh): the restart check */
+  int64_t nv, ntet, nface, niface;      /* the global mesh: vertices, tets, tagged boundary faces, Gamma triangles */
+  int partitioned;                      /* 1: read from an offline-partitioned directory (mesh.type = partitioned) */
+  double part_bytes;                    /* this rank's dof_mesh arrays in bytes */
+} fsi_mesh_info;
+/* [collective] This rank's part of the case's mesh (docs/parallel.md): with mesh.type = partitioned each
+ * rank reads only its part of the directory mesh.file (fsi_case_read_parts); otherwise rank 0 builds the
+ * global mesh (fsi_case_build_mesh), checks it, hashes it and distributes it (dof_mesh_build). Logs the
+ * start-up memory ("mesh start-up: ..." with rank 0's and the mean rank's resident peak). */
+__attribute__((warn_unused_result)) int fsi_case_dof_mesh(const config *c, dof_mesh *dm, fsi_mesh_info *info);
+/* [collective] mesh.type = partitioned: the manifest of mesh.file (every rank), the rank count against
+ * its part count (UTIL_ERR_INPUT naming both and the command that re-partitions), the memory check
+ * (mesh.memory_check, from the manifest's global counts and the largest part), then each rank reads its
+ * own part file (core/dof/dof_part.h). Warns about [mesh] and [partition] keys that differ from the
+ * source case's (they do not apply to a partitioned mesh). */
+__attribute__((warn_unused_result)) int fsi_case_read_parts(const config *c, dof_mesh *dm, fsi_mesh_info *info);
 /* Inlet pressure p_in(t): the point value of the boundary named "inlet" (0 if the mesh has none). */
 double fsi_problem_inlet_pressure(const fsi_problem *P, double t);
 /* The inlet load of the step just assembled, [P->time - P->bdf.dt, P->time] (fsi_registry_pressure_step:

@@ -6,7 +6,6 @@
 
 #include "fsi.h"
 #include "geometry.h"
-#include "io/checkpoint.h"
 #include "util/util.h"
 
 static const char *const BLOCK_NAMES[FSI_NBLOCKS] = {"F", "Bt", "B", "SDu", "SDp", "S", "G",
@@ -15,36 +14,13 @@ static const int BLOCK_RC[FSI_NBLOCKS][2] = {
     {FSI_U, FSI_U},  {FSI_U, FSI_P},    {FSI_P, FSI_U},   {FSI_U, FSI_DF},  {FSI_P, FSI_DF},  {FSI_DS, FSI_DS},
     {FSI_DF, FSI_DF}, {FSI_LAM, FSI_U}, {FSI_U, FSI_LAM}, {FSI_LAM, FSI_DS}, {FSI_DS, FSI_LAM}, {FSI_DF, FSI_DS}};
 
-/* FNV-1a 64 of the global mesh (vertices, tets, regions, tagged faces): the restart fingerprint
- * (docs/checkpoint-format.md). Partition-independent: computed on rank 0 before distribution. */
-static uint64_t mesh_fingerprint(const mesh *m) {
-  uint64_t h = io_ckpt_hash(IO_CKPT_HASH_SEED, &m->nv, sizeof m->nv);
-  h = io_ckpt_hash(h, m->xyz, sizeof(double) * 3 * (size_t)m->nv);
-  h = io_ckpt_hash(h, &m->ntet, sizeof m->ntet);
-  h = io_ckpt_hash(h, m->tet, sizeof(int64_t) * 4 * (size_t)m->ntet);
-  h = io_ckpt_hash(h, m->tet_region, sizeof(int) * (size_t)m->ntet);
-  h = io_ckpt_hash(h, &m->nface, sizeof m->nface);
-  h = io_ckpt_hash(h, m->face, sizeof(int64_t) * 3 * (size_t)m->nface);
-  return io_ckpt_hash(h, m->face_tag, sizeof(int) * (size_t)m->nface);
-}
-
+/* This rank's part of the mesh and the restart fingerprint (fsi_case_dof_mesh: in memory from rank 0, or read
+ * from an offline-partitioned directory; docs/parallel.md). */
 static int problem_mesh(const config *c, fsi_problem *P) {
-  mesh m;
-  memset(&m, 0, sizeof m);
-  int st = util_rank() == 0 ? fsi_case_build_mesh(c, &m) : UTIL_OK;
-  if (!st && util_rank() == 0) st = mesh_check(&m);
-  st = util_agree(st);
-  int64_t fp[2] = {0, 0}; /* the hash split in two 32-bit halves (exact in the int64 sum) */
-  if (!st && util_rank() == 0) {
-    uint64_t h = mesh_fingerprint(&m);
-    fp[0] = (int64_t)(h >> 32), fp[1] = (int64_t)(h & 0xffffffffu);
-  }
-  if (!st) st = util_allreduce_sum_int64(fp, 2);
-  P->mesh_fingerprint = ((uint64_t)fp[0] << 32) | (uint64_t)fp[1];
-  const char *method = c->partition.method == CONFIG_PARTITION_BLOCK ? "block" : "metis";
-  if (!st) st = dof_mesh_build(util_rank() == 0 ? &m : NULL, method, c->partition.imbalance, &P->dm);
-  mesh_free(&m);
-  return st ? util_error_trace(st, __func__, __FILE__, __LINE__) : UTIL_OK;
+  fsi_mesh_info info;
+  UTIL_CHECK(fsi_case_dof_mesh(c, &P->dm, &info));
+  P->mesh_fingerprint = info.fingerprint;
+  return UTIL_OK;
 }
 
 static int problem_fields(fsi_problem *P) {

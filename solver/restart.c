@@ -151,8 +151,10 @@ int solver_checkpoint_write_control(const fsi_problem *P, const fsi_state *S, co
 
 /* Keys a restart may change without a warning (prefixes of "section.key"). */
 static int key_may_change(const char *name) {
+  /* mesh.type / mesh.file: the same mesh may come from another source (an in-memory tube and its offline
+   * partitioning, docs/parallel.md "Offline partitioning"); check_case's fingerprint decides */
   static const char *const ok[] = {"time.end", "time.max_cuts", "time.regrow_after", "output.", "solver.", "newton.",
-                                   "facsi.", "checkpoint.", "probe.", "partition."};
+                                   "facsi.", "checkpoint.", "probe.", "partition.", "mesh.type", "mesh.file"};
   for (size_t i = 0; i < sizeof ok / sizeof ok[0]; i++)
     if (!strncmp(name, ok[i], strlen(ok[i]))) return 1;
   return 0;
@@ -200,7 +202,9 @@ static int check_case(const fsi_problem *P, io_ckpt *c, const char *path) {
     return UTIL_ERROR(UTIL_ERR_INPUT,
                       "checkpoint '%s' belongs to another mesh: fingerprint %016" PRIx64 " with %lld P2 nodes, the "
                       "case's mesh (%s) has fingerprint %016" PRIx64 " with %lld P2 nodes",
-                      path, (uint64_t)fp, (long long)nn, P->cfg.mesh.type == CONFIG_MESH_GMSH ? P->cfg.mesh.file : "tube generator",
+                      path, (uint64_t)fp, (long long)nn,
+                      P->cfg.mesh.type == CONFIG_MESH_GMSH || P->cfg.mesh.type == CONFIG_MESH_PARTITIONED
+                          ? P->cfg.mesh.file : "tube generator",
                       P->mesh_fingerprint, (long long)P->dm.nnode_global);
   char name[IO_CKPT_NAME_MAX];
   for (int f = 0; f < FSI_NFIELDS; f++) {

@@ -366,19 +366,15 @@ static int glob_build(const mesh *m, const int *part, int nparts, dof_glob *g) {
 
 /* ============================== dof_mesh arrays ============================== */
 
-enum { DM_I64, DM_INT, DM_DBL };
-typedef struct {
-  void **ptr;
-  size_t n;
-  int type;
-  int sent; /* transported from rank 0 (else derived locally) */
-} dm_array;
+enum { DM_I64 = DOF_MESH_I64, DM_INT = DOF_MESH_INT, DM_DBL = DOF_MESH_DBL };
+typedef dof_mesh_array dm_array; /* .stored: transported from rank 0 (else derived locally) */
 
-/* Table of every array of a dof_mesh with its length; returns the count. */
-static int dm_arrays(dof_mesh *d, dm_array a[32]) {
+/* Table of every array of a dof_mesh with its length; returns the count. The names are those of the
+ * part files (dof_part.c, docs/parallel.md "Offline partitioning"). */
+static int dm_arrays(dof_mesh *d, dm_array a[DOF_MESH_MAX_ARRAYS]) {
   size_t nt = (size_t)d->ntet, nn = (size_t)d->nnode, nf = (size_t)d->nface, ni = (size_t)d->niface;
   int k = 0;
-#define DM_ADD(p, len, ty, s) a[k++] = (dm_array){(void **)&d->p, (len), (ty), (s)}
+#define DM_ADD(p, len, ty, s) a[k++] = (dm_array){#p, (void **)&d->p, (len), (ty), (s)}
   DM_ADD(tet_gid, nt, DM_I64, 1);
   DM_ADD(tet_region, nt, DM_INT, 1);
   DM_ADD(tet_kind, nt, DM_INT, 1);
@@ -417,7 +413,7 @@ static MPI_Datatype dm_mpi_type(int type) {
 
 /* Allocate every array from the counts ntet, nnode, nface, niface. */
 static int dm_alloc(dof_mesh *d) {
-  dm_array a[32];
+  dm_array a[DOF_MESH_MAX_ARRAYS];
   int n = dm_arrays(d, a);
   for (int i = 0; i < n; i++) {
     *a[i].ptr = util_malloc(a[i].n + 1, dm_type_size(a[i].type)); /* +1: never a zero-size request */
@@ -428,7 +424,7 @@ static int dm_alloc(dof_mesh *d) {
 
 void dof_mesh_free(dof_mesh *dm) {
   if (!dm) return;
-  dm_array a[32];
+  dm_array a[DOF_MESH_MAX_ARRAYS];
   int n = dm_arrays(dm, a);
   for (int i = 0; i < n; i++) free(*a[i].ptr);
   free(dm->region);
@@ -539,17 +535,17 @@ static int dm_finish_local(dof_mesh *dm) {
 enum { DOF_TAG_HDR = 7301, DOF_TAG_ACK = 7302, DOF_TAG_DATA = 7303 };
 
 static void dm_send(dof_mesh *s, int r) {
-  dm_array a[32];
+  dm_array a[DOF_MESH_MAX_ARRAYS];
   int n = dm_arrays(s, a);
   for (int i = 0; i < n; i++)
-    if (a[i].sent) MPI_Send(*a[i].ptr, (int)a[i].n, dm_mpi_type(a[i].type), r, DOF_TAG_DATA + i, dof_comm());
+    if (a[i].stored) MPI_Send(*a[i].ptr, (int)a[i].n, dm_mpi_type(a[i].type), r, DOF_TAG_DATA + i, dof_comm());
 }
 
 static void dm_recv(dof_mesh *d) {
-  dm_array a[32];
+  dm_array a[DOF_MESH_MAX_ARRAYS];
   int n = dm_arrays(d, a);
   for (int i = 0; i < n; i++)
-    if (a[i].sent)
+    if (a[i].stored)
       MPI_Recv(*a[i].ptr, (int)a[i].n, dm_mpi_type(a[i].type), 0, DOF_TAG_DATA + i, dof_comm(), MPI_STATUS_IGNORE);
 }
 
@@ -650,10 +646,8 @@ int dof_mesh_build(const mesh *m_rank0, const char *method, double imbalance, do
     if (!m_rank0) st = UTIL_ERROR(UTIL_ERR_INPUT, "rank 0 needs the global mesh (got NULL)");
     else if (!(part = util_malloc((size_t)m_rank0->ntet + 1, sizeof *part)))
       st = util_error_trace(UTIL_ERR_MEMORY, __func__, __FILE__, __LINE__);
-    else if (!strcmp(meth, "metis"))
-      st = partition_metis(m_rank0, util_size(), imbalance, part);
     else
-      st = partition_block(m_rank0, util_size(), part);
+      st = dof_mesh_partition(m_rank0, meth, util_size(), imbalance, part);
     if (st) util_error_trace(st, __func__, __FILE__, __LINE__);
   }
   st = util_agree(st);
@@ -661,6 +655,67 @@ int dof_mesh_build(const mesh *m_rank0, const char *method, double imbalance, do
   free(part);
   if (st) return util_error_trace(st, __func__, __FILE__, __LINE__);
   return 0;
+}
+
+/* ============================== offline partitioning ============================== */
+
+/* The partition of a run on nparts ranks (dof.h; docs/parallel.md "Offline partitioning"): dof_mesh_build
+ * calls this on rank 0 with nparts = util_size(), `lamina partition --write` with --parts. */
+int dof_mesh_partition(const mesh *m, const char *method, int nparts, double imbalance, int *tet_part) {
+  const char *meth = method ? method : "metis";
+  if (!m || !tet_part || nparts < 1)
+    return UTIL_ERROR(UTIL_ERR_INPUT, "dof_mesh_partition: needs a mesh, a part array and nparts >= 1 (got %d)", nparts);
+  if (!strcmp(meth, "metis")) UTIL_CHECK(partition_metis(m, nparts, imbalance, tet_part));
+  else if (!strcmp(meth, "block")) UTIL_CHECK(partition_block(m, nparts, tet_part));
+  else return UTIL_ERROR(UTIL_ERR_INPUT, "partition method \"%s\" unknown (allowed: metis, block)", meth);
+  return UTIL_OK;
+}
+
+/* Rank r's dof_mesh as dof_mesh_distribute builds it (docs/parallel.md section 2): the global counts and
+ * tables it broadcasts, glob_build_part's arrays, then dm_finish_local. */
+static int parts_one(const mesh *m, dof_glob *g, int r, int nparts, dof_mesh *s) {
+  memset(s, 0, sizeof *s);
+  s->rank = r, s->nparts = nparts;
+  s->nv = g->nv, s->ne = g->ne, s->nnode_global = g->nv + g->ne, s->ntet_global = g->ntet;
+  s->ntet_kind_global[0] = g->nk[0], s->ntet_kind_global[1] = g->nk[1];
+  s->nface_global = g->nface, s->niface_global = g->niface;
+  s->region = util_calloc((size_t)m->nregion + 1, sizeof *s->region);
+  s->boundary = util_calloc((size_t)m->nboundary + 1, sizeof *s->boundary);
+  if (!s->region || !s->boundary) return util_error_trace(UTIL_ERR_MEMORY, __func__, __FILE__, __LINE__);
+  memcpy(s->region, m->region, (size_t)m->nregion * sizeof *s->region);
+  memcpy(s->boundary, m->boundary, (size_t)m->nboundary * sizeof *s->boundary);
+  s->nregion = m->nregion, s->nboundary = m->nboundary;
+  UTIL_CHECK(glob_build_part(m, g, r, s));
+  UTIL_CHECK(dm_finish_local(s));
+  return UTIL_OK;
+}
+
+int dof_mesh_parts(const mesh *m, const int *tet_part, int nparts, dof_mesh_part_fn emit, void *user) {
+  if (nparts < 1 || !emit) return UTIL_ERROR(UTIL_ERR_INPUT, "dof_mesh_parts: nparts %d (>= 1) and a callback needed", nparts);
+  dof_glob g;
+  int st = glob_build(m, tet_part, nparts, &g);
+  for (int r = 0; r < nparts && !st; r++) {
+    dof_mesh s;
+    st = parts_one(m, &g, r, nparts, &s);
+    if (!st) st = emit(user, r, &s);
+    dof_mesh_free(&s);
+  }
+  glob_free(&g);
+  return st ? util_error_trace(st, __func__, __FILE__, __LINE__) : UTIL_OK;
+}
+
+int dof_mesh_arrays(dof_mesh *dm, dof_mesh_array a[DOF_MESH_MAX_ARRAYS]) { return dm_arrays(dm, a); }
+
+size_t dof_mesh_type_size(int type) { return dm_type_size(type); }
+
+int dof_mesh_alloc(dof_mesh *dm) {
+  UTIL_CHECK(dm_alloc(dm));
+  return UTIL_OK;
+}
+
+int dof_mesh_finish(dof_mesh *dm) {
+  UTIL_CHECK(dm_finish_local(dm));
+  return UTIL_OK;
 }
 
 /* ============================== fields ============================== */

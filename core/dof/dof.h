@@ -23,6 +23,7 @@
 #ifndef LAMINA_DOF_H
 #define LAMINA_DOF_H
 
+#include <stddef.h>
 #include <stdint.h>
 
 #include "la/la.h"
@@ -119,6 +120,46 @@ int dof_mesh_lnode(const dof_mesh *dm, int64_t gid);
  * (sorted); 1 if the node lies on a face with tag `tag` (any rank's face), else 0. */
 int dof_mesh_node_faces(const dof_mesh *dm, int l, const int **tags);
 int dof_mesh_node_on_face(const dof_mesh *dm, int l, int tag);
+
+/* ---- offline partitioning (docs/parallel.md "Offline partitioning") ------------------------------------
+ * The parts of a global mesh built in one process, exactly as dof_mesh_distribute delivers them to the
+ * ranks of a run on nparts ranks, and the pieces a reader needs to rebuild a part from its stored arrays
+ * (core/dof/dof_part.h writes and reads them as HDF5). */
+
+/* [serial] Partition m for nparts ranks as dof_mesh_build does (method "metis" or "block"; NULL = "metis";
+ * the same partition_metis / partition_block call with the same imbalance), into tet_part (m->ntet). */
+int dof_mesh_partition(const mesh *m, const char *method, int nparts, double imbalance, int *tet_part)
+    __attribute__((warn_unused_result));
+/* [serial] For r = 0 .. nparts-1: the dof_mesh rank r of an nparts-rank run holds after
+ * dof_mesh_distribute(m, tet_part) (every member, local derivations included; rank = r, nparts), passed
+ * to emit(user, r, part) and freed afterwards. Rank 0's global preprocessing runs once; one part is
+ * held at a time. A non-zero status of emit stops the loop and is returned. */
+typedef int (*dof_mesh_part_fn)(void *user, int part, const dof_mesh *dm);
+int dof_mesh_parts(const mesh *m, const int *tet_part, int nparts, dof_mesh_part_fn emit, void *user)
+    __attribute__((warn_unused_result));
+
+/* The arrays of a dof_mesh: name, address of the pointer, element count (from the counts ntet, nnode,
+ * nface, niface, nnode_face), element type, and whether it is stored (transported) or derived locally by
+ * dof_mesh_finish. The table order is fixed (a format: core/dof/dof_part.c stores arrays by name). */
+enum { DOF_MESH_I64 = 0, DOF_MESH_INT = 1, DOF_MESH_DBL = 2 };
+#define DOF_MESH_MAX_ARRAYS 32
+typedef struct dof_mesh_array {
+  const char *name;
+  void **ptr;
+  size_t n;
+  int type;   /* DOF_MESH_I64, DOF_MESH_INT, DOF_MESH_DBL */
+  int stored; /* 1: part of what rank 0 sends (and a part file stores); 0: derived by dof_mesh_finish */
+} dof_mesh_array;
+/* Fills a[] (DOF_MESH_MAX_ARRAYS entries at most) and returns the count. */
+int dof_mesh_arrays(dof_mesh *dm, dof_mesh_array a[DOF_MESH_MAX_ARRAYS]);
+/* Bytes of one element of a DOF_MESH_* type. */
+size_t dof_mesh_type_size(int type);
+/* Allocate every array from the counts ntet, nnode, nface, niface, nnode_face. */
+int dof_mesh_alloc(dof_mesh *dm) __attribute__((warn_unused_result));
+/* The local derivations every rank does after receiving its part (nowned_node, the local node indices
+ * tet_lnode, face_lnode, iface_lnode, iface_fluid_tet); needs rank and the stored arrays. A node of a
+ * local element that is not local is UTIL_ERR_INTERNAL (a part file is checked before: dof_part.h). */
+int dof_mesh_finish(dof_mesh *dm) __attribute__((warn_unused_result));
 
 /* A P1 or P2 field with ncomp components on the nodes of the tets of some kinds, or on an explicit
  * node set. Local DoF layouts:

@@ -698,6 +698,26 @@ static int mesh_check_interface(const mesh *m, int64_t count) {
   return UTIL_OK;
 }
 
+/* FNV-1a 64 of n bytes continuing the hash h (mesh_fingerprint). */
+static uint64_t mesh_fnv1a(uint64_t h, const void *data, size_t n) {
+  const unsigned char *p = data;
+  for (size_t i = 0; i < n; i++) h = (h ^ p[i]) * 1099511628211ULL;
+  return h;
+}
+
+/* The restart fingerprint (mesh.h; docs/checkpoint-format.md): the byte sequence fsi/problem.c hashed with
+ * io_ckpt_hash before it moved here, so fingerprints of existing checkpoints stay valid. */
+uint64_t mesh_fingerprint(const mesh *m) {
+  uint64_t h = mesh_fnv1a(14695981039346656037ULL, &m->nv, sizeof m->nv);
+  h = mesh_fnv1a(h, m->xyz, sizeof(double) * 3 * (size_t)m->nv);
+  h = mesh_fnv1a(h, &m->ntet, sizeof m->ntet);
+  h = mesh_fnv1a(h, m->tet, sizeof(int64_t) * 4 * (size_t)m->ntet);
+  h = mesh_fnv1a(h, m->tet_region, sizeof(int) * (size_t)m->ntet);
+  h = mesh_fnv1a(h, &m->nface, sizeof m->nface);
+  h = mesh_fnv1a(h, m->face, sizeof(int64_t) * 3 * (size_t)m->nface);
+  return mesh_fnv1a(h, m->face_tag, sizeof(int) * (size_t)m->nface);
+}
+
 int mesh_check(const mesh *m) {
   UTIL_CHECK(mesh_check_arrays(m));
   UTIL_CHECK(mesh_check_volumes(m));

@@ -173,6 +173,13 @@ int mesh_derive_interface(mesh *m) __attribute__((warn_unused_result));
  * 1..5 when the mesh has no boundary table); an error names the first bad element. */
 int mesh_check(const mesh *m) __attribute__((warn_unused_result));
 
+/* The restart fingerprint of the global mesh (docs/checkpoint-format.md, attribute mesh_fingerprint): FNV-1a 64
+ * (offset basis 14695981039346656037, prime 1099511628211, the same as io_ckpt_hash) over nv, the
+ * coordinates, ntet, the tets, their region tags, nface, the tagged faces and their tags, in that order.
+ * Partition independent: an in-memory run computes it on rank 0 before distribution, `lamina partition
+ * --write` stores it in the partitioned mesh (docs/parallel.md "Offline partitioning"). */
+uint64_t mesh_fingerprint(const mesh *m);
+
 /* (Added by mesh.) Orient every tagged face so that its normal points out of its owning tet (out of
  * the domain). Error if a tagged face is not a face of exactly one tet. labels (may be NULL): one
  * number per face used in error messages instead of the face index (e.g. Gmsh element tags). */
