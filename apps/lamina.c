@@ -1,5 +1,6 @@
 /* lamina: the command-line program. Commands: mesh (generate or read, partition, write the mesh);
- * run (the FSI simulation); partition (a partition report for N parts). Every command takes a data
+ * run (the FSI simulation); partition (a partition report for N parts, or the offline parts of a run on N
+ * ranks with --write). Every command takes a data
  * file and -s section.key=value overrides.
  * Exit status (util/util.h UTIL_EXIT_*, docs/running.md "Exit status"): 0 success, 1 failure (all
  * ranks stop together), 2 usage or input error (command line, data file, -s override), 3 stopped by a
@@ -56,8 +57,10 @@ static void lamina_print_usage(FILE *f) {
           "  run CASE.ini [--restart PATH|latest] [-s section.key=value ...]\n"
           "        run the simulation; writes steps.csv, newton.csv, probe_theta<deg>.csv, XDMF results,\n"
           "        checkpoints ([checkpoint]) and the provenance files run.ini and run.json\n"
-          "  partition CASE.ini --parts N[,N2,...] [-s section.key=value ...]\n"
-          "        partition report for N parts without N ranks (tets, DoFs, halos per part)\n"
+          "  partition CASE.ini --parts N[,N2,...] [--write DIR] [-s section.key=value ...]\n"
+          "        partition report for N parts without N ranks (tets, DoFs, halos per part); with\n"
+          "        --write DIR the N parts themselves, read by a run on N ranks with mesh.type =\n"
+          "        partitioned and mesh.file = DIR (no rank builds the whole mesh)\n"
           "\n"
           "Run 'lamina <command> --help' (or 'lamina help <command>') for the options of a command.\n"
           "Data-file keys: docs/data-file.md; running, outputs, signals: docs/running.md.\n"
