@@ -9,8 +9,9 @@
  * nodal coarsening (`nodal`, the row-sum norm of the 3 x 3 node blocks by default) when every node keeps
  * all its three rows in I; for S the three rigid rotations as interpolation vectors (`rbm`, Gauss-Maxwell
  * variant 2 of hypre), the translations being reproduced by the unknown-based interpolation.
- * Defaults (measured on data/tube.ini, docs/facsi.md): HMIS coarsening, extended+i interpolation with at
- * most 4 entries per row, hybrid symmetric Gauss-Seidel, strong threshold 0.5. */
+ * Defaults (measured on data/tube.ini, docs/facsi.md "hypre for S and G"): HMIS coarsening, extended+i
+ * interpolation with at most 4 entries per row, l1 symmetric Gauss-Seidel (hybrid GS is Jacobi between the
+ * ranks and lost the iteration count on 16 ranks), strong threshold 0.5; for S 0.8 and 2 V-cycles. */
 #include <math.h>
 #include <mpi.h>
 #include <stdio.h>
@@ -31,22 +32,25 @@ static const int INTERP_ID[] = {6, 0, 14};
 static const char *const RELAX[] = {"hybrid_sgs", "l1_sgs", "l1_jacobi", "chebyshev", NULL};
 static const int RELAX_ID[] = {6, 8, 18, 16};
 
+
+#define STRUCTURE_ONLY(v) {[FACSI_SUB_STRUCTURE] = v}
 static const facsi_sub_option OPTIONS[] = {
-    {"cycles", FACSI_SUB_OPT_INT, "1", 1, 20, NULL, "V-cycles per application"},
-    {"strong_threshold", FACSI_SUB_OPT_DOUBLE, "0.5", 0, 1, NULL, "strength of connection threshold"},
-    {"coarsen", FACSI_SUB_OPT_CHOICE, "hmis", 0, 0, COARSEN, "coarsening"},
-    {"interp", FACSI_SUB_OPT_CHOICE, "ext+i", 0, 0, INTERP, "interpolation"},
-    {"pmax", FACSI_SUB_OPT_INT, "4", 0, 20, NULL, "interpolation entries per row (0 = no limit)"},
-    {"relax", FACSI_SUB_OPT_CHOICE, "hybrid_sgs", 0, 0, RELAX, "smoother"},
-    {"sweeps", FACSI_SUB_OPT_INT, "1", 1, 10, NULL, "smoother sweeps down and up"},
-    {"agg_levels", FACSI_SUB_OPT_INT, "0", 0, 10, NULL, "levels of aggressive coarsening"},
-    {"max_levels", FACSI_SUB_OPT_INT, "25", 2, 50, NULL, "maximum number of levels"},
-    {"nodal", FACSI_SUB_OPT_INT, "4", 0, 6, NULL, "systems: nodal coarsening norm (0 = unknown-based)"},
-    {"rbm", FACSI_SUB_OPT_INT, "1", 0, 1, NULL, "structure: rigid rotations as interpolation vectors"},
+    {"cycles", FACSI_SUB_OPT_INT, "1", 1, 20, NULL, "V-cycles per application", STRUCTURE_ONLY("2")},
+    {"strong_threshold", FACSI_SUB_OPT_DOUBLE, "0.5", 0, 1, NULL, "strength of connection threshold",
+     STRUCTURE_ONLY("0.8")},
+    {"coarsen", FACSI_SUB_OPT_CHOICE, "hmis", 0, 0, COARSEN, "coarsening", {0}},
+    {"interp", FACSI_SUB_OPT_CHOICE, "ext+i", 0, 0, INTERP, "interpolation", {0}},
+    {"pmax", FACSI_SUB_OPT_INT, "4", 0, 20, NULL, "interpolation entries per row (0 = no limit)", {0}},
+    {"relax", FACSI_SUB_OPT_CHOICE, "l1_sgs", 0, 0, RELAX, "smoother (l1: convergent on any partition)", {0}},
+    {"sweeps", FACSI_SUB_OPT_INT, "1", 1, 10, NULL, "smoother sweeps down and up", {0}},
+    {"agg_levels", FACSI_SUB_OPT_INT, "0", 0, 10, NULL, "levels of aggressive coarsening", {0}},
+    {"max_levels", FACSI_SUB_OPT_INT, "25", 2, 50, NULL, "maximum number of levels", {0}},
+    {"nodal", FACSI_SUB_OPT_INT, "4", 0, 6, NULL, "systems: nodal coarsening norm (0 = unknown-based)", {0}},
+    {"rbm", FACSI_SUB_OPT_INT, "1", 0, 1, NULL, "structure: rigid rotations as interpolation vectors", {0}},
 };
 extern const facsi_sub_kind facsi_sub_kind_hypre;
-#define OPT_INT(o, n) facsi_sub_opt_int(&facsi_sub_kind_hypre, o, n)
-#define OPT_STR(o, n) facsi_sub_opt_str(&facsi_sub_kind_hypre, o, n)
+#define OPT_INT(o, n) facsi_sub_opt_int(&facsi_sub_kind_hypre, b->block, o, n)
+#define OPT_STR(o, n) facsi_sub_opt_str(&facsi_sub_kind_hypre, b->block, o, n)
 
 typedef struct hyp {
   la_mat a;                    /* the block (for A_ID x_D) */
@@ -202,7 +206,7 @@ static int configure(hyp *h, const facsi_sub_block *b, const facsi_sub_opts *o, 
   HCHECK(HYPRE_BoomerAMGSetMaxIter(s, h->cycles));
   HCHECK(HYPRE_BoomerAMGSetTol(s, 0.0));
   HCHECK(HYPRE_BoomerAMGSetPrintLevel(s, 0));
-  HCHECK(HYPRE_BoomerAMGSetStrongThreshold(s, facsi_sub_opt_double(&facsi_sub_kind_hypre, o, "strong_threshold")));
+  HCHECK(HYPRE_BoomerAMGSetStrongThreshold(s, facsi_sub_opt_double(&facsi_sub_kind_hypre, b->block, o, "strong_threshold")));
   HCHECK(HYPRE_BoomerAMGSetCoarsenType(s, COARSEN_ID[choice(COARSEN, OPT_STR(o, "coarsen"))]));
   HCHECK(HYPRE_BoomerAMGSetInterpType(s, INTERP_ID[choice(INTERP, OPT_STR(o, "interp"))]));
   HCHECK(HYPRE_BoomerAMGSetPMaxElmts(s, OPT_INT(o, "pmax")));

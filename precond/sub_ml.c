@@ -15,17 +15,18 @@ static const char *const ML_SMOOTHERS[] = {"symmetric Gauss-Seidel", "Gauss-Seid
 static const char *const AGGREGATIONS[] = {"uncoupled", "mis", "uncoupled_mis", NULL};
 static const char *const ML_AGGREGATIONS[] = {"Uncoupled", "MIS", "Uncoupled-MIS"};
 
-/* The defaults are those of the [facsi] BLOCK_* keys of the structure block where blocks differ the
- * per-block table below applies (docs/facsi.md "Sub-solvers"). */
+/* The defaults are those of the program's [facsi] BLOCK_* keys (docs/facsi.md "Sub-solvers"). */
+#define STRUCTURE_ONLY(v) {[FACSI_SUB_STRUCTURE] = v}
 static const facsi_sub_option OPTIONS[] = {
-    {"type", FACSI_SUB_OPT_CHOICE, "sa", 0, 0, TYPES, "smoothed aggregation (sa) or non-symmetric SA (nssa); nssa for momentum"},
-    {"cycles", FACSI_SUB_OPT_INT, "1", 1, 20, NULL, "V-cycles per application (3 for structure)"},
-    {"sweeps", FACSI_SUB_OPT_INT, "2", 1, 20, NULL, "smoother sweeps per level (3 for structure)"},
-    {"smoother", FACSI_SUB_OPT_CHOICE, "symmetric_gauss_seidel", 0, 0, SMOOTHERS, "smoother on every level"},
-    {"max_levels", FACSI_SUB_OPT_INT, "10", 1, 20, NULL, "maximum number of levels"},
-    {"aggregation", FACSI_SUB_OPT_CHOICE, "uncoupled", 0, 0, AGGREGATIONS, "aggregation scheme"},
-    {"threshold", FACSI_SUB_OPT_DOUBLE, "0", 0, 1, NULL, "aggregation drop threshold (0.1 for structure)"},
-    {"coarse_max_size", FACSI_SUB_OPT_INT, "128", 1, 100000, NULL, "largest coarse level (factorised by KLU)"},
+    {"type", FACSI_SUB_OPT_CHOICE, "sa", 0, 0, TYPES, "smoothed aggregation (sa) or non-symmetric SA (nssa)",
+     {[FACSI_SUB_MOMENTUM] = "nssa"}},
+    {"cycles", FACSI_SUB_OPT_INT, "1", 1, 20, NULL, "V-cycles per application", STRUCTURE_ONLY("3")},
+    {"sweeps", FACSI_SUB_OPT_INT, "2", 1, 20, NULL, "smoother sweeps per level", STRUCTURE_ONLY("3")},
+    {"smoother", FACSI_SUB_OPT_CHOICE, "symmetric_gauss_seidel", 0, 0, SMOOTHERS, "smoother on every level", {0}},
+    {"max_levels", FACSI_SUB_OPT_INT, "10", 1, 20, NULL, "maximum number of levels", {0}},
+    {"aggregation", FACSI_SUB_OPT_CHOICE, "uncoupled", 0, 0, AGGREGATIONS, "aggregation scheme", {0}},
+    {"threshold", FACSI_SUB_OPT_DOUBLE, "0", 0, 1, NULL, "aggregation drop threshold", STRUCTURE_ONLY("0.1")},
+    {"coarse_max_size", FACSI_SUB_OPT_INT, "128", 1, 100000, NULL, "largest coarse level (factorised by KLU)", {0}},
 };
 
 static int choice_index(const char *const *names, const char *v) {
@@ -34,20 +35,9 @@ static int choice_index(const char *const *names, const char *v) {
   return 0;
 }
 
-/* Block-specific defaults where an option is not given (the program's [facsi] key defaults). */
-static const char *block_default(int block, const char *name) {
-  if (block == FACSI_SUB_MOMENTUM && !strcmp(name, "type")) return "nssa";
-  if (block == FACSI_SUB_STRUCTURE && (!strcmp(name, "cycles") || !strcmp(name, "sweeps"))) return "3";
-  if (block == FACSI_SUB_STRUCTURE && !strcmp(name, "threshold")) return "0.1";
-  return NULL;
-}
-
 extern const facsi_sub_kind facsi_sub_kind_ml;
 static const char *opt(const facsi_sub_block *b, const facsi_sub_opts *o, const char *name) {
-  for (int i = 0; o && i < o->n; i++)
-    if (!strcmp(o->name[i], name)) return o->value[i];
-  const char *d = block_default(b->block, name);
-  return d ? d : facsi_sub_opt_str(&facsi_sub_kind_ml, NULL, name);
+  return facsi_sub_opt_str(&facsi_sub_kind_ml, b->block, o, name);
 }
 
 static int ml_create(const facsi_sub_block *b, const facsi_sub_opts *o, void **state) {

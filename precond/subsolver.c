@@ -135,28 +135,55 @@ static const char *given(const facsi_sub_opts *o, const char *name) {
     if (!strcmp(o->name[i], name)) return o->value[i];
   return NULL;
 }
-const char *facsi_sub_opt_str(const facsi_sub_kind *k, const facsi_sub_opts *o, const char *name) {
+const char *facsi_sub_opt_str(const facsi_sub_kind *k, int block, const facsi_sub_opts *o, const char *name) {
   const char *v = given(o, name);
   if (v) return v;
   const facsi_sub_option *op = find_option(k, name);
-  return op ? op->def : "";
+  if (!op) return "";
+  return block >= 0 && block < FACSI_SUB_NBLOCKS && op->block_def[block] ? op->block_def[block] : op->def;
 }
-double facsi_sub_opt_double(const facsi_sub_kind *k, const facsi_sub_opts *o, const char *name) {
-  return strtod(facsi_sub_opt_str(k, o, name), NULL);
+double facsi_sub_opt_double(const facsi_sub_kind *k, int block, const facsi_sub_opts *o, const char *name) {
+  return strtod(facsi_sub_opt_str(k, block, o, name), NULL);
 }
-int facsi_sub_opt_int(const facsi_sub_kind *k, const facsi_sub_opts *o, const char *name) {
-  return (int)lround(facsi_sub_opt_double(k, o, name));
+int facsi_sub_opt_int(const facsi_sub_kind *k, int block, const facsi_sub_opts *o, const char *name) {
+  return (int)lround(facsi_sub_opt_double(k, block, o, name));
+}
+
+void facsi_sub_print_registry(FILE *f) {
+  for (int i = 0; i < facsi_sub_count(); i++) {
+    const facsi_sub_kind *k = facsi_sub_at(i);
+    fprintf(f, "%s: %s\n  blocks:", k->name, k->doc);
+    for (int b = 0; b < FACSI_SUB_NBLOCKS; b++)
+      if (k->blocks & (1u << b)) fprintf(f, " %s", facsi_sub_block_name(b));
+    fprintf(f, "%s\n", k->exact ? " (exact)" : "");
+    for (int j = 0; j < k->noptions; j++) {
+      const facsi_sub_option *op = &k->options[j];
+      fprintf(f, "  BLOCK.%s.%s = %s", k->name, op->name, op->def);
+      for (int b = 0; b < FACSI_SUB_NBLOCKS; b++)
+        if (op->block_def[b]) fprintf(f, " (%s: %s)", facsi_sub_block_name(b), op->block_def[b]);
+      if (op->type == FACSI_SUB_OPT_CHOICE) {
+        fprintf(f, "  {");
+        for (int c = 0; op->choices[c]; c++) fprintf(f, "%s%s", c ? ", " : "", op->choices[c]);
+        fprintf(f, "}");
+      } else {
+        fprintf(f, "  [%g, %g]", op->min, op->max);
+      }
+      fprintf(f, "  %s\n", op->doc);
+    }
+  }
+  fprintf(f, "auto: S and G only: cholesky_schur on at most %d ranks while the exact factor fits in %.0f %% of a node's "
+          "memory, else hypre (docs/facsi.md \"auto\")\n", FACSI_AUTO_MAX_RANKS, 100 * FACSI_AUTO_MEMORY_FRACTION);
 }
 
 /* ---- auto ----------------------------------------------------------------------------------------- */
-/* Bytes of the serial CHOLMOD factor of S (3 components) or G (one scalar factor): a fit
- * bytes = c n^1.2 to the factors of data/tube.ini at refinements 1-3 (docs/facsi.md "auto"). With
- * cholesky_schur the interface factor on rank 0 approaches the serial factor as the rank count grows
- * (the interface is 51 % of S on 16 ranks), so the serial factor is the bound used. */
+/* Bytes of the serial CHOLMOD factor of S (3 components) or G (one scalar factor), fitted to the factors
+ * of data/tube.ini at refinements 1-3 on 1 rank (docs/facsi.md "auto": S 5.5, 69.4, 324 MB at n = 3,024,
+ * 19,680, 61,488 rows; G 0.6, 13.4, 68 MB at 3,591, 25,707, 83,631 rows): S 116 n^1.35, G 11.5 n^1.38
+ * bytes. With cholesky_schur the interface factor on rank 0 approaches the serial factor as the rank count
+ * grows (the interface is 51 % of S on 16 ranks), so the serial factor is the bound used. */
 double facsi_auto_rank0_bytes(const facsi_auto_input *in) {
   double n = (double)in->nglobal;
-  double c = in->block == FACSI_SUB_GEOMETRY ? 1.3 : 5.5; /* G: scalar factor of n/3 unknowns */
-  return c * pow(n, 1.2);
+  return in->block == FACSI_SUB_GEOMETRY ? 11.5 * pow(n, 1.38) : 116.0 * pow(n, 1.35);
 }
 
 const char *facsi_sub_resolve(const facsi_auto_input *in, char *why, size_t n) {

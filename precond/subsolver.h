@@ -18,6 +18,7 @@
 #define LAMINA_SUBSOLVER_H
 
 #include <stddef.h>
+#include <stdio.h>
 #include <stdint.h>
 
 #include "la/la.h"
@@ -44,6 +45,7 @@ typedef struct facsi_sub_option {
   double min, max;                /* inclusive range of INT / DOUBLE */
   const char *const *choices;     /* CHOICE: NULL-terminated names */
   const char *doc;
+  const char *block_def[FACSI_SUB_NBLOCKS]; /* per-block default where not NULL (else def) */
 } facsi_sub_option;
 
 /* The option values given for one block and kind (text, as read). */
@@ -97,10 +99,13 @@ void facsi_sub_list_names(int block, char *buf, size_t n);
  * "auto" is accepted for S and G; its options are checked against every kind auto may pick. */
 FACSI_SUB_MUST_CHECK int facsi_sub_check(int block, const char *kind, const facsi_sub_opts *o);
 
-/* Option accessors for a kind's create (the kind's default when not given; values were checked). */
-int facsi_sub_opt_int(const facsi_sub_kind *k, const facsi_sub_opts *o, const char *name);
-double facsi_sub_opt_double(const facsi_sub_kind *k, const facsi_sub_opts *o, const char *name);
-const char *facsi_sub_opt_str(const facsi_sub_kind *k, const facsi_sub_opts *o, const char *name);
+/* Option accessors for a kind's create: the given value, else the kind's default for that block
+ * (block_def, else def); values were checked by facsi_sub_check. */
+int facsi_sub_opt_int(const facsi_sub_kind *k, int block, const facsi_sub_opts *o, const char *name);
+double facsi_sub_opt_double(const facsi_sub_kind *k, int block, const facsi_sub_opts *o, const char *name);
+const char *facsi_sub_opt_str(const facsi_sub_kind *k, int block, const facsi_sub_opts *o, const char *name);
+/* Print the registry (kinds, blocks, options with defaults) for `lamina precond --list`. */
+void facsi_sub_print_registry(FILE *f);
 
 /* `auto` (docs/facsi.md "auto"): the exact substructured factor (cholesky_schur) while the run has at most
  * FACSI_AUTO_MAX_RANKS ranks and the estimated interface factor on rank 0 fits in FACSI_AUTO_MEMORY_FRACTION

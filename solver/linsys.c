@@ -111,7 +111,11 @@ static int block_from_config(const config *c, int k, const config_facsi_block *b
     snprintf(one.name[0], sizeof one.name[0], "%s", dot + 1);
     snprintf(one.value[0], sizeof one.value[0], "%s", o->value);
     int st = facsi_sub_check(k, kname, &one);
-    if (st) return UTIL_ERROR(st, "%s: the option above ([facsi] %s) is refused", where, o->name);
+    if (st) {
+      char cause[1024];
+      snprintf(cause, sizeof cause, "%s", util_error_message());
+      return UTIL_ERROR(st, "%s: %s", where, cause);
+    }
     int used = !strcmp(kname, out->kind) ||
                (!strcmp(out->kind, "auto") && (!strcmp(kname, "hypre") || !strncmp(kname, "cholesky", 8)));
     if (!used) {
