@@ -1,33 +1,41 @@
 #!/usr/bin/env python3
 """Summarise and plot the strong- and weak-scaling runs of bench/scaling.sh (docs/hpc.md "Scaling").
 
-usage: plot_scaling.py RESULTS_DIR [-o PNG] [--no-plot] [--title TEXT]
+usage: plot_scaling.py RESULTS_DIR [--no-plot] [--title TEXT] [-o PNG]
 
-RESULTS_DIR (default bench/results/scaling) holds strong/np<N>/ and weak/np<N>/, one run each with its
-steps.csv and, when lamina wrote it, timings.csv (solver/timings.h) and run.json. Per run it takes:
-  seconds   from timings.csv: the max over the ranks of total (the time loop), assembly, prec_setup (FaCSI
-            set-up), gmres and io; without timings.csv, from steps.csv: the sums over the steps of
-            wall_seconds, assembly_seconds, prec_setup_seconds and gmres_seconds (rank 0's clock)
-  counts    Newton iterations per step and GMRES iterations per Newton iteration (steps.csv)
+RESULTS_DIR (default bench/results/scaling) holds <label>/<series>/np<N>/ (bench/scaling.sh; the older layout
+strong/np<N>/ and weak/np<N>/ is read too), one run each with its meta, steps.csv, mem.<rank> and, when lamina
+wrote them, timings.csv (solver/timings.h) and run.json. Per run it takes:
+  counts    Newton iterations per step, GMRES iterations per Newton iteration (steps.csv newton_iterations
+            and linear_iterations, summed over the steps) and the retries (steps.csv retries, summed)
+  memory    the peak resident set of every rank (mem.<rank>: /usr/bin/time %M, kB; MB = 2^20 bytes): rank 0,
+            the max and the mean of the other ranks, the sum, and max over all ranks / mean of the others
+  seconds   per step: the median of steps.csv wall_seconds over the steps after the first (the first carries
+            the set-up), flagged "oversubscribed" when the run had more ranks than cores (meta); per phase:
+            timings.csv max over the ranks of total, assembly, prec_setup, gmres, io (else steps.csv sums)
   DoFs      run.json (dofs.total), else timings.csv, else the log line "DoFs: ..., total N"
-and computes, relative to the smallest rank count n0 of the mode,
-  strong:   speed-up S(n) = n0 T(n0) / T(n), efficiency E(n) = S(n) / n
-  weak:     efficiency E(n) = T(n0) / T(n) (and S(n) = n E(n), the scaled speed-up)
-for the total and for each phase. Writes RESULTS_DIR/strong.csv and weak.csv, and (unless --no-plot, or
-without matplotlib) a PNG (default RESULTS_DIR/scaling.png): per mode a row of three panels against the
-rank count: speed-up (strong) or seconds per step (weak) per phase, efficiency per phase, and the Newton
-and GMRES iteration counts.
+  load      the 1-minute load average and the number of other `lamina run` processes at the start (file load)
+Writes
+  RESULTS_DIR/summary.csv           one row per run of every label and series
+  RESULTS_DIR/<label>/<series>.csv  per series, with speed-up / efficiency per phase relative to the smallest
+                                    rank count (strong: S = n0 T(n0)/T(n), E = S/n; weak: E = T(n0)/T(n))
+and, unless --no-plot or without matplotlib, RESULTS_DIR/scaling_gmres.png (GMRES per Newton against the
+rank count, one panel per series kind, one line per label) and RESULTS_DIR/scaling_memory.png (per-rank peak
+memory: rank 0, max and mean of the other ranks). -o PNG also draws the per-series speed-up / efficiency /
+iteration panels of the earlier version (meaningful only where no run is oversubscribed).
 """
 import argparse
 import csv
 import json
 import os
 import re
+import statistics
 import sys
 
 PHASES = [("total", "time loop"), ("assembly", "assembly"), ("prec_setup", "FaCSI set-up"), ("gmres", "GMRES")]
 STEPS_COLUMNS = {"total": "wall_seconds", "assembly": "assembly_seconds", "prec_setup": "prec_setup_seconds",
                  "gmres": "gmres_seconds"}
+NAN = float("nan")
 
 
 def read_csv(path):
@@ -37,48 +45,107 @@ def read_csv(path):
         return list(csv.DictReader(f))
 
 
-def num(x, default=float("nan")):
+def num(x, default=NAN):
     try:
         return float(x)
     except (TypeError, ValueError):
         return default
 
 
-def read_run(rdir, ranks):
-    """One run's numbers, or None if it has no steps."""
-    steps = read_csv(os.path.join(rdir, "steps.csv"))
-    status = open(os.path.join(rdir, "status")).read().strip() if os.path.isfile(os.path.join(rdir, "status")) else "?"
-    if not steps:
-        return {"ranks": ranks, "status": status, "steps": 0}
-    newton = sum(num(r.get("newton_iterations"), 0) for r in steps)
-    linear = sum(num(r.get("linear_iterations"), 0) for r in steps)
-    run = {"ranks": ranks, "status": status, "steps": len(steps),
-           "newton_per_step": newton / len(steps),
-           "gmres_per_newton": linear / newton if newton else float("nan")}
-    timings = read_csv(os.path.join(rdir, "timings.csv"))
-    if timings:
-        t = timings[0]
-        run["source"] = "timings.csv"
-        for p, _ in PHASES + [("io", "")]:
-            run[p + "_s"] = num(t.get(p + "_max"))
-        run["assembly_imbalance"] = num(t.get("assembly_max")) / num(t.get("assembly_mean"), float("nan"))
-        run["dofs"] = int(num(t.get("dofs"), 0)) or None
-    else:
-        run["source"] = "steps.csv"
-        for p, col in STEPS_COLUMNS.items():
-            run[p + "_s"] = sum(num(r.get(col), 0) for r in steps)
-    dofs = run.get("dofs")
+def read_text(path, default=""):
+    try:
+        with open(path, errors="replace") as f:
+            return f.read().strip()
+    except OSError:
+        return default
+
+
+def read_meta(rdir):
+    meta = {}
+    for line in read_text(os.path.join(rdir, "meta")).splitlines():
+        k, _, v = line.partition("=")
+        meta[k.strip()] = v.strip()
+    return meta
+
+
+def read_mem(rdir):
+    """Peak resident MB per rank from mem.<rank> (the last line of /usr/bin/time -f %M: kB)."""
+    mem = {}
+    for name in os.listdir(rdir):
+        m = re.fullmatch(r"mem\.(\d+)", name)
+        if not m:
+            continue
+        lines = read_text(os.path.join(rdir, name)).splitlines()
+        kb = num(lines[-1]) if lines else NAN
+        if kb == kb:
+            mem[int(m.group(1))] = kb / 1024.0
+    return mem
+
+
+def read_run(rdir, ranks, label="", series=""):
+    """One run's numbers (counts and memory are there even for a failed run, as far as it got)."""
+    meta = read_meta(rdir)
+    run = {"label": meta.get("label", label), "series": meta.get("series", series),
+           "mode": meta.get("mode", series.split("-")[0]), "ranks": int(meta.get("ranks", ranks)),
+           "refinement": meta.get("refinement", ""), "n_axial": meta.get("n_axial", ""),
+           "cores": meta.get("cores", ""), "options": meta.get("options", ""),
+           "status": read_text(os.path.join(rdir, "status"), "?"),
+           "wall_seconds": num(read_text(os.path.join(rdir, "wall_seconds")))}
+    load = read_text(os.path.join(rdir, "load")).split()
+    if len(load) >= 4:
+        run["load1"], run["other_lamina"] = num(load[0]), int(num(load[3], 0))
+    over = meta.get("oversubscribed")
+    if over is None and run["cores"]:
+        over = "1" if run["ranks"] > int(run["cores"]) else "0"
+    run["oversubscribed"] = over == "1"
+    mem = read_mem(rdir)
+    if mem:
+        others = [v for k, v in mem.items() if k != 0]
+        run["mem_ranks"] = len(mem)
+        run["rank0_peak_mb"] = mem.get(0, NAN)
+        run["sum_peak_mb"] = sum(mem.values())
+        if others:
+            run["others_max_peak_mb"] = max(others)
+            run["others_mean_peak_mb"] = sum(others) / len(others)
+            run["max_over_mean_others"] = max(mem.values()) / run["others_mean_peak_mb"]
+    dofs = None
     try:
         with open(os.path.join(rdir, "run.json")) as f:
             dofs = int(json.load(f)["dofs"]["total"])
     except (OSError, KeyError, TypeError, ValueError):
         pass
+    steps = read_csv(os.path.join(rdir, "steps.csv"))
+    timings = read_csv(os.path.join(rdir, "timings.csv"))
+    if not dofs and timings:
+        dofs = int(num(timings[0].get("dofs"), 0)) or None
     if not dofs and os.path.isfile(os.path.join(rdir, "log.txt")):
-        m = re.search(r"DoFs: .*?total (\d+)", open(os.path.join(rdir, "log.txt"), errors="replace").read())
+        m = re.search(r"DoFs: .*?total (\d+)", read_text(os.path.join(rdir, "log.txt")))
         dofs = int(m.group(1)) if m else None
     run["dofs"] = dofs
-    run["dofs_per_rank"] = dofs / ranks if dofs else float("nan")
-    run["seconds_per_step"] = run["total_s"] / len(steps)
+    run["dofs_per_rank"] = dofs / run["ranks"] if dofs else NAN
+    run["steps"] = len(steps)
+    if not steps:
+        return run
+    newton = sum(num(r.get("newton_iterations"), 0) for r in steps)
+    linear = sum(num(r.get("linear_iterations"), 0) for r in steps)
+    run["newton_per_step"] = newton / len(steps)
+    run["gmres_per_newton"] = linear / newton if newton else NAN
+    run["retries"] = int(sum(num(r.get("retries"), 0) for r in steps))
+    later = [num(r.get("wall_seconds")) for r in steps[1:]]
+    later = [t for t in later if t == t]
+    run["seconds_per_step"] = statistics.median(later) if later else NAN
+    run["first_step_seconds"] = num(steps[0].get("wall_seconds"))
+    run["time_flag"] = "oversubscribed" if run["oversubscribed"] else ""
+    if timings:
+        t = timings[0]
+        run["source"] = "timings.csv"
+        for p, _ in PHASES + [("io", "")]:
+            run[p + "_s"] = num(t.get(p + "_max"))
+        run["assembly_imbalance"] = num(t.get("assembly_max")) / num(t.get("assembly_mean"), NAN)
+    else:
+        run["source"] = "steps.csv"
+        for p, col in STEPS_COLUMNS.items():
+            run[p + "_s"] = sum(num(r.get(col), 0) for r in steps)
     return run
 
 
@@ -90,86 +157,182 @@ def summarise(mode, runs):
     n0 = base["ranks"]
     for r in ok:
         for p, _ in PHASES:
-            t, t0 = r.get(p + "_s", float("nan")), base.get(p + "_s", float("nan"))
+            t, t0 = r.get(p + "_s", NAN), base.get(p + "_s", NAN)
             if mode == "strong":
-                s = n0 * t0 / t if t > 0 else float("nan")
+                s = n0 * t0 / t if t > 0 else NAN
                 e = s / r["ranks"]
             else:
-                e = t0 / t if t > 0 else float("nan")
+                e = t0 / t if t > 0 else NAN
                 s = r["ranks"] * e
             r[p + "_speedup"], r[p + "_efficiency"] = s, e
     return runs
 
 
-COLUMNS = (["ranks", "status", "source", "dofs", "dofs_per_rank", "steps", "newton_per_step", "gmres_per_newton",
-            "seconds_per_step"] + [p + "_s" for p, _ in PHASES] + ["io_s", "assembly_imbalance"] +
-           [p + "_speedup" for p, _ in PHASES] + [p + "_efficiency" for p, _ in PHASES])
+SUMMARY = ["label", "mode", "series", "refinement", "n_axial", "ranks", "cores", "status", "dofs", "dofs_per_rank",
+           "steps", "newton_per_step", "gmres_per_newton", "retries", "rank0_peak_mb", "others_max_peak_mb",
+           "others_mean_peak_mb", "sum_peak_mb", "max_over_mean_others", "seconds_per_step", "time_flag",
+           "first_step_seconds", "wall_seconds", "load1", "other_lamina", "options"]
+SERIES = (["ranks", "status", "oversubscribed", "source", "dofs", "dofs_per_rank", "steps", "newton_per_step",
+           "gmres_per_newton", "seconds_per_step"] + [p + "_s" for p, _ in PHASES] + ["io_s", "assembly_imbalance"] +
+          [p + "_speedup" for p, _ in PHASES] + [p + "_efficiency" for p, _ in PHASES])
 
 
-def write_summary(path, runs):
-    fmt = lambda v: "" if v is None else (f"{v:.6g}" if isinstance(v, float) else str(v))
+def fmt(v):
+    if v is None:
+        return ""
+    if isinstance(v, bool):
+        return "1" if v else "0"
+    if isinstance(v, float):
+        return "" if v != v else f"{v:.6g}"
+    return str(v)
+
+
+def write_csv(path, columns, runs):
     with open(path, "w", newline="") as f:
         w = csv.writer(f)
-        w.writerow(COLUMNS)
+        w.writerow(columns)
         for r in runs:
-            w.writerow([fmt(r.get(c)) for c in COLUMNS])
+            w.writerow([fmt(r.get(c)) for c in columns])
 
 
-def plot(results, png, title):
-    try:
-        import matplotlib
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-    except ImportError:
-        print("plot_scaling.py: matplotlib not available: no plot (the summary CSVs are written)", file=sys.stderr)
+def find_runs(results):
+    """{(label, series): [run, ...]} from <label>/<series>/np<N>/ and the older <mode>/np<N>/."""
+    found = {}
+    for root, dirs, _ in os.walk(results):
+        for d in dirs:
+            m = re.fullmatch(r"np(\d+)", d)
+            if not m:
+                continue
+            rel = os.path.relpath(root, results).split(os.sep)
+            if len(rel) >= 2:
+                label, series = rel[-2], rel[-1]
+            else:
+                label, series = "", rel[-1]
+            run = read_run(os.path.join(root, d), int(m.group(1)), label, series)
+            found.setdefault((run["label"], run["series"]), []).append(run)
+        dirs[:] = [d for d in dirs if not re.fullmatch(r"np\d+", d)]
+    for runs in found.values():
+        runs.sort(key=lambda r: r["ranks"])
+    return found
+
+
+def series_kind(series):
+    """strong-r2-a10 -> 'strong, refinement 2'; weak-r1-a10 -> 'weak (from refinement 1, n_axial 10)'."""
+    m = re.fullmatch(r"(strong|weak)-r(\d+)-a(\d+)", series)
+    if not m:
+        return series
+    if m.group(1) == "strong":
+        return f"strong, refinement {m.group(2)}" + ("" if m.group(3) == "10" else f", n_axial {m.group(3)}")
+    return f"weak (base: refinement {m.group(2)}, n_axial {m.group(3)})"
+
+
+def xaxis(ax, n):
+    ax.set_xscale("log", base=2)
+    ax.set_xticks(n)
+    ax.set_xticklabels([str(k) for k in n])
+    ax.set_xlabel("MPI ranks")
+    ax.grid(True, alpha=0.3)
+
+
+def plot_overview(found, outdir, title, plt):
+    kinds = sorted({series_kind(s) for (_, s) in found}, key=lambda k: (not k.startswith("strong"), k))
+    labels = sorted({lab for (lab, _) in found}, key=lambda x: (x != "default", x))
+    colours = {lab: f"C{i}" for i, lab in enumerate(labels)}
+    written = []
+    for what in ("gmres", "memory"):
+        fig, axes = plt.subplots(1, len(kinds), figsize=(5.2 * len(kinds), 4.4), squeeze=False)
+        for ax, kind in zip(axes[0], kinds):
+            alln = set()
+            for (lab, s), runs in sorted(found.items()):
+                if series_kind(s) != kind:
+                    continue
+                c = colours[lab]
+                if what == "gmres":
+                    ok = [r for r in runs if r.get("steps") and r.get("gmres_per_newton") == r.get("gmres_per_newton")]
+                    if not ok:
+                        continue
+                    n = [r["ranks"] for r in ok]
+                    alln |= set(n)
+                    ax.plot(n, [r["gmres_per_newton"] for r in ok], "o-", color=c, label=lab)
+                else:
+                    ok = [r for r in runs if r.get("rank0_peak_mb") == r.get("rank0_peak_mb") and "rank0_peak_mb" in r]
+                    if not ok:
+                        continue
+                    n = [r["ranks"] for r in ok]
+                    alln |= set(n)
+                    ax.plot(n, [r["rank0_peak_mb"] for r in ok], "o-", color=c, label=f"{lab}: rank 0")
+                    o = [r for r in ok if "others_max_peak_mb" in r]
+                    if o:
+                        ax.plot([r["ranks"] for r in o], [r["others_max_peak_mb"] for r in o], "^--", color=c,
+                                label=f"{lab}: max of ranks 1..N-1")
+                        ax.plot([r["ranks"] for r in o], [r["others_mean_peak_mb"] for r in o], "v:", color=c,
+                                label=f"{lab}: mean of ranks 1..N-1")
+            if what == "gmres":
+                ax.set_ylabel("GMRES iterations per Newton iteration")
+                ax.set_ylim(bottom=0)
+            else:
+                ax.set_ylabel("peak resident memory per rank (MB)")
+                ax.set_yscale("log")
+                from matplotlib.ticker import ScalarFormatter
+                ax.yaxis.set_major_formatter(ScalarFormatter())
+                ax.yaxis.set_minor_formatter(ScalarFormatter())
+                ax.tick_params(axis="y", which="minor", labelsize=7)
+            ax.set_title(kind)
+            if alln:
+                xaxis(ax, sorted(alln))
+            ax.legend(fontsize=7)
+        sup = {"gmres": "GMRES per Newton iteration", "memory": "per-rank peak memory (/usr/bin/time %M)"}[what]
+        fig.suptitle((title + ": " if title else "") + sup + "\n(ranks > cores oversubscribed; counts and memory are exact)",
+                     fontsize=10)
+        fig.tight_layout()
+        png = os.path.join(outdir, f"scaling_{what}.png")
+        fig.savefig(png, dpi=100)
+        plt.close(fig)
+        print(f"wrote {png}")
+        written.append(png)
+    return written
+
+
+def plot_series(found, png, title, plt):
+    """The earlier per-series panels: speed-up or seconds per step, efficiency, iterations."""
+    rows = [(k, [r for r in v if r.get("steps")]) for k, v in sorted(found.items())]
+    rows = [(k, v) for k, v in rows if v]
+    if not rows:
         return False
-    modes = [m for m in ("strong", "weak") if any(r.get("steps") for r in results.get(m, []))]
-    if not modes:
-        print("plot_scaling.py: no successful runs to plot", file=sys.stderr)
-        return False
-    fig, axes = plt.subplots(len(modes), 3, figsize=(15, 4.2 * len(modes)), squeeze=False)
-    for row, mode in zip(axes, modes):
-        runs = sorted((r for r in results[mode] if r.get("steps")), key=lambda r: r["ranks"])
+    fig, axes = plt.subplots(len(rows), 3, figsize=(15, 4.2 * len(rows)), squeeze=False)
+    for row, ((lab, s), runs) in zip(axes, rows):
+        mode = runs[0]["mode"]
         n = [r["ranks"] for r in runs]
         ax = row[0]
         if mode == "strong":
             for p, label in PHASES:
                 ax.plot(n, [r[p + "_speedup"] for r in runs], "o-", label=label)
-            ax.plot(n, [r for r in n], "k--", lw=1, label="ideal")
+            ax.plot(n, n, "k--", lw=1, label="ideal")
             ax.set_ylabel("speed-up")
-            ax.set_title("strong scaling: speed-up (%s DoFs)" % f"{runs[0]['dofs']:,}" if runs[0].get("dofs")
-                         else "strong scaling: speed-up")
         else:
             for p, label in PHASES:
                 ax.plot(n, [r[p + "_s"] / r["steps"] for r in runs], "o-", label=label)
             ax.set_ylabel("seconds per time step")
-            dpr = runs[0].get("dofs_per_rank")
-            ax.set_title("weak scaling: time per step (~%s DoFs/rank)" % f"{dpr:,.0f}" if dpr == dpr
-                         else "weak scaling: time per step")
+        ax.set_title(f"{lab} {s}")
         ax = row[1]
         for p, label in PHASES:
             ax.plot(n, [r[p + "_efficiency"] for r in runs], "o-", label=label)
         ax.axhline(1.0, color="k", ls="--", lw=1)
         ax.set_ylabel("parallel efficiency")
         ax.set_ylim(bottom=0)
-        ax.set_title(f"{mode} scaling: efficiency")
         ax = row[2]
         ax.plot(n, [r["gmres_per_newton"] for r in runs], "o-", label="GMRES per Newton iteration")
         ax.plot(n, [r["newton_per_step"] for r in runs], "s-", label="Newton per time step")
         ax.set_ylabel("iterations")
         ax.set_ylim(bottom=0)
-        ax.set_title(f"{mode} scaling: iterations")
         for ax in row:
-            ax.set_xscale("log", base=2)
-            ax.set_xticks(n)
-            ax.set_xticklabels([str(k) for k in n])
-            ax.set_xlabel("MPI ranks")
-            ax.grid(True, alpha=0.3)
+            xaxis(ax, n)
             ax.legend(fontsize=8)
     if title:
         fig.suptitle(title)
     fig.tight_layout()
-    fig.savefig(png, dpi=110)
+    fig.savefig(png, dpi=100)
+    plt.close(fig)
     print(f"wrote {png}")
     return True
 
@@ -178,36 +341,40 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("results", nargs="?", default=os.path.join(os.path.dirname(os.path.dirname(
         os.path.abspath(__file__))), "bench", "results", "scaling"))
-    ap.add_argument("-o", "--output", help="PNG file (default RESULTS/scaling.png)")
+    ap.add_argument("-o", "--output", help="also draw the per-series speed-up panels to this PNG")
     ap.add_argument("--no-plot", action="store_true")
     ap.add_argument("--title", default="")
     a = ap.parse_args()
-    results = {}
-    for mode in ("strong", "weak"):
-        mdir = os.path.join(a.results, mode)
-        if not os.path.isdir(mdir):
-            continue
-        runs = []
-        for d in os.listdir(mdir):
-            m = re.fullmatch(r"np(\d+)", d)
-            if m:
-                runs.append(read_run(os.path.join(mdir, d), int(m.group(1))))
-        runs.sort(key=lambda r: r["ranks"])
-        results[mode] = summarise(mode, runs)
-        path = os.path.join(a.results, mode + ".csv")
-        write_summary(path, results[mode])
-        print(f"wrote {path}")
-        for r in results[mode]:
-            if r.get("steps"):
-                print(f"  {mode} {r['ranks']:>5} ranks: {r['seconds_per_step']:.3f} s/step, speed-up "
-                      f"{r['total_speedup']:.2f}, efficiency {r['total_efficiency']:.2f}, GMRES/Newton "
-                      f"{r['gmres_per_newton']:.1f}, DoFs {r['dofs']} ({r['source']})")
-            else:
-                print(f"  {mode} {r['ranks']:>5} ranks: no steps (status {r['status']})")
-    if not results:
-        sys.exit(f"plot_scaling.py: no strong/ or weak/ runs in {a.results}")
-    if not a.no_plot:
-        plot(results, a.output or os.path.join(a.results, "scaling.png"), a.title)
+    found = find_runs(a.results)
+    if not found:
+        sys.exit(f"plot_scaling.py: no runs (<label>/<series>/np<N>/) in {a.results}")
+    allruns = []
+    for (lab, s), runs in sorted(found.items()):
+        summarise(runs[0]["mode"], runs)
+        allruns += runs
+        path = os.path.join(a.results, lab, s + ".csv") if lab else os.path.join(a.results, s + ".csv")
+        write_csv(path, SERIES, runs)
+    path = os.path.join(a.results, "summary.csv")
+    write_csv(path, SUMMARY, allruns)
+    print(f"wrote {path}")
+    for r in allruns:
+        g = r.get("gmres_per_newton", NAN)
+        print(f"  {r['label']:>8} {r['series']:<14} {r['ranks']:>4} ranks: status {r['status']}, DoFs {r['dofs']}, "
+              f"Newton/step {r.get('newton_per_step', NAN):.2f}, GMRES/Newton {g:.2f}, rank 0 "
+              f"{r.get('rank0_peak_mb', NAN):.0f} MB, others max {r.get('others_max_peak_mb', NAN):.0f} MB, "
+              f"{r.get('seconds_per_step', NAN):.2f} s/step {r.get('time_flag', '')}")
+    if a.no_plot:
+        return 0
+    try:
+        import matplotlib
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+    except ImportError:
+        print("plot_scaling.py: matplotlib not available: no plot (the summary CSVs are written)", file=sys.stderr)
+        return 0
+    plot_overview(found, a.results, a.title, plt)
+    if a.output:
+        plot_series(found, a.output, a.title, plt)
     return 0
 
 
