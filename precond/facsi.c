@@ -54,7 +54,7 @@ int facsi_block_col(int b) { return BLOCK_RC[b][1]; }
 const char *facsi_block_name(int b) { return BLOCK_NAMES[b]; }
 
 /* ---- parameters -------------------------------------------------------------------------------- */
-/* The program's defaults ([facsi] keys, docs/facsi.md): S and G auto, F^ and S_p ml. */
+/* The program's defaults ([facsi] keys, docs/facsi.md): auto for every block. */
 static void block_default(facsi_block_params *b, const char *kind) {
   memset(b, 0, sizeof *b);
   snprintf(b->kind, sizeof b->kind, "%s", kind);
@@ -66,8 +66,8 @@ void facsi_params_default(facsi_params *p) {
   p->fluid = FACSI_FLUID_SIMPLE;
   block_default(&p->structure, "auto");
   block_default(&p->geometry, "auto");
-  block_default(&p->momentum, "ml");
-  block_default(&p->schur, "ml");
+  block_default(&p->momentum, "auto");
+  block_default(&p->schur, "auto");
   p->direct[0] = '\0';
   p->shape_derivatives = 1;
   p->reuse = 1;
@@ -81,9 +81,11 @@ static int block_prec(facsi *fc, la_mat a, int block, const facsi_block_params *
   if (!strcmp(kind, "auto")) {
     facsi_auto_input in = {.block = block, .nranks = util_size(), .nglobal = la_map_num_global(la_mat_row_map(a)),
                            .node_memory_bytes = (double)util_phys_memory()};
+    int first = !fc->st.auto_why[block][0];
     kind = facsi_sub_resolve(&in, fc->st.auto_why[block], sizeof fc->st.auto_why[block]);
-    util_log(UTIL_LOG_INFO, "facsi: %s_solver = auto -> %s: %s", facsi_sub_block_name(block), kind,
-             fc->st.auto_why[block]);
+    if (first) /* once per block: S is rebuilt when the BDF coefficients change, F^ and S_p every rebuild */
+      util_log(UTIL_LOG_INFO, "facsi: %s_solver = auto -> %s: %s", facsi_sub_block_name(block), kind,
+               fc->st.auto_why[block]);
   }
   snprintf(fc->st.kind[block], sizeof fc->st.kind[block], "%s", kind);
   facsi_sub_block sb = {.block = block, .a = a, .pde_equations = block == FACSI_SUB_SCHUR ? 1 : 3,

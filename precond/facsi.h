@@ -74,10 +74,11 @@ enum {
   FACSI_FLUID_EXACT = 2    /* direct factorisation of the assembled [F^ B^t; B 0] on the (u, p) map */
 };
 /* Sub-solver of one block: a kind of the sub-solver registry (precond/subsolver.h, docs/facsi.md
- * "Sub-solvers") by name, with its options; "auto" for S and G lets facsi_create choose (facsi_sub_resolve). */
+ * "Sub-solvers") by name, with its options; "auto" lets facsi_create choose (facsi_sub_resolve). */
 typedef struct facsi_block_params {
   char kind[FACSI_SUB_NAME_MAX]; /* "auto", "hypre", "ml", "exact", "cholesky", "cholesky_schur", ... */
-  facsi_sub_opts opts;           /* OPTION = value of that kind (the kind's defaults for the rest) */
+  facsi_sub_opts opts;           /* OPTION or KIND.OPTION = value (subsolver.h facsi_sub_check; the kind's defaults
+                                    for the rest) */
 } facsi_block_params;
 
 typedef struct facsi_params {
@@ -85,8 +86,8 @@ typedef struct facsi_params {
   int fluid;                    /* FACSI_FLUID_* */
   facsi_block_params structure; /* S:   default auto; 3 unknowns per node, rigid-body modes from the d_s coordinates */
   facsi_block_params geometry;  /* G:   default auto; 3 unknowns per node (3 identical scalar Laplacians) */
-  facsi_block_params momentum;  /* F^:  default ml (NSSA); 3 unknowns per node */
-  facsi_block_params schur;     /* S_p: default ml (SA) */
+  facsi_block_params momentum;  /* F^:  default auto (ml, NSSA, on <= 2 ranks); 3 unknowns per node */
+  facsi_block_params schur;     /* S_p: default auto (ml, SA, on <= 2 ranks) */
   char direct[16];              /* exact sub-solver kind: "" = UMFPACK on 1 rank, KLU otherwise */
   int shape_derivatives;        /* 1: step 4 subtracts SDu y_g, SDp y_g (FaCSI variant only) */
   /* Fluid preconditioner reuse (docs/facsi.md "Reuse"): with reuse = 1, facsi_update keeps F^, B^t, D, S_p
@@ -109,7 +110,7 @@ typedef struct facsi_stats {
   int64_t chol_nnz_l[2];                  /* CHOLMOD factor non-zeros of S, G (0 when not Cholesky) */
   int64_t chol_bytes[2];                  /* bytes of those factors */
   char kind[FACSI_SUB_NBLOCKS][FACSI_SUB_NAME_MAX]; /* the sub-solver used per block (auto resolved) */
-  char auto_why[2][256];                  /* S, G: why auto chose its kind ("" when not auto) */
+  char auto_why[FACSI_SUB_NBLOCKS][256];  /* why auto chose the block's kind ("" when not auto) */
   double setup_fluid;                     /* seconds of the last facsi_update (F^, B^t, D, S_p, preconditioners) */
   double setup_fluid_total;               /* accumulated over all facsi_update calls */
   int updates;                            /* facsi_update calls */

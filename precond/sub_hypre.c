@@ -11,7 +11,8 @@
  * variant 2 of hypre), the translations being reproduced by the unknown-based interpolation.
  * Defaults (measured on data/tube.ini, docs/facsi.md "hypre for S and G"): HMIS coarsening, extended+i
  * interpolation with at most 4 entries per row, l1 symmetric Gauss-Seidel (hybrid GS is Jacobi between the
- * ranks and lost the iteration count on 16 ranks), strong threshold 0.5; for S 0.8 and 2 V-cycles. */
+ * ranks and lost the iteration count on 16 ranks), strong threshold 0.5; for S 0.8, one level of aggressive
+ * coarsening (at 0.8 the first level kept 90 % of the rows) and 2 V-cycles. */
 #include <math.h>
 #include <mpi.h>
 #include <stdio.h>
@@ -43,10 +44,11 @@ static const facsi_sub_option OPTIONS[] = {
     {"pmax", FACSI_SUB_OPT_INT, "4", 0, 20, NULL, "interpolation entries per row (0 = no limit)", {0}},
     {"relax", FACSI_SUB_OPT_CHOICE, "l1_sgs", 0, 0, RELAX, "smoother (l1: convergent on any partition)", {0}},
     {"sweeps", FACSI_SUB_OPT_INT, "1", 1, 10, NULL, "smoother sweeps down and up", {0}},
-    {"agg_levels", FACSI_SUB_OPT_INT, "0", 0, 10, NULL, "levels of aggressive coarsening", {0}},
+    {"agg_levels", FACSI_SUB_OPT_INT, "0", 0, 10, NULL, "levels of aggressive coarsening", STRUCTURE_ONLY("1")},
     {"max_levels", FACSI_SUB_OPT_INT, "25", 2, 50, NULL, "maximum number of levels", {0}},
     {"nodal", FACSI_SUB_OPT_INT, "4", 0, 6, NULL, "systems: nodal coarsening norm (0 = unknown-based)", {0}},
     {"rbm", FACSI_SUB_OPT_INT, "1", 0, 1, NULL, "structure: rigid rotations as interpolation vectors", {0}},
+    {"print_level", FACSI_SUB_OPT_INT, "0", 0, 3, NULL, "hypre's own set-up statistics on stdout (1: hierarchy)", {0}},
 };
 extern const facsi_sub_kind facsi_sub_kind_hypre;
 #define OPT_INT(o, n) facsi_sub_opt_int(&facsi_sub_kind_hypre, b->block, o, n)
@@ -158,8 +160,8 @@ static int build_matrix(hyp *h, int64_t lo, const int *rp, const double *v, cons
   for (int r = 0; !st && r < h->ni; r++) {
     int i = h->irow[r];
     HYPRE_Int nc = 0;
-    for (int k = rp[i]; k < rp[i + 1]; k++)
-      if (cnew[k] >= 0) cols[nc] = cnew[k], vals[nc++] = v[k];
+    for (int k = rp[i]; k < rp[i + 1]; k++) /* explicit zeros dropped: G's graph stores 3 x 3 node blocks */
+      if (cnew[k] >= 0 && (v[k] != 0.0 || cnew[k] == h->ind[r])) cols[nc] = cnew[k], vals[nc++] = v[k];
     HYPRE_BigInt row = h->ind[r];
     st = hcheck(HYPRE_IJMatrixSetValues(h->ij, 1, &nc, &row, cols, vals), "IJMatrixSetValues");
   }
@@ -205,7 +207,7 @@ static int configure(hyp *h, const facsi_sub_block *b, const facsi_sub_opts *o, 
   HYPRE_Solver s = h->amg;
   HCHECK(HYPRE_BoomerAMGSetMaxIter(s, h->cycles));
   HCHECK(HYPRE_BoomerAMGSetTol(s, 0.0));
-  HCHECK(HYPRE_BoomerAMGSetPrintLevel(s, 0));
+  HCHECK(HYPRE_BoomerAMGSetPrintLevel(s, OPT_INT(o, "print_level")));
   HCHECK(HYPRE_BoomerAMGSetStrongThreshold(s, facsi_sub_opt_double(&facsi_sub_kind_hypre, b->block, o, "strong_threshold")));
   HCHECK(HYPRE_BoomerAMGSetCoarsenType(s, COARSEN_ID[choice(COARSEN, OPT_STR(o, "coarsen"))]));
   HCHECK(HYPRE_BoomerAMGSetInterpType(s, INTERP_ID[choice(INTERP, OPT_STR(o, "interp"))]));

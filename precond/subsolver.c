@@ -50,12 +50,11 @@ int facsi_sub_register(const facsi_sub_kind *k) {
   return UTIL_OK;
 }
 
-static int auto_allowed(int block) { return block == FACSI_SUB_STRUCTURE || block == FACSI_SUB_GEOMETRY; }
 
 void facsi_sub_list_names(int block, char *buf, size_t n) {
   size_t len = 0;
   buf[0] = '\0';
-  if (auto_allowed(block)) len += (size_t)snprintf(buf, n, "auto");
+  len += (size_t)snprintf(buf, n, "auto");
   for (int i = 0; i < facsi_sub_count() && len < n; i++)
     if (facsi_sub_at(i)->blocks & (1u << block))
       len += (size_t)snprintf(buf + len, n - len, "%s%s", len ? ", " : "", facsi_sub_at(i)->name);
@@ -95,39 +94,69 @@ static int option_value_ok(const facsi_sub_option *o, const char *text, char *al
   return !ok;
 }
 
-static int check_kind_options(int block, const facsi_sub_kind *k, const facsi_sub_opts *o) {
-  for (int i = 0; i < o->n; i++) {
-    const facsi_sub_option *op = find_option(k, o->name[i]);
-    char allowed[512];
-    if (!op) {
-      list_options(k, allowed, sizeof allowed);
-      return UTIL_ERROR(UTIL_ERR_INPUT, "[facsi] %s.%s.%s = %s: unknown option of sub-solver '%s'; allowed: %s",
-                        facsi_sub_block_name(block), k->name, o->name[i], o->value[i], k->name, allowed);
+/* Option `name` = value of kind k for block. */
+static int check_one_option(int block, const facsi_sub_kind *k, const char *name, const char *value) {
+  const facsi_sub_option *op = find_option(k, name);
+  char allowed[512];
+  if (!op) {
+    list_options(k, allowed, sizeof allowed);
+    return UTIL_ERROR(UTIL_ERR_INPUT, "[facsi] %s.%s.%s = %s: unknown option of sub-solver '%s'; allowed: %s",
+                      facsi_sub_block_name(block), k->name, name, value, k->name, allowed);
+  }
+  if (option_value_ok(op, value, allowed, sizeof allowed))
+    return UTIL_ERROR(UTIL_ERR_INPUT, "[facsi] %s.%s.%s = %s: bad value; allowed: %s", facsi_sub_block_name(block),
+                      k->name, name, value, allowed);
+  return UTIL_OK;
+}
+
+/* The kind named by the first `len` characters of name, allowed for block; else an input error. */
+static int kind_for_block(int block, const char *name, size_t len, const facsi_sub_kind **out) {
+  char kname[FACSI_SUB_NAME_MAX], names[512];
+  snprintf(kname, sizeof kname, "%.*s", (int)len, name);
+  const facsi_sub_kind *k = facsi_sub_find(kname);
+  *out = k;
+  if (k && (k->blocks & (1u << block))) return UTIL_OK;
+  facsi_sub_list_names(block, names, sizeof names);
+  return UTIL_ERROR(UTIL_ERR_INPUT, "[facsi] %s_solver = %s: %s; allowed: %s", facsi_sub_block_name(block), kname,
+                    k ? "this sub-solver does not apply to this block (it needs a symmetric positive definite block)"
+                      : "unknown sub-solver",
+                    names);
+}
+
+int facsi_sub_check(int block, const char *kind, const facsi_sub_opts *o) {
+  const facsi_sub_kind *k = NULL;
+  int is_auto = !strcmp(kind, "auto");
+  if (!is_auto) UTIL_CHECK(kind_for_block(block, kind, strlen(kind), &k));
+  for (int i = 0; o && i < o->n; i++) {
+    const char *dot = strchr(o->name[i], '.');
+    const facsi_sub_kind *ki = k;
+    const char *name = o->name[i];
+    if (dot) {
+      UTIL_CHECK(kind_for_block(block, o->name[i], (size_t)(dot - o->name[i]), &ki));
+      name = dot + 1;
+    } else if (is_auto) {
+      return UTIL_ERROR(UTIL_ERR_INPUT, "[facsi] %s option '%s': with %s_solver = auto an option names its kind "
+                        "(BLOCK.KIND.OPTION, e.g. %s.hypre.cycles)", facsi_sub_block_name(block), o->name[i],
+                        facsi_sub_block_name(block), facsi_sub_block_name(block));
     }
-    if (option_value_ok(op, o->value[i], allowed, sizeof allowed))
-      return UTIL_ERROR(UTIL_ERR_INPUT, "[facsi] %s.%s.%s = %s: bad value; allowed: %s", facsi_sub_block_name(block),
-                        k->name, o->name[i], o->value[i], allowed);
+    UTIL_CHECK(check_one_option(block, ki, name, o->value[i]));
   }
   return UTIL_OK;
 }
 
-int facsi_sub_check(int block, const char *kind, const facsi_sub_opts *o) {
-  char names[512];
-  facsi_sub_list_names(block, names, sizeof names);
-  if (!strcmp(kind, "auto")) {
-    if (!auto_allowed(block))
-      return UTIL_ERROR(UTIL_ERR_INPUT, "[facsi] %s_solver = auto: auto chooses for S and G only; allowed: %s",
-                        facsi_sub_block_name(block), names);
-    return UTIL_OK; /* options of the kind auto picks are checked in facsi_sub_create */
+void facsi_sub_opts_for(const facsi_sub_opts *all, const char *kind, facsi_sub_opts *out) {
+  size_t kl = strlen(kind);
+  out->n = 0;
+  for (int i = 0; all && i < all->n; i++) {
+    const char *dot = strchr(all->name[i], '.'), *name = all->name[i];
+    if (dot) {
+      if ((size_t)(dot - all->name[i]) != kl || strncmp(all->name[i], kind, kl)) continue;
+      name = dot + 1;
+    }
+    snprintf(out->name[out->n], sizeof out->name[out->n], "%s", name);
+    snprintf(out->value[out->n], sizeof out->value[out->n], "%s", all->value[i]);
+    out->n++;
   }
-  const facsi_sub_kind *k = facsi_sub_find(kind);
-  if (!k || !(k->blocks & (1u << block)))
-    return UTIL_ERROR(UTIL_ERR_INPUT, "[facsi] %s_solver = %s: %s; allowed: %s", facsi_sub_block_name(block), kind,
-                      k ? "this sub-solver does not apply to this block (it needs a symmetric positive definite block)"
-                        : "unknown sub-solver",
-                      names);
-  if (o) UTIL_CHECK(check_kind_options(block, k, o));
-  return UTIL_OK;
 }
 
 static const char *given(const facsi_sub_opts *o, const char *name) {
@@ -171,8 +200,9 @@ void facsi_sub_print_registry(FILE *f) {
       fprintf(f, "  %s\n", op->doc);
     }
   }
-  fprintf(f, "auto: S and G only: cholesky_schur on at most %d ranks while the exact factor fits in %.0f %% of a node's "
-          "memory, else hypre (docs/facsi.md \"auto\")\n", FACSI_AUTO_MAX_RANKS, 100 * FACSI_AUTO_MEMORY_FRACTION);
+  fprintf(f, "auto: on at most %d ranks cholesky_schur for S and G (while the exact factor fits in %.0f %% of a node's "
+          "memory) and ml for F^ and S_p; hypre beyond (docs/facsi.md \"auto\")\n", FACSI_AUTO_MAX_RANKS,
+          100 * FACSI_AUTO_MEMORY_FRACTION);
 }
 
 /* ---- auto ----------------------------------------------------------------------------------------- */
@@ -187,6 +217,16 @@ double facsi_auto_rank0_bytes(const facsi_auto_input *in) {
 }
 
 const char *facsi_sub_resolve(const facsi_auto_input *in, char *why, size_t n) {
+  if (in->block == FACSI_SUB_MOMENTUM || in->block == FACSI_SUB_SCHUR) {
+    if (in->nranks > FACSI_AUTO_MAX_RANKS) {
+      snprintf(why, n, "%d ranks > %d: ML's aggregation degrades on small parts, so BoomerAMG is used", in->nranks,
+               FACSI_AUTO_MAX_RANKS);
+      return "hypre";
+    }
+    snprintf(why, n, "%d rank%s <= %d: ML (the fastest on one node)", in->nranks, in->nranks == 1 ? "" : "s",
+             FACSI_AUTO_MAX_RANKS);
+    return "ml";
+  }
   double est = facsi_auto_rank0_bytes(in), limit = FACSI_AUTO_MEMORY_FRACTION * in->node_memory_bytes;
   if (in->nranks > FACSI_AUTO_MAX_RANKS) {
     snprintf(why, n, "%d ranks > %d: the substructured factor would put %.0f MB on rank 0 while the others hold their "
@@ -216,11 +256,17 @@ int facsi_sub_create(const char *kind, const facsi_sub_block *b, const facsi_sub
   UTIL_CHECK(facsi_sub_check(b->block, kind, o));
   const facsi_sub_kind *k = facsi_sub_find(kind);
   if (!k) return UTIL_ERROR(UTIL_ERR_INPUT, "facsi_sub_create: '%s' is not a concrete sub-solver (resolve auto first)", kind);
+  facsi_sub_opts *mine = util_calloc(1, sizeof *mine);
   facsi_sub *s = util_calloc(1, sizeof *s);
-  if (!s) return UTIL_ERROR(UTIL_ERR_MEMORY, "facsi_sub_create: no memory");
+  if (!s || !mine) {
+    free(s), free(mine);
+    return UTIL_ERROR(UTIL_ERR_MEMORY, "facsi_sub_create: no memory");
+  }
+  facsi_sub_opts_for(o, kind, mine);
   s->kind = k;
   double t0 = util_wtime();
-  int st = k->create(b, o, &s->state);
+  int st = k->create(b, mine, &s->state);
+  free(mine);
   if (st) {
     free(s);
     return util_error_trace(st, __func__, __FILE__, __LINE__);

@@ -12,7 +12,7 @@
  * A kind reads its options with facsi_sub_opt_int / _double / _str (the default when not given).
  *
  * The `auto` kind is not a solver: facsi_sub_resolve replaces it by a concrete kind from the block, the
- * rank count and a memory estimate (docs/facsi.md "auto"), and says why.
+ * rank count and a memory estimate (docs/facsi.md "auto"), and says why; it is the default of every block.
  * All create / apply / destroy calls are collective over the matrix's ranks. */
 #ifndef LAMINA_SUBSOLVER_H
 #define LAMINA_SUBSOLVER_H
@@ -92,12 +92,15 @@ FACSI_SUB_MUST_CHECK int facsi_sub_register(const facsi_sub_kind *k);
 int facsi_sub_count(void);
 const facsi_sub_kind *facsi_sub_at(int i);
 const facsi_sub_kind *facsi_sub_find(const char *name); /* NULL if unknown ("auto" is not a kind) */
-/* "auto, hypre, ml, ..." of the kinds allowed for block (with "auto" for S and G). */
+/* "auto, hypre, ml, ..." of the kinds allowed for block. */
 void facsi_sub_list_names(int block, char *buf, size_t n);
 
 /* Check kind name for block and the options (names and values); UTIL_ERR_INPUT naming what is allowed.
- * "auto" is accepted for S and G; its options are checked against every kind auto may pick. */
+ * An option is "OPTION" (of `kind`) or "KIND.OPTION" (of KIND, used only when the block's kind is KIND, e.g.
+ * after auto chose it); with kind "auto" every option must name its kind. */
 FACSI_SUB_MUST_CHECK int facsi_sub_check(int block, const char *kind, const facsi_sub_opts *o);
+/* The options of `all` that apply to `kind` (the unqualified ones and "kind.OPTION" stripped to OPTION). */
+void facsi_sub_opts_for(const facsi_sub_opts *all, const char *kind, facsi_sub_opts *out);
 
 /* Option accessors for a kind's create: the given value, else the kind's default for that block
  * (block_def, else def); values were checked by facsi_sub_check. */
@@ -107,13 +110,14 @@ const char *facsi_sub_opt_str(const facsi_sub_kind *k, int block, const facsi_su
 /* Print the registry (kinds, blocks, options with defaults) for `lamina precond --list`. */
 void facsi_sub_print_registry(FILE *f);
 
-/* `auto` (docs/facsi.md "auto"): the exact substructured factor (cholesky_schur) while the run has at most
- * FACSI_AUTO_MAX_RANKS ranks and the estimated interface factor on rank 0 fits in FACSI_AUTO_MEMORY_FRACTION
- * of one node's memory, else the distributed AMG (hypre). Pure function of its inputs (tested). */
+/* `auto` (docs/facsi.md "auto"): on at most FACSI_AUTO_MAX_RANKS ranks the measured single-node best, i.e.
+ * for S and G the exact substructured factor (cholesky_schur) while the estimated factor on rank 0 fits in
+ * FACSI_AUTO_MEMORY_FRACTION of one node's memory, for F^ and S_p ML; beyond, or when the factor does not fit,
+ * the distributed BoomerAMG (hypre). Pure function of its inputs (tested). */
 #define FACSI_AUTO_MAX_RANKS 2
 #define FACSI_AUTO_MEMORY_FRACTION 0.25
 typedef struct facsi_auto_input {
-  int block;                  /* FACSI_SUB_STRUCTURE or FACSI_SUB_GEOMETRY */
+  int block;                  /* FACSI_SUB_* */
   int nranks;
   int64_t nglobal;            /* rows of the block */
   double node_memory_bytes;   /* physical memory of one node (0 = unknown: memory not limiting) */

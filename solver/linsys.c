@@ -62,7 +62,8 @@ int solver_block_system(const fsi_problem *P, facsi_system *sys, int **lid, int6
 }
 
 /* The legacy [facsi] BLOCK_type/_cycles/... keys are the options of the `ml` kind (docs/facsi.md
- * "Sub-solvers"); an explicit BLOCK.ml.OPTION key takes precedence over them. */
+ * "Sub-solvers"); an explicit BLOCK.ml.OPTION key takes precedence over them. They are passed as "ml.OPTION",
+ * so they reach the ml kind only (also when auto picks it). */
 static void opts_add(facsi_sub_opts *o, const char *name, const char *value) {
   for (int i = 0; i < o->n; i++)
     if (!strcmp(o->name[i], name)) return; /* given explicitly */
@@ -76,13 +77,13 @@ static void ml_legacy_opts(const config_facsi_block *b, facsi_sub_opts *o) {
   static const char *const smoothers[] = {"symmetric_gauss_seidel", "gauss_seidel", "jacobi", "chebyshev", "ilu"};
   static const char *const aggregations[] = {"uncoupled", "mis", "uncoupled_mis"};
   char buf[32];
-  opts_add(o, "type", b->type == CONFIG_ML_NSSA ? "nssa" : "sa");
-  opts_add(o, "smoother", smoothers[b->smoother]);
-  opts_add(o, "aggregation", aggregations[b->aggregation]);
-  snprintf(buf, sizeof buf, "%d", b->cycles), opts_add(o, "cycles", buf);
-  snprintf(buf, sizeof buf, "%d", b->sweeps), opts_add(o, "sweeps", buf);
-  snprintf(buf, sizeof buf, "%d", b->max_levels), opts_add(o, "max_levels", buf);
-  snprintf(buf, sizeof buf, "%.17g", b->threshold), opts_add(o, "threshold", buf);
+  opts_add(o, "ml.type", b->type == CONFIG_ML_NSSA ? "nssa" : "sa");
+  opts_add(o, "ml.smoother", smoothers[b->smoother]);
+  opts_add(o, "ml.aggregation", aggregations[b->aggregation]);
+  snprintf(buf, sizeof buf, "%d", b->cycles), opts_add(o, "ml.cycles", buf);
+  snprintf(buf, sizeof buf, "%d", b->sweeps), opts_add(o, "ml.sweeps", buf);
+  snprintf(buf, sizeof buf, "%d", b->max_levels), opts_add(o, "ml.max_levels", buf);
+  snprintf(buf, sizeof buf, "%.17g", b->threshold), opts_add(o, "ml.threshold", buf);
 }
 
 /* Where an option came from, for messages: "FILE:LINE" or "-s". */
@@ -116,8 +117,9 @@ static int block_from_config(const config *c, int k, const config_facsi_block *b
       snprintf(cause, sizeof cause, "%s", util_error_message());
       return UTIL_ERROR(st, "%s: %s", where, cause);
     }
+    int fluid = k == FACSI_SUB_MOMENTUM || k == FACSI_SUB_SCHUR; /* auto: ml or hypre; S, G: cholesky_schur or hypre */
     int used = !strcmp(kname, out->kind) ||
-               (!strcmp(out->kind, "auto") && (!strcmp(kname, "hypre") || !strncmp(kname, "cholesky", 8)));
+               (!strcmp(out->kind, "auto") && (!strcmp(kname, "hypre") || !strcmp(kname, fluid ? "ml" : "cholesky_schur")));
     if (!used) {
       util_log(UTIL_LOG_WARN, "%s: [facsi] %s = %s is not used: %s_solver = %s", where, o->name, o->value, bname,
                out->kind);
@@ -126,10 +128,10 @@ static int block_from_config(const config *c, int k, const config_facsi_block *b
     if (out->opts.n >= FACSI_SUB_MAX_OPTS)
       return UTIL_ERROR(UTIL_ERR_INPUT, "%s: more than %d options for the %s block", where, FACSI_SUB_MAX_OPTS, bname);
     out->opts.n++;
-    snprintf(out->opts.name[out->opts.n - 1], FACSI_SUB_OPT_MAX, "%s", dot + 1);
+    snprintf(out->opts.name[out->opts.n - 1], FACSI_SUB_OPT_MAX, "%s", kind); /* KIND.OPTION */
     snprintf(out->opts.value[out->opts.n - 1], FACSI_SUB_OPT_MAX, "%s", o->value);
   }
-  if (!strcmp(out->kind, "ml")) ml_legacy_opts(b, &out->opts);
+  if (!strcmp(out->kind, "ml") || !strcmp(out->kind, "auto")) ml_legacy_opts(b, &out->opts);
   return UTIL_OK;
 }
 

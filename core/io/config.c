@@ -402,8 +402,8 @@ static const key_entry KEYS[] = {
           "fraction are dropped when aggregating (helps thin, anisotropic cells); 0 keeps all."}
     FACSI_BLOCK_KEYS(structure, "Structure block S", "auto", "sa", "3", "3", "0.1"),
     FACSI_BLOCK_KEYS(geometry, "Geometry block G", "auto", "sa", "1", "2", "0"),
-    FACSI_BLOCK_KEYS(momentum, "Fluid momentum block F", "ml", "nssa", "1", "2", "0"),
-    FACSI_BLOCK_KEYS(schur, "Pressure Schur complement S_p", "ml", "sa", "1", "2", "0"),
+    FACSI_BLOCK_KEYS(momentum, "Fluid momentum block F", "auto", "nssa", "1", "2", "0"),
+    FACSI_BLOCK_KEYS(schur, "Pressure Schur complement S_p", "auto", "sa", "1", "2", "0"),
 #undef FACSI_BLOCK_KEYS
     /* [probe] */
     {.section = "probe", .key = "angles", .type = K_DLIST, .unit = "degree", .def = "0", .flags = GE | LE,

@@ -255,6 +255,16 @@ static void test_reuse(fsi_problem *P, la_vec X, la_vec R, la_vec dx, la_vec ref
   facsi_params_default(&prm);
   prm.reuse = 1;
   prm.reuse_factor = 1.5;
+  /* S and G by ML, as when this test was written (the library default was ML then): with exact S and G the
+   * fresh hierarchy of the 20x faster Jacobian needs more iterations than the stale one on this coarse tube */
+  set_kind(&prm.structure, "ml"), set_kind(&prm.geometry, "ml");
+  set_kind(&prm.momentum, "ml"), set_kind(&prm.schur, "ml");
+  const char *old_s[][2] = {{"cycles", "1"}, {"sweeps", "2"}, {"threshold", "0"}}; /* the library's ML of then */
+  for (int k = 0; k < 3; k++) {
+    snprintf(prm.structure.opts.name[k], sizeof prm.structure.opts.name[k], "%s", old_s[k][0]);
+    snprintf(prm.structure.opts.value[k], sizeof prm.structure.opts.value[k], "%s", old_s[k][1]);
+  }
+  prm.structure.opts.n = 3;
   facsi *fc;
   CHECK(facsi_create(&SYS, &prm, &fc));
   la_gmres_params gp;

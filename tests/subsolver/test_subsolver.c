@@ -151,8 +151,22 @@ static void test_registry(la_mat G) {
          util_error_message());
   EXPECT(refused_with(facsi_sub_check(FACSI_SUB_MOMENTUM, "cholesky", &o), "hypre"), "cholesky for F: %s",
          util_error_message());
-  EXPECT(refused_with(facsi_sub_check(FACSI_SUB_SCHUR, "auto", &o), "ml"), "auto for S_p: %s", util_error_message());
+  EXPECT(facsi_sub_check(FACSI_SUB_SCHUR, "auto", &o) == UTIL_OK, "auto for S_p refused: %s", util_error_message());
   o.n = 1;
+  snprintf(o.name[0], sizeof o.name[0], "cycles"); /* with auto an option names its kind */
+  snprintf(o.value[0], sizeof o.value[0], "2");
+  EXPECT(refused_with(facsi_sub_check(FACSI_SUB_STRUCTURE, "auto", &o), "KIND"), "auto, bare option: %s",
+         util_error_message());
+  snprintf(o.name[0], sizeof o.name[0], "hypre.cycles");
+  EXPECT(facsi_sub_check(FACSI_SUB_STRUCTURE, "auto", &o) == UTIL_OK, "auto, hypre.cycles: %s", util_error_message());
+  facsi_sub_opts sel;
+  facsi_sub_opts_for(&o, "hypre", &sel);
+  EXPECT(sel.n == 1 && !strcmp(sel.name[0], "cycles"), "hypre's options: %d", sel.n);
+  facsi_sub_opts_for(&o, "cholesky_schur", &sel);
+  EXPECT(sel.n == 0, "cholesky_schur's options: %d", sel.n);
+  snprintf(o.name[0], sizeof o.name[0], "cholesky.cycles");
+  EXPECT(refused_with(facsi_sub_check(FACSI_SUB_STRUCTURE, "auto", &o), "(none)"), "cholesky.cycles: %s",
+         util_error_message());
   snprintf(o.name[0], sizeof o.name[0], "strong_treshold");
   snprintf(o.value[0], sizeof o.value[0], "0.5");
   EXPECT(refused_with(facsi_sub_check(FACSI_SUB_STRUCTURE, "hypre", &o), "strong_threshold"), "unknown option: %s",
@@ -194,6 +208,12 @@ static void test_auto(void) {
   EXPECT(!strcmp(facsi_sub_resolve(&in, why, sizeof why), "hypre") && strstr(why, "exceeds"), "large: %s", why);
   in.node_memory_bytes = 0; /* unknown memory: not limiting */
   EXPECT(!strcmp(facsi_sub_resolve(&in, why, sizeof why), "cholesky_schur"), "unknown memory: %s", why);
+  for (int b = FACSI_SUB_MOMENTUM; b <= FACSI_SUB_SCHUR; b++) { /* fluid blocks: ml on one node, hypre beyond */
+    facsi_auto_input f = {.block = b, .nranks = 2, .nglobal = 30000000, .node_memory_bytes = 24e9};
+    EXPECT(!strcmp(facsi_sub_resolve(&f, why, sizeof why), "ml"), "%s on 2 ranks: %s", facsi_sub_block_name(b), why);
+    f.nranks = 3;
+    EXPECT(!strcmp(facsi_sub_resolve(&f, why, sizeof why), "hypre"), "%s on 3 ranks: %s", facsi_sub_block_name(b), why);
+  }
 }
 
 static void test_config_options(void) {
@@ -205,9 +225,10 @@ static void test_config_options(void) {
          c.facsi.opt[0].value);
   facsi_params p;
   CHECK(solver_facsi_params(&c, &p)); /* geometry.ml.sweeps is valid but unused (geometry = auto): a warning */
-  EXPECT(p.structure.opts.n == 1 && !strcmp(p.structure.opts.name[0], "strong_threshold"), "structure options %d",
+  EXPECT(p.structure.opts.n == 1 && !strcmp(p.structure.opts.name[0], "hypre.strong_threshold"), "structure options %d",
          p.structure.opts.n);
-  EXPECT(!strcmp(p.momentum.kind, "ml") && p.momentum.opts.n == 7, "momentum: %s with %d legacy ML options",
+  EXPECT(!strcmp(p.momentum.kind, "auto") && p.momentum.opts.n == 7 && !strncmp(p.momentum.opts.name[0], "ml.", 3),
+         "momentum: %s with %d legacy ML options",
          p.momentum.kind, p.momentum.opts.n);
   config bad;
   EXPECT(config_set(&c, "facsi.wall.hypre.cycles=2") == UTIL_ERR_INPUT && strstr(util_error_message(), "structure"),
