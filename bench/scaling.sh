@@ -27,6 +27,8 @@
 #   LAMINA_LAUNCH     launcher, {n} = the rank count (default "mpiexec -n {n}"; Slurm: "srun -n {n} --cpu-bind=cores")
 #   LAMINA            the program (default build/apps/lamina, built by scripts/build.sh when missing)
 #   LAMINA_MEM        1 (default): per-rank peak memory with /usr/bin/time; 0: off
+#   LAMINA_WAIT_QUIET seconds the lock holder waits for other lamina processes (jobs outside the lock) to end
+#                     before a run starts (default 0); file load records what was running at start and end
 #   STEPS             time steps per run (default 3)
 #   LAMINA_BENCH_OUT  results (default bench/results/scaling)
 #   LAMINA_BENCH_WORK run directories (default /tmp/lamina-bench/scaling)
@@ -36,8 +38,8 @@
 # Results in LAMINA_BENCH_OUT: <label>/<series>/np<N>/ for every run, where <series> is strong-r<R>-a<A>
 # (the refinement and n_axial of the strong runs) or weak-r<r0>-a<n0> (those of the weak base case); each run
 # directory has steps.csv, timings.csv, newton.csv, run.json, run.ini (when lamina wrote them), log.txt,
-# mem.<rank> (peak kB), status, wall_seconds, load (load averages and the number of other `lamina run`
-# processes at the start) and meta (label, mode, refinement, n_axial, ranks, cores,
+# mem.<rank> (peak kB), status, wall_seconds, load (load averages and the number of lamina processes of others
+# running at the start) and meta (label, mode, refinement, n_axial, ranks, cores,
 # oversubscribed, options). A run replaces only its own np<N>/ directory. Then scripts/plot_scaling.py
 # writes summary.csv (one row per run of every label and series: counts, memory per rank, seconds per step),
 # <label>/<series>.csv (speed-up and efficiency per phase), and the plots scaling_gmres.png and
@@ -159,9 +161,14 @@ run() {
   echo "$label $series, $n rank(s)$([ $over = 1 ] && echo ", oversubscribed"): ${cmd[*]}"
   set +e
   # one run per acquisition of the lock; the clock starts once the lock is held
-  # (load: /proc/loadavg and the number of other `lamina run` processes when the run starts)
-  "${locked[@]}" sh -c 'echo "$(cut -d" " -f1-3 /proc/loadavg) $(ps -eo args | grep -c "[l]amina run")" > "$0/load"
-    date +%s.%N > "$0/t0"; "$@"; rc=$?; date +%s.%N > "$0/t1"; exit $rc' "$keep" "${cmd[@]}" \
+  # (file load: /proc/loadavg (1, 5, 15 min, running/all tasks) and foreign=<lamina processes running> when the
+  # run starts, foreign_end=<the same> when it ends; with LAMINA_WAIT_QUIET=S the lock holder first waits up
+  # to S seconds for them to end)
+  "${locked[@]}" sh -c 'w=0; while [ "$w" -lt "${LAMINA_WAIT_QUIET:-0}" ] && ps -eo comm | grep -q "^lamina$"; do
+      sleep 2; w=$((w + 2)); done
+    echo "$(cut -d" " -f1-4 /proc/loadavg) foreign=$(ps -eo comm | grep -c "^lamina$") waited=$w" > "$0/load"
+    date +%s.%N > "$0/t0"; "$@"; rc=$?; date +%s.%N > "$0/t1"
+    echo "foreign_end=$(ps -eo comm | grep -c "^lamina$")" >> "$0/load"; exit $rc' "$keep" "${cmd[@]}" \
     > "$keep/log.txt" 2>&1
   rc=$?
   set -e

@@ -23,8 +23,9 @@ A model, not a measurement. Every input is printed with the table (and written t
    `-s mesh.refinement=4 -s mesh.n_axial=16` (880,855 DoFs, "0.9M") and `-s mesh.refinement=11
    -s mesh.n_axial=11` (11,858,700 DoFs, "11.9M") (docs/hpc.md "Two paper-sized cases"): per part the owned
    and halo DoFs of every field and the neighbours. The largest predicted rank is the max over the parts.
-3. GMRES iterations per Newton iteration: g = c0 + c1 log2(ranks) + c2 log2(DoFs), least squares over the same
-   runs (hypre S/G; c1, c2 >= 0); Newton iterations per step: the mean of those runs.
+3. GMRES iterations per Newton iteration: g = C ranks^b DoFs^a (least squares of log2 g over the same runs, hypre
+   S/G; a, b >= 0), with the weak series alone (g = C' DoFs^a') as a sensitivity; Newton iterations per step:
+   the mean of those runs.
 4. Time per step, from the hypre runs on 1-2 ranks (not oversubscribed), the steps after the first (steps.csv):
    per owned DoF of the largest part, the seconds of assembly and FaCSI set-up per Newton iteration (c_nw) and
    of GMRES per GMRES iteration (c_it) (median over those runs); then
@@ -226,23 +227,36 @@ def main():
         gpn = num(r["gmres_per_newton"])
         if gpn == gpn:
             G.append([1.0, math.log2(int(r["ranks"])), math.log2(num(r["dofs"]))])
-            gy.append(gpn)
+            gy.append(math.log2(gpn))
     if len({round(x[2], 6) for x in G}) < 2:  # one mesh only: no DoF term
         c0, c1 = lstsq([x[:2] for x in G], gy)
         c2 = 0.0
         notes.append("GMRES fit: one mesh size only, no DoF term")
     else:
         c0, c1, c2 = lstsq(G, gy)
-    gres = max(abs(y - (c0 + c1 * x[1] + c2 * x[2])) for x, y in zip(G, gy))
+    gfun = lambda n, d: 2.0 ** (c0 + c1 * math.log2(n) + c2 * math.log2(d))
+    gres = max(abs(2.0 ** y - gfun(2.0 ** x[1], 2.0 ** x[2])) / 2.0 ** y for x, y in zip(G, gy))
+    gfit = [f"    {r['label']} {r['series']} np{r['ranks']}: {num(r['gmres_per_newton']):.2f} measured, "
+            f"{gfun(int(r['ranks']), num(r['dofs'])):.2f} fitted" for r in runs]
+    wk = [r for r in runs if r["mode"] == "weak"]
+    if len(wk) >= 2:  # sensitivity: the weak series alone (about 9-11 k DoFs per rank), g = 2^d0 DoFs^d1
+        d0, d1 = lstsq([[1.0, math.log2(num(r["dofs"]))] for r in wk],
+                       [math.log2(num(r["gmres_per_newton"])) for r in wk])
+    else:
+        d0 = d1 = float("nan")
     newton = statistics.mean(num(r["newton_per_step"]) for r in runs)
 
-    # 4. time base: hypre on 1-2 ranks, not oversubscribed, steps after the first
+    # 4. time base: hypre on 1-2 ranks, not oversubscribed, steps after the first; only runs during which no
+    #    other job's lamina processes ran (summary.csv other_lamina, other_lamina_end), unless there are none
+    cand = [r for r in summary if r["status"] == "0" and not r["time_flag"] and int(r["ranks"]) <= 2 and
+            (r["label"] == "hypre" or (a.config != "default" and r["label"] == a.config))]
+    quiet = [r for r in cand if r.get("other_lamina") == "0" and r.get("other_lamina_end", "0") in ("0", "")]
+    if quiet:
+        cand = quiet
+    else:
+        notes.append("time base: no 1-2 rank run without other jobs' lamina processes running; all used")
     cnw, cit, tb = [], [], []
-    for r in summary:
-        if r["status"] != "0" or r["time_flag"] or int(r["ranks"]) > 2:
-            continue
-        if not (r["label"] == "hypre" or (a.config != "default" and r["label"] == a.config)):
-            continue
+    for r in cand:
         n = int(r["ranks"])
         case = case_of(r)
         parts = parts_of(a.partition_dir, case, n) if case and n > 1 else []
@@ -259,7 +273,9 @@ def main():
         rest = wall - asm - gm  # io, history terms, norms: per Newton
         cnw.append((asm + max(rest, 0.0)) / nw / own)
         cit.append(gm / it / own)
-        tb.append(f"{r['label']} {r['series']} np{n}: {wall:.2f} s/step, {nw:.0f} Newton, {it:.0f} GMRES, "
+        tb.append(f"{r['label']} {r['series']} np{n} (load {r.get('load1', '?')}, other jobs' lamina processes "
+                  f"{r.get('other_lamina', '?')}/{r.get('other_lamina_end', '?')} at start/end): "
+                  f"{wall:.2f} s/step, {nw:.0f} Newton, {it:.0f} GMRES, "
                   f"largest part {own:.0f} DoFs -> {1e6 * cnw[-1]:.2f} us/DoF per Newton, "
                   f"{1e6 * cit[-1]:.3f} us/DoF per GMRES iteration")
     if not cnw:
@@ -282,7 +298,8 @@ def main():
             halo = [p["halo_total"] for p in parts]
             hmax = max(parts, key=lambda p: p["halo_total"])
             nbr = max(p["neighbours"] for p in parts)
-            gpn = c0 + c1 * math.log2(n) + c2 * math.log2(dofs)
+            gpn = gfun(n, dofs)
+            gpn_weak = 2.0 ** (d0 + d1 * math.log2(dofs))
             vol_it = 8.0 * sum(W_FIELD[f] * hmax["halo_" + f] for f in FIELDS)  # bytes per GMRES it, max part
             t_it_comm = vol_it / a.beta + ROUNDS_PER_IT * nbr * a.alpha + ALLREDUCE_PER_IT * 2 * math.log2(n) * a.alpha
             t_nw_comm = 8.0 * W_NEWTON * hmax["halo_total"] / a.beta + ROUNDS_PER_NEWTON * nbr * a.alpha
@@ -296,13 +313,15 @@ def main():
                 "mem_rank0_mb": mems[0] / 2**20, "mem_max_other_mb": max(mems[1:]) / 2**20,
                 "mem_mean_mb": sum(mems) / n / 2**20, "mem_sum_gb": sum(mems) / 2**30,
                 "mem_max_owned_only_fit_mb": max(mem2, su_base + s_mesh * dofs) / 2**20,
-                "gmres_per_newton": gpn, "newton_per_step": newton,
+                "gmres_per_newton": gpn, "gmres_per_newton_weak_fit": gpn_weak, "newton_per_step": newton,
                 "matvec_halo_mb_total": 8.0 * total_halo / 2**20,
                 "comm_mb_per_gmres_it_max_rank": vol_it / 2**20,
                 "comm_gb_per_step_total": newton * (gpn * 8.0 * sum(W_FIELD[f] * sum(p["halo_" + f] for p in parts)
                                                                      for f in FIELDS)
                                                     + 8.0 * W_NEWTON * total_halo) / 2**30,
-                "t_compute_s": t_comp, "t_comm_s": t_comm, "t_step_s": t_comp + t_comm})
+                "t_compute_s": t_comp, "t_comm_s": t_comm, "t_step_s": t_comp + t_comm,
+                "t_step_weak_fit_s": newton * (c_nw * max(own) + t_nw_comm
+                                               + gpn_weak * (c_it * max(own) + t_it_comm))})
             prows.append({"case": name, "nparts": n, "dofs": int(dofs), "owned_max": max(own),
                           "owned_min": min(own), "halo_max": max(halo), "halo_total": total_halo,
                           "neighbours_max": int(nbr),
@@ -333,8 +352,10 @@ def main():
         f"  rank 0 extra: {g0:.1f} B per global DoF (rms residual {rms0 / 2**20:.1f} MB over {len(ex)} runs)",
         f"  rank 0 start-up (global mesh, the log's 'mesh start-up' line of {len(su)} runs): {su_base / 2**20:.1f} MB + "
         f"{s_mesh:.1f} B per global DoF; rank 0 = max(solve peak, start-up peak)",
-        f"GMRES per Newton = {c0:.3f} + {c1:.3f} log2(ranks) + {c2:.3f} log2(DoFs) over {len(G)} runs "
-        f"(max residual {gres:.2f}); Newton per step {newton:.2f}",
+        f"GMRES per Newton = {2 ** c0:.3f} ranks^{c1:.3f} DoFs^{c2:.3f} (least squares in log2) over {len(G)} runs "
+        f"(max relative residual {100 * gres:.0f} %); Newton per step {newton:.2f}"] + gfit + [
+        f"  sensitivity, the weak series alone: GMRES per Newton = {2 ** d0:.3f} DoFs^{d1:.3f} (columns "
+        f"gmres_per_newton_weak_fit, t_step_weak_fit_s)",
         "time base (hypre S/G, steps after the first):"] + ["  " + t for t in tb] + [
         f"  c_nw = {1e6 * c_nw:.3f} us per owned DoF per Newton iteration, c_it = {1e6 * c_it:.4f} us per owned "
         f"DoF per GMRES iteration (medians)",
@@ -343,7 +364,7 @@ def main():
         + ", ".join(f"{f} {W_FIELD[f]:g}" for f in FIELDS)
         + f"; {ROUNDS_PER_IT:g} neighbour rounds; {ALLREDUCE_PER_IT:g} allreduces (2 log2 P alpha each)",
         f"per Newton iteration: {W_NEWTON:g} full-halo exchanges, {ROUNDS_PER_NEWTON:g} neighbour rounds",
-        f"partitions: {a.partition_dir}/<case>/partition_<N>.csv (lamina partition), condensed in "
+        f"partitions: {os.path.relpath(a.partition_dir)}/r<R>a<A>/partition_<N>.csv.gz (lamina partition), condensed in "
         f"{os.path.basename(stem)}_partition.csv"] + notes
     with open(stem + "_inputs.txt", "w") as f:
         f.write("\n".join(inputs) + "\n")

@@ -14,7 +14,8 @@ wrote them, timings.csv (solver/timings.h) and run.json. Per run it takes:
             the set-up), flagged "oversubscribed" when the run had more ranks than cores (meta); per phase:
             timings.csv max over the ranks of total, assembly, prec_setup, gmres, io (else steps.csv sums)
   DoFs      run.json (dofs.total), else timings.csv, else the log line "DoFs: ..., total N"
-  load      the 1-minute load average and the number of other `lamina run` processes at the start (file load)
+  load      the 1-minute load average and the number of lamina processes of other jobs at the start and the end
+            of the run (file load)
 Writes
   RESULTS_DIR/summary.csv           one row per run of every label and series
   RESULTS_DIR/<label>/<series>.csv  per series, with speed-up / efficiency per phase relative to the smallest
@@ -92,8 +93,19 @@ def read_run(rdir, ranks, label="", series=""):
            "status": read_text(os.path.join(rdir, "status"), "?"),
            "wall_seconds": num(read_text(os.path.join(rdir, "wall_seconds")))}
     load = read_text(os.path.join(rdir, "load")).split()
-    if len(load) >= 4:
-        run["load1"], run["other_lamina"] = num(load[0]), int(num(load[3], 0))
+    if len(load) >= 4:  # "l1 l5 l15 [running/tasks] foreign=N waited=S foreign_end=M" (N, M: lamina processes
+        #                   of other jobs at the start and end); the first files: "l1 l5 l15 K", K a count of
+        #                   "lamina run" command lines that included 3 of the run's own wrappers
+        run["load1"] = num(load[0])
+        for tok in load[3:]:
+            if tok.startswith("foreign="):
+                run["other_lamina"] = int(num(tok[8:], 0))
+            elif tok.startswith("foreign_end="):
+                run["other_lamina_end"] = int(num(tok[12:], 0))
+            elif "/" in tok:
+                run["tasks_running"] = int(num(tok.split("/")[0], 0))
+        if "other_lamina" not in run and "=" not in load[3] and "/" not in load[3]:
+            run["other_lamina"] = max(int(num(load[3], 0)) - 3, 0)
     over = meta.get("oversubscribed")
     if over is None and run["cores"]:
         over = "1" if run["ranks"] > int(run["cores"]) else "0"
@@ -171,7 +183,7 @@ def summarise(mode, runs):
 SUMMARY = ["label", "mode", "series", "refinement", "n_axial", "ranks", "cores", "status", "dofs", "dofs_per_rank",
            "steps", "newton_per_step", "gmres_per_newton", "retries", "rank0_peak_mb", "others_max_peak_mb",
            "others_mean_peak_mb", "sum_peak_mb", "max_over_mean_others", "seconds_per_step", "time_flag",
-           "first_step_seconds", "wall_seconds", "load1", "other_lamina", "options"]
+           "first_step_seconds", "wall_seconds", "load1", "tasks_running", "other_lamina", "other_lamina_end", "options"]
 SERIES = (["ranks", "status", "oversubscribed", "source", "dofs", "dofs_per_rank", "steps", "newton_per_step",
            "gmres_per_newton", "seconds_per_step"] + [p + "_s" for p, _ in PHASES] + ["io_s", "assembly_imbalance"] +
           [p + "_speedup" for p, _ in PHASES] + [p + "_efficiency" for p, _ in PHASES])
@@ -240,7 +252,7 @@ def plot_overview(found, outdir, title, plt):
     colours = {lab: f"C{i}" for i, lab in enumerate(labels)}
     written = []
     for what in ("gmres", "memory"):
-        fig, axes = plt.subplots(1, len(kinds), figsize=(5.2 * len(kinds), 4.4), squeeze=False)
+        fig, axes = plt.subplots(1, len(kinds), figsize=(5.6 * len(kinds), 5.2), squeeze=False)
         for ax, kind in zip(axes[0], kinds):
             alln = set()
             for (lab, s), runs in sorted(found.items()):
@@ -280,7 +292,7 @@ def plot_overview(found, outdir, title, plt):
             ax.set_title(kind)
             if alln:
                 xaxis(ax, sorted(alln))
-            ax.legend(fontsize=7)
+            ax.legend(fontsize=6, framealpha=0.6)
         sup = {"gmres": "GMRES per Newton iteration", "memory": "per-rank peak memory (/usr/bin/time %M)"}[what]
         fig.suptitle((title + ": " if title else "") + sup + "\n(ranks > cores oversubscribed; counts and memory are exact)",
                      fontsize=10)
