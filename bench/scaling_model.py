@@ -7,8 +7,9 @@ usage: bench/scaling_model.py [--results DIR] [--partition-dir DIR (default RESU
 A model, not a measurement. Every input is printed with the table (and written to <CSV without .csv>_inputs.txt):
 
 1. Memory per rank, fitted to the measured runs of bench/scaling.sh (RESULTS/summary.csv and each run's
-   mem.<rank>, the peak resident set of every rank) of the configuration LABEL (default: "default", plus the
-   runs labelled "hypre" on 1-2 ranks, since auto = hypre beyond 2 ranks and the target sizes run on >= 64):
+   mem.<rank>, the peak resident set of every rank) of the configuration LABEL (default "default"). A label
+   starting with "default" contributes its runs on > 2 ranks (where auto = hypre), and the runs labelled
+   "hypre" (1-2 ranks) are added, since the target sizes run on >= 64 ranks:
       mem(rank p) = base + b_own * owned_p + b_halo * halo_p                 (p >= 1, least squares, >= 0)
       mem(rank 0) = max(mem(owned_0, halo_0) + g * DoFs_total, base_0 + s_mesh * DoFs_total)
    (rank 0 builds the global mesh at start-up: base_0 and s_mesh from the log line "mesh start-up ...: rank 0
@@ -150,7 +151,7 @@ def hypre_rows(summary, config):
         if r["status"] != "0":
             continue
         n = int(r["ranks"])
-        if (r["label"] == config and (config != "default" or n > 2)) or r["label"] == "hypre":
+        if (r["label"] == config and (not config.startswith("default") or n > 2)) or r["label"] == "hypre":
             out.append(r)
     return out
 
@@ -249,7 +250,7 @@ def main():
     # 4. time base: hypre on 1-2 ranks, not oversubscribed, steps after the first; only runs during which no
     #    other job's lamina processes ran (summary.csv other_lamina, other_lamina_end), unless there are none
     cand = [r for r in summary if r["status"] == "0" and not r["time_flag"] and int(r["ranks"]) <= 2 and
-            (r["label"] == "hypre" or (a.config != "default" and r["label"] == a.config))]
+            (r["label"] == "hypre" or (not a.config.startswith("default") and r["label"] == a.config))]
     quiet = [r for r in cand if r.get("other_lamina") == "0" and r.get("other_lamina_end", "0") in ("0", "")]
     if quiet:
         cand = quiet
@@ -343,7 +344,9 @@ def main():
                 w.writerow([f"{v:.6g}" if isinstance(v, float) else v for v in p.values()])
 
     inputs = [
-        f"configuration: {a.config} (S and G by hypre, i.e. auto beyond 2 ranks; runs labelled hypre included)",
+        f"configuration: {a.config} (" + ("auto: S and G by hypre beyond 2 ranks; its runs on > 2 ranks and the runs "
+                                          "labelled hypre (1-2 ranks)" if a.config.startswith("default") else
+                                          "its runs and those labelled hypre") + ")",
         f"memory fit over {len(X)} ranks >= 1 of {len(used)} runs ({'; '.join(used)}):",
         f"  mem = {base / 2**20:.1f} MB + {b_own:.0f} B per owned DoF + {b_halo:.0f} B per halo DoF "
         f"(rms residual {rms / 2**20:.1f} MB)",

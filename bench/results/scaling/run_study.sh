@@ -67,3 +67,10 @@ if [ "$phase" = T ]; then # the 1-2 rank runs again (times), with LAMINA_WAIT_QU
   LAMINA_LABEL=exact LAMINA_RANKS="1 2" $S strong -s mesh.refinement=2 "${exact[@]}"
   LAMINA_LABEL=ml LAMINA_RANKS="1 2" $S strong -s mesh.refinement=2 "${ml[@]}"
 fi
+if [ "$phase" = N ]; then # the default again after commit 5a1df0f (auto also for F^ and S_p: hypre beyond 2 ranks;
+  #                         hypre S with one level of aggressive coarsening), > 2 ranks only
+  LAMINA_LABEL=default-5a1df0f LAMINA_RANKS="4 8 16" $S strong -s mesh.refinement=2
+  LAMINA_LABEL=default-5a1df0f LAMINA_RANKS="8 16" $S strong -s mesh.refinement=3
+  LAMINA_LABEL=default-5a1df0f LAMINA_RANKS="8 16 32 64" $S weak
+  LAMINA_LABEL=default-5a1df0f LAMINA_RANKS="32 64" $S strong -s mesh.refinement=3
+fi
