@@ -142,8 +142,8 @@ static void gc_add_matrix(gc_passes *t, const char *name, la_mat a, double passe
  * forward and backward, the other smoothers once per sweep (Chebyshev: one product per degree). */
 static double gc_smoother_passes(const facsi_block_params *bp) {
   const facsi_sub_kind *k = facsi_sub_find("ml");
-  return (strcmp(facsi_sub_opt_str(k, &bp->opts, "smoother"), "symmetric_gauss_seidel") ? 1.0 : 2.0) *
-         facsi_sub_opt_int(k, &bp->opts, "sweeps");
+  return (strcmp(facsi_sub_opt_str(k, -1, &bp->opts, "smoother"), "symmetric_gauss_seidel") ? 1.0 : 2.0) *
+         facsi_sub_opt_int(k, -1, &bp->opts, "sweeps");
 }
 
 /* ML sub-solver on matrix a (cycles V-cycles): per V-cycle, on every level but the coarsest (direct, not
@@ -166,13 +166,13 @@ static void gc_add_sub(gc_passes *t, const char *name, la_mat a, facsi_sub *sub,
     return;
   }
   if (oc < 1) oc = 1; /* not reported by ML: count the fine level only */
-  int cycles = facsi_sub_opt_int(facsi_sub_find("ml"), &bp->opts, "cycles");
+  int cycles = facsi_sub_opt_int(facsi_sub_find("ml"), -1, &bp->opts, "cycles");
   double per_cycle = 2.0 * gc_smoother_passes(bp) + 1.0;
   double bytes_pass = 12.0 * (double)nnz * oc + 16.0 * (double)n;
   gc_pass *p = gc_add(t, name, nnz, n, cycles * per_cycle + (cycles - 1), "precond/facsi.c", context, fragment);
   p->bytes = cycles * per_cycle * bytes_pass + (cycles - 1) * gc_csr_bytes(a);
   snprintf(p->note, sizeof p->note, "ML %.8s: %d level(s), OC %.3f, %d x (%g pre + %g post + 1 residual) passes per level",
-           facsi_sub_opt_str(facsi_sub_find("ml"), &bp->opts, "type"), levels, oc, cycles, gc_smoother_passes(bp),
+           facsi_sub_opt_str(facsi_sub_find("ml"), -1, &bp->opts, "type"), levels, oc, cycles, gc_smoother_passes(bp),
            gc_smoother_passes(bp));
 }
 

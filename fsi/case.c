@@ -155,6 +155,7 @@ static int case_mem_check_parts(const config *c, const dof_part_info *pi) {
   e.node_bytes -= e.mesh_bytes;
   e.mesh_bytes = 1.5 * maxb * util_node_ranks();
   e.node_bytes += e.mesh_bytes;
+  fsi_mem_add_rank0(c, util_size(), &e);
   char source[CONFIG_PATH_MAX + 160];
   snprintf(source, sizeof source, "memory check: partitioned mesh '%s' (%d parts, %lld vertices, %lld tets)",
            c->mesh.file, pi->nparts, (long long)pi->mesh_nv, (long long)pi->mesh_ntet);

@@ -2,6 +2,7 @@
  * "Memory check"). */
 #include "memcheck.h"
 
+#include <math.h>
 #include <stdio.h>
 #include <string.h>
 
@@ -12,10 +13,28 @@ void fsi_mem_estimate_mesh(double nv, double ntet, double fluid_fraction, int ra
   double f = fluid_fraction < 0 ? 0 : fluid_fraction > 1 ? 1 : fluid_fraction;
   double n2 = 2.0 * nv + ntet; /* P2 nodes: vertices + edges, edges ~ nv + ntet */
   e->dofs = f * (6.0 * n2 + nv) + (1.0 - f) * 3.0 * n2;
+  e->solid_dofs = (1.0 - f) * 3.0 * n2;
   e->dof_bytes = bytes_per_dof * e->dofs;
   e->mesh_bytes = FSI_MEM_BYTES_PER_MESH_ENTITY * (nv + ntet);
   double share = ranks > 0 && node_ranks > 0 && node_ranks < ranks ? (double)node_ranks / ranks : 1.0;
-  e->node_bytes = e->dof_bytes * share + e->mesh_bytes;
+  int on_node = node_ranks > 0 && (ranks <= 0 || node_ranks < ranks) ? node_ranks : (ranks > 0 ? ranks : 1);
+  e->base_bytes = FSI_MEM_BYTES_PER_RANK * on_node;
+  e->rank0_bytes = 0;
+  e->node_bytes = e->dof_bytes * share + e->mesh_bytes + e->base_bytes;
+}
+
+/* Named exact factors on more ranks than auto would use them (see memcheck.h). */
+static int mem_gathers_on_rank0(const char *kind, int ranks) {
+  return ranks > FSI_MEM_AUTO_EXACT_RANKS && (!strcmp(kind, "cholesky") || !strcmp(kind, "cholesky_schur"));
+}
+
+void fsi_mem_add_rank0(const config *c, int ranks, fsi_mem_estimate *e) {
+  double ns = e->solid_dofs, ng = (e->dofs - e->solid_dofs) * 3.0 / 7.0; /* fluid: u 3 + d_f 3 + p ~1 per node */
+  double x = 0;
+  if (mem_gathers_on_rank0(c->facsi.structure.solver, ranks)) x += 116.0 * pow(ns, 1.35);
+  if (mem_gathers_on_rank0(c->facsi.geometry.solver, ranks)) x += 11.5 * pow(ng, 1.38);
+  e->rank0_bytes += x;
+  e->node_bytes += x;
 }
 
 /* Counts of mesh_tube.c: N = n_circ r cells around, m = N/4 (core square), rings = (n_radial_lumen +
@@ -58,10 +77,12 @@ int fsi_mem_check(const fsi_mem_estimate *e, double phys_bytes, const char *sour
   if (phys_bytes <= 0 || !(e->node_bytes > phys_bytes)) return UTIL_OK;
   return UTIL_ERROR(UTIL_ERR_INPUT,
                     "%s: the case needs about %.3g GiB (%.3g DoFs x %.1f KB per DoF on %d rank(s), %d per node, plus "
-                    "%.3g GiB of mesh arrays) but this machine has %.3g GiB of physical memory; allowed: %s, or "
-                    "mesh.memory_check = false to run anyway (docs/running.md \"Memory check\")",
+                    "%.3g GiB of mesh arrays, %.3g GiB of per-rank base and %.3g GiB of factors on rank 0) but this "
+                    "machine has %.3g GiB of physical memory; allowed: %s, or mesh.memory_check = false to run anyway "
+                    "(docs/running.md \"Memory check\")",
                     source, e->node_bytes / gib, e->dofs, e->dofs > 0 ? e->dof_bytes / e->dofs / 1024 : 0.0, util_size(),
-                    util_node_ranks(), e->mesh_bytes / gib, phys_bytes / gib, advice);
+                    util_node_ranks(), e->mesh_bytes / gib, e->base_bytes / gib, e->rank0_bytes / gib,
+                    phys_bytes / gib, advice);
 }
 
 int fsi_mem_check_tube(const config *c) {
@@ -70,6 +91,7 @@ int fsi_mem_check_tube(const config *c) {
   fsi_mem_tube_counts(c, &nv, &ntet, &ff);
   fsi_mem_estimate e;
   fsi_mem_estimate_mesh(nv, ntet, ff, util_size(), util_node_ranks(), fsi_mem_bytes_per_dof(c, util_size()), &e);
+  fsi_mem_add_rank0(c, util_size(), &e);
   char source[160], advice[320];
   snprintf(source, sizeof source, "memory check: [mesh] tube with refinement = %d (%.3g vertices, %.3g tets)",
            c->mesh.refinement, nv, ntet);
@@ -85,6 +107,7 @@ int fsi_mem_check_msh(void *config_user, int64_t nnode, int64_t nelem) {
   fsi_mem_estimate e; /* elements counted as tets; fluid fraction unknown from the header: 1/2 */
   fsi_mem_estimate_mesh((double)nnode, (double)nelem, 0.5, util_size(), util_node_ranks(),
                         fsi_mem_bytes_per_dof(c, util_size()), &e);
+  fsi_mem_add_rank0(c, util_size(), &e);
   char source[96], advice[320];
   snprintf(source, sizeof source, "memory check: %lld nodes, %lld elements", (long long)nnode, (long long)nelem);
   mem_advice(c, "a coarser mesh in [mesh] file", advice, sizeof advice);

@@ -18,12 +18,19 @@
 /* Bytes per vertex and per tetrahedron of the global mesh on rank 0 (coordinates, connectivity, tags,
  * the partitioner's graph). */
 #define FSI_MEM_BYTES_PER_MESH_ENTITY 64.0
+/* Bytes every rank needs whatever its share (MPI, Trilinos, hypre, HDF5 and the program): measured 55-63 MB
+ * peak per rank at refinement 1 on 64 ranks (175 DoFs per rank), 48 MB taken (docs/running.md "Memory
+ * check"). */
+#define FSI_MEM_BYTES_PER_RANK (48.0 * 1048576.0)
 
 typedef struct {
   double dofs;        /* estimated DoFs of the five fields */
+  double solid_dofs;  /* of which d_s (the rows of S); the fluid's d_f rows of G are dofs - solid - u - p */
   double dof_bytes;   /* bytes per DoF (fsi_mem_bytes_per_dof) x dofs, over all ranks */
   double mesh_bytes;  /* global mesh on rank 0 */
-  double node_bytes;  /* the most any node holds: dof_bytes x node_ranks / ranks + mesh_bytes */
+  double base_bytes;  /* FSI_MEM_BYTES_PER_RANK x the ranks of the fullest node */
+  double rank0_bytes; /* exact S/G factors that end on rank 0 beyond its share (fsi_mem_add_rank0), else 0 */
+  double node_bytes;  /* the most any node holds: dof_bytes x node_ranks / ranks + mesh + base + rank0 */
 } fsi_mem_estimate;
 
 /* Estimate for a mesh of nv vertices and ntet tetrahedra, a fraction fluid_fraction of them fluid, run
@@ -32,6 +39,11 @@ typedef struct {
  * vertices p, solid P2 nodes d_s (3). Counts are doubles: the estimate must not overflow for absurd keys. */
 void fsi_mem_estimate_mesh(double nv, double ntet, double fluid_fraction, int ranks, int node_ranks,
                            double bytes_per_dof, fsi_mem_estimate *e);
+/* Rank 0's excess when S or G is solved by a factor that ends on rank 0 on more than
+ * FSI_MEM_AUTO_EXACT_RANKS ranks (`cholesky`, or `cholesky_schur` named explicitly): the serial factor, by
+ * the fit of docs/facsi.md "auto" (116 n^1.35 bytes for S, 11.5 n^1.38 for G; test subsolver_np1 keeps it
+ * equal to precond's facsi_auto_rank0_bytes). Added to e->rank0_bytes and e->node_bytes. */
+void fsi_mem_add_rank0(const config *c, int ranks, fsi_mem_estimate *e);
 /* Bytes per DoF of c's S and G solvers on `ranks` ranks: FSI_MEM_BYTES_PER_DOF, times FSI_MEM_SCHUR_FACTOR
  * when [facsi] structure_solver or geometry_solver is cholesky_schur and ranks > 1 (on 1 rank it is the
  * plain factor). */

@@ -284,6 +284,7 @@ typedef struct run_ctx {
   int stopped;        /* a signal stopped the run after its checkpoint */
   char restart_path[CONFIG_PATH_MAX + 64];
   io_prov *prov;      /* run.json */
+  int solvers_recorded; /* facsi_solvers written into run.json (run_record_solvers) */
   /* robust stepping (docs/running.md "Robust solves") */
   solver_step_control ctl;
   fsi_state saved;    /* the state before the current (sub-)step, for a retry */
@@ -430,9 +431,29 @@ static int run_step_outputs(run_ctx *r, const solver_newton_result *nr, double w
   return UTIL_OK;
 }
 
+/* The sub-solver each FaCSI block uses (auto resolved) and why, into run.json's "facsi_solvers" once the
+ * preconditioner exists (docs/facsi.md "auto"); written with the next run.json update. */
+static int run_record_solvers(run_ctx *r) {
+  if (!r->prov || r->solvers_recorded || !r->s.fc) return UTIL_OK;
+  facsi_stats st;
+  facsi_get_stats(r->s.fc, &st);
+  for (int b = 0; b < FACSI_SUB_NBLOCKS; b++) {
+    char key[64];
+    if (!st.kind[b][0]) continue; /* F^, S_p: not built with the direct fluid solve */
+    snprintf(key, sizeof key, "facsi_solvers.%s", facsi_sub_block_name(b));
+    UTIL_CHECK(io_prov_set_string(r->prov, key, st.kind[b]));
+    if (!st.auto_why[b][0]) continue;
+    snprintf(key, sizeof key, "facsi_solvers.%s_auto", facsi_sub_block_name(b));
+    UTIL_CHECK(io_prov_set_string(r->prov, key, st.auto_why[b]));
+  }
+  r->solvers_recorded = 1;
+  return io_prov_write(r->prov);
+}
+
 /* After a step: checkpoint when due; on a signal (any rank) checkpoint and stop. */
 static int run_after_step(run_ctx *r, int *stop) {
   int due = 0, sig = 0;
+  UTIL_CHECK(run_record_solvers(r));
   UTIL_CHECK(run_checkpoint_due(r, &due));
   UTIL_CHECK(util_signal_agree(&sig));
   if ((due || sig) && r->ckpt_step != r->S.step) UTIL_CHECK(run_checkpoint(r));

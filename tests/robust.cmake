@@ -12,7 +12,7 @@ lamina_test(NAME robust_bdf2_variable EXE test_timeint_variable SOURCES robust/t
 if(TARGET lamina AND EXISTS /usr/bin/python3)
   set(LAMINA_ROBUST_CHECK /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/robust/check_robust.py $<TARGET_FILE:lamina>
       ${CMAKE_SOURCE_DIR}/data/tube.ini)
-  foreach(t "steady;2;900" "young;2;1200" "retry;1;600" "keys;1;600" "ale;2;300" "ranks;8;60")
+  foreach(t "steady;2;900" "young;2;1200" "retry;1;600" "keys;1;600" "ale;2;300" "ranks;8;120")
     list(GET t 0 mode)
     list(GET t 1 np)
     list(GET t 2 limit)

@@ -57,7 +57,9 @@ static void test_monotone(void) {
   fsi_mem_estimate_mesh(1000, 5000, 0.6, 1, 1, FSI_MEM_BYTES_PER_DOF, &b); /* fluid nodes carry 6 DoFs, solid 3 */
   EXPECT(b.dofs > a.dofs);
   fsi_mem_estimate_mesh(1000, 5000, 0.5, 4, 2, FSI_MEM_BYTES_PER_DOF, &b); /* two of four ranks on a node: half the DoF bytes */
-  EXPECT(b.node_bytes < a.node_bytes && b.node_bytes == a.dof_bytes / 2 + a.mesh_bytes);
+  EXPECT(b.node_bytes < a.node_bytes &&
+         b.node_bytes == a.dof_bytes / 2 + a.mesh_bytes + 2 * FSI_MEM_BYTES_PER_RANK); /* and 2 ranks' base */
+  EXPECT(a.base_bytes == FSI_MEM_BYTES_PER_RANK && a.rank0_bytes == 0);
   config c;
   config_defaults(&c);
   double prev = 0;
@@ -112,7 +114,10 @@ static void test_refusal(void) {
   c.mesh.memory_check = false;
   EXPECT(fsi_mem_check_tube(&c) == 0);
   c.mesh.memory_check = true;
-  EXPECT(fsi_mem_check_msh(&c, 5, 5) == 0); /* 70 DoFs x 8 KB fit in 1 MB */
+  EXPECT(fsi_mem_check_msh(&c, 5, 5) == UTIL_ERR_INPUT && has("per-rank base")); /* 48 MB base > 1 MB */
+  setenv("LAMINA_PHYS_MEMORY", "60000000", 1);
+  EXPECT(fsi_mem_check_msh(&c, 5, 5) == 0); /* 70 DoFs x 8 KB + the base fit in 60 MB */
+  setenv("LAMINA_PHYS_MEMORY", "1000000", 1);
   EXPECT(fsi_mem_check_msh(&c, 100000, 500000) == UTIL_ERR_INPUT && has("100000 nodes, 500000 elements") &&
          has("a coarser mesh in [mesh] file"));
   unsetenv("LAMINA_PHYS_MEMORY");

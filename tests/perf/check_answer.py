@@ -10,6 +10,10 @@
   chord RANKS   newton.chord_last on vs off (today's defaults otherwise): the probe u_r at every output step
                 agree within 1e-5 of the peak, the chord run assembled fewer Jacobians than it made Newton
                 corrections, and both stay at Newton <= 3 per step
+  distributed RANKS  the default on 2 ranks (auto: cholesky_schur for S and G, ML for the fluid) against the
+                default on RANKS > 2 ranks (auto: hypre for every block, docs/facsi.md "auto"): the probe u_r at
+                every output step within 1e-5 of the peak, Newton <= 3 per step, and run.json records the
+                chosen sub-solvers (issue "Scale-out": "same answer")
 usage: check_answer.py LAMINA DATAFILE MODE RANKS"""
 import csv
 import os
@@ -30,8 +34,8 @@ def expect(cond, msg):
         print("FAIL:", msg)
 
 
-def run(outdir, extra):
-    cmd = ["mpiexec", "--oversubscribe", "-n", str(ranks), lamina, "run", data, "-s", "output.directory=" + outdir,
+def run(outdir, extra, nranks=None):
+    cmd = ["mpiexec", "--oversubscribe", "-n", str(nranks or ranks), lamina, "run", data, "-s", "output.directory=" + outdir,
            "-s", "output.log_level=warn"] + extra
     p = subprocess.run(cmd, capture_output=True, text=True, timeout=1200)
     expect(p.returncode == 0, "%s: exit %d %s" % (" ".join(cmd), p.returncode, (p.stdout + p.stderr)[-1500:]))
@@ -116,5 +120,26 @@ elif mode == "chord":
         expect(ja == na, "chord off: %d Jacobians for %d corrections" % (ja, na))
         expect(jb < nb, "chord on: no chord step (%d Jacobians for %d corrections)" % (jb, nb))
         expect(max(int(r["newton_iterations"]) for r in sb) <= 3, "chord on: more than 3 Newton iterations in a step")
+elif mode == "distributed":
+    import json
+    a = run("dist_exact_np2", [], 2)
+    b = run("dist_hypre_np%d" % ranks, [])
+    if not fails:
+        pa, pb = probe(a), probe(b)
+        peak = max(abs(v) for v in pa.values())
+        expect(set(pa) == set(pb), "probe rows differ between the runs")
+        worst = max(abs(pa[k] - pb[k]) for k in pa if k in pb)
+        na, ga, _ = steps_stats(a)
+        nb, gb, _ = steps_stats(b)
+        ja, jb = (json.load(open(os.path.join(d, "run.json"))) for d in (a, b))
+        sa, sb = ja.get("facsi_solvers", {}), jb.get("facsi_solvers", {})
+        print("distributed: largest probe difference %.3e = %.2e of the peak %.6e; GMRES/Newton %.2f (2 ranks: %s) "
+              "against %.2f (%d ranks: %s)" % (worst, worst / peak, peak, ga, sa, gb, ranks, sb))
+        expect(worst <= 1e-5 * peak, "probe differs by %.3e > 1e-5 x peak %.3e" % (worst, peak))
+        expect(max(na + nb) <= 3, "more than 3 Newton iterations in a step")
+        expect(sa.get("structure") == "cholesky_schur" and sa.get("momentum") == "ml", "2 ranks chose %s" % sa)
+        expect(all(sb.get(k) == "hypre" for k in ("structure", "geometry", "momentum", "schur")),
+               "%d ranks chose %s" % (ranks, sb))
+        expect("ranks" in sb.get("structure_auto", ""), "no reason recorded: %s" % sb)
 print("check_answer %s: %s" % (mode, "passed" if not fails else "%d failures" % len(fails)))
 sys.exit(1 if fails else 0)

@@ -239,13 +239,20 @@ def ranks():
     shutil.rmtree(out, ignore_errors=True)
     # partition.imbalance = 2 (the loosest allowed): with the balanced node ownership and the default 1.01 every
     # rank owns rows of every field, and the test needs a rank that owns none of one
-    rc, log = run(8, out, ["-s", "mesh.n_axial=1", "-s", "time.end=1e-3", "-s", "partition.imbalance=2"], timeout=55)
-    ok_msg = re.search(r"ranks is too many for this mesh", log)
-    expect(rc == 0 or ok_msg, "8 ranks on the 120-tet tube: exit %d without the ranks message: %s" % (rc, log[-600:]))
-    if rc == 0:
-        expect(len(rows(os.path.join(out, "steps.csv"))) == 2, "not 2 steps")
-        expect("owns none of the" in log, "no rank without rows: the test does not exercise the empty-rank case")
-    print("ranks: exit %d" % rc)
+    # ML for the fluid blocks (the default picks hypre beyond 2 ranks, docs/facsi.md "auto"): its empty-rank
+    # fallback; then the default (hypre for every block), which takes ranks without rows as they are
+    for label, extra in (("ml", ["-s", "facsi.momentum_solver=ml", "-s", "facsi.schur_solver=ml"]), ("auto", [])):
+        shutil.rmtree(out, ignore_errors=True)
+        rc, log = run(8, out, ["-s", "mesh.n_axial=1", "-s", "time.end=1e-3", "-s", "partition.imbalance=2"] + extra,
+                      timeout=55)
+        ok_msg = re.search(r"ranks is too many for this mesh", log)
+        expect(rc == 0 or ok_msg, "%s: 8 ranks on the 120-tet tube: exit %d without the ranks message: %s" %
+               (label, rc, log[-600:]))
+        if rc == 0:
+            expect(len(rows(os.path.join(out, "steps.csv"))) == 2, "%s: not 2 steps" % label)
+            if label == "ml":
+                expect("owns none of the" in log, "no rank without rows: the test does not exercise the empty-rank case")
+        print("ranks (%s): exit %d" % (label, rc))
 
 
 def gmsh():

@@ -216,6 +216,23 @@ static void test_auto(void) {
   }
 }
 
+/* fsi/memcheck.c counts rank 0's serial factor with the fit of facsi_auto_rank0_bytes: the two agree. */
+static void test_memcheck_agrees(void) {
+  config c;
+  config_defaults(&c);
+  snprintf(c.facsi.structure.solver, sizeof c.facsi.structure.solver, "cholesky_schur");
+  fsi_mem_estimate e;
+  fsi_mem_estimate_mesh(2e5, 1e6, 0.0, 16, 16, FSI_MEM_BYTES_PER_DOF, &e); /* all solid: the rows of S */
+  fsi_mem_add_rank0(&c, 16, &e);
+  facsi_auto_input in = {.block = FACSI_SUB_STRUCTURE, .nranks = 16, .nglobal = (int64_t)e.solid_dofs};
+  double want = facsi_auto_rank0_bytes(&in);
+  EXPECT(fabs(e.rank0_bytes - want) <= 1e-6 * want, "memcheck %.6g against auto %.6g bytes", e.rank0_bytes, want);
+  fsi_mem_estimate d;
+  fsi_mem_estimate_mesh(2e5, 1e6, 0.0, 2, 2, FSI_MEM_BYTES_PER_DOF, &d);
+  fsi_mem_add_rank0(&c, 2, &d); /* on 2 ranks cholesky_schur is counted by FSI_MEM_SCHUR_FACTOR instead */
+  EXPECT(d.rank0_bytes == 0, "2 ranks: %.3g", d.rank0_bytes);
+}
+
 static void test_config_options(void) {
   config c;
   const char *sets[] = {"facsi.structure_solver=hypre", "facsi.structure.hypre.strong_threshold=0.7",
@@ -275,6 +292,7 @@ int main(int argc, char **argv) {
   test_momentum(sys.block[FACSI_BLK_F]);
   test_registry(sys.block[FACSI_BLK_G]);
   test_auto();
+  test_memcheck_agrees();
   test_config_options();
   free(lid), free(gid);
   solver_free(&SV);
