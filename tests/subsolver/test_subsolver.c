@@ -38,6 +38,14 @@ static double rel_err(la_vec a, la_vec b, la_vec t) {
   return nd / (nb > 0 ? nb : 1);
 }
 
+/* Four vectors on map m (right-hand side, reference, solution, scratch). */
+static void vecs4(la_map m, la_vec *a, la_vec *b, la_vec *c, la_vec *d) {
+  CHECK(la_vec_create(m, a));
+  CHECK(la_vec_create(m, b));
+  CHECK(la_vec_create(m, c));
+  CHECK(la_vec_create(m, d));
+}
+
 static int sub_apply_cb(void *ctx, la_vec x, la_vec y) { return facsi_sub_apply(ctx, x, y); }
 
 /* y = A^-1 b by kind on block `block`: exact kinds applied once, the others inside GMRES (1e-6). Returns
@@ -76,10 +84,7 @@ static int solve_with(const char *kind, int block, la_mat a, const double *coord
 static void test_spd_kinds(la_mat A, int block, const double *coords) {
   la_map m = la_mat_row_map(A);
   la_vec b, ref, y, t;
-  CHECK(la_vec_create(m, &b));
-  CHECK(la_vec_create(m, &ref));
-  CHECK(la_vec_create(m, &y));
-  CHECK(la_vec_create(m, &t));
+  vecs4(m, &b, &ref, &y, &t);
   fill(b, (uint64_t)block);
   (void)solve_with("cholesky", block, A, coords, b, ref);
   const char *kinds[] = {"exact", "cholesky_schur", "cholesky_local", "hypre", "ml"};
@@ -102,10 +107,7 @@ static void test_spd_kinds(la_mat A, int block, const double *coords) {
 static void test_momentum(la_mat F) {
   la_map m = la_mat_row_map(F);
   la_vec b, ref, y, t;
-  CHECK(la_vec_create(m, &b));
-  CHECK(la_vec_create(m, &ref));
-  CHECK(la_vec_create(m, &y));
-  CHECK(la_vec_create(m, &t));
+  vecs4(m, &b, &ref, &y, &t);
   fill(b, 5);
   (void)solve_with("exact", FACSI_SUB_MOMENTUM, F, NULL, b, ref);
   const char *kinds[] = {"hypre", "ml"};
