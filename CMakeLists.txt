@@ -8,7 +8,7 @@ foreach(_part MAJOR MINOR PATCH)
 endforeach()
 project(lamina VERSION ${_lamina_v_MAJOR}.${_lamina_v_MINOR}.${_lamina_v_PATCH} LANGUAGES C CXX)
 
-# One build for the whole project (DESIGN.md section 5). C11 everywhere; the only C++ is the
+# One build for the whole project (docs/architecture.md "Layers and module dependencies"). C11 everywhere; the only C++ is the
 # Trilinos shim in core/la. Dependencies come from Debian packages (scripts/install-deps.sh) or, on a
 # cluster, from the site's installations (docs/hpc.md "Building on a cluster").
 #

@@ -1,5 +1,5 @@
 /* fsi assembly: the monolithic residual and the fluid Jacobian blocks through the element kernels,
- * and the constant blocks S (wall + membrane + Robin) and G (extension) (fsi.h, DESIGN.md section 3). */
+ * and the constant blocks S (wall + membrane + Robin) and G (extension) (fsi.h, docs/architecture.md "Block system"). */
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>

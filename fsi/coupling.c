@@ -1,4 +1,4 @@
-/* fsi coupling blocks at the coupled interface nodes (DESIGN.md section 3):
+/* fsi coupling blocks at the coupled interface nodes (docs/architecture.md "Block system"):
  *   C1(lambda,u) = +1, C1t(u,lambda) = +1, C2(lambda,d_s) = -c_v, C1s_t(d_s,lambda) = -1,
  *   C3(d_f,d_s) = -1. All four fields of a coupled node are owned by one rank (dof.h), so every
  *   entry is local. */

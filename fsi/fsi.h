@@ -1,4 +1,4 @@
-/* fsi: the monolithic FSI problem (DESIGN.md sections 1-3, paper eqs. 24-28; docs/running.md).
+/* fsi: the monolithic FSI problem (paper eqs. 24-28; docs/formulation-fluid.md, docs/formulation-structure.md, docs/architecture.md, docs/running.md).
  *
  * Unknowns, in the monolithic order u | p | d_s | lambda | d_f (dof_mono over the five fields):
  *   u   P2 3-comp on fluid tets        p  P1 on fluid tets         d_s P2 3-comp on solid tets
@@ -10,7 +10,7 @@
  *   d_s [ .      .      S       C1s_t   .   ]   C1s_t = -1 (the wall <- lambda block)
  *   lam [ C1     .      C2      .       .   ]   C1 = +1, C2 = -a0/dt
  *   d_f [ .      .      C3      .       G   ]   C3 = -1 on coupled Gamma rows
- * Residual rows (DESIGN.md section 3):
+ * Residual rows (docs/architecture.md "Block system"):
  *   R_u = fluid(u, p, d_f) + C1t lambda + inlet/outlet Neumann loads      (ring rows: R = u)
  *   R_p = -(q, div u) on the current configuration
  *   R_s = rho M (c_a d + a_hist) + K d + membrane + Robin - lambda          (clamped rows: R = d_s)

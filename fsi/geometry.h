@@ -1,5 +1,5 @@
-/* geometry: element kernels of the fluid-mesh displacement extension d_f (DESIGN.md section 1
- * "Geometry"; docs/formulation-structure.md "Geometry extension").
+/* geometry: element kernels of the fluid-mesh displacement extension d_f (docs/formulation-structure.md
+ * "Geometry extension of the fluid mesh").
  *
  * Both operators act on the REFERENCE fluid tet (table from fe_tet_p2_eval on the reference vertices);
  * they are linear, so the Jacobian is the element matrix and the residual is K d_f. DoF 3a+c as in wall.h.

@@ -1,4 +1,4 @@
-/* timeint: BDF coefficients and the wall's first-order BDF form (DESIGN.md section 2,
+/* timeint: BDF coefficients and the wall's first-order BDF form (docs/formulation-structure.md "Time discretisation",
  * docs/formulation-structure.md "Time discretisation").
  *
  * BDFk derivative of a nodal quantity y at level n+1:
@@ -9,8 +9,8 @@
  *         c_v = a0/Δt,              v_hist = (a1 dⁿ + a2 dⁿ⁻¹)/Δt,
  *     aⁿ⁺¹ = (a0 vⁿ⁺¹ + a1 vⁿ + a2 vⁿ⁻¹)/Δt = c_a dⁿ⁺¹ + a_hist,
  *         c_a = a0²/Δt²,            a_hist = (a0 v_hist + a1 vⁿ + a2 vⁿ⁻¹)/Δt.
- * For BDF2 c_a = 9/(4Δt²): the factor of the wall mass in DESIGN.md's S = (9/(4Δt²))ρM + K, and
- * c_v = 3/(2Δt): the factor of DESIGN.md's C2 block. After a converged step the new velocity is
+ * For BDF2 c_a = 9/(4Δt²): the factor of the wall mass in S = (9/(4Δt²))ρM + K (docs/architecture.md "Block system"), and
+ * c_v = 3/(2Δt): the factor of the C2 block. After a converged step the new velocity is
  * vⁿ⁺¹ = c_v dⁿ⁺¹ + v_hist (timeint_velocity) and the history shifts (timeint_shift).
  * All array helpers act on plain nodal arrays of length n (any layout, entry by entry). */
 #ifndef LAMINA_TIMEINT_H

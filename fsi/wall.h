@@ -37,7 +37,7 @@ __attribute__((warn_unused_result)) int wall_quadrature(fe_quad *q);
 void wall_stiffness(const fe_tet_p2_table *t, const wall_material *m, double K[WALL_NDOF][WALL_NDOF]);
 /* Consistent mass M = ρ ∫ φa φb I (overwritten). */
 void wall_mass(const fe_tet_p2_table *t, double rho, double M[WALL_NDOF][WALL_NDOF]);
-/* A = c_a M + K (the element block of S in DESIGN.md section 3), overwritten. */
+/* A = c_a M + K (the element block of S, docs/architecture.md "Block system"), overwritten. */
 void wall_jacobian(const fe_tet_p2_table *t, const wall_material *m, double c_a,
                    double A[WALL_NDOF][WALL_NDOF]);
 /* R = ρ ∫ (c_a d + a_hist)·ζ + a^s(d, ζ) (overwritten); a_hist may be NULL (zero). Matrix-free:

@@ -3,7 +3,7 @@
  *
  * The solver layer is the only one that knows both fsi and precond: it fills FaCSI's block-system view
  * from an fsi_problem (linsys.c), owns the monolithic Jacobian J, the direct solver and FaCSI, runs
- * Newton (newton.c: X <- X + dX, J dX = -R, DESIGN.md section 2 / docs/running.md) and the BDF time
+ * Newton (newton.c: X <- X + dX, J dX = -R, docs/formulation-structure.md "Time discretisation" / docs/running.md) and the BDF time
  * loop with its outputs (run.c), checkpoints and restarts (restart.c, docs/checkpoint-format.md). */
 #ifndef LAMINA_SOLVER_H
 #define LAMINA_SOLVER_H

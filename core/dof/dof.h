@@ -1,5 +1,5 @@
 /* dof: the distributed mesh, P1/P2 node numbering, node ownership, field maps and the monolithic
- * map (DESIGN.md section 4; user documentation in docs/parallel.md).
+ * map (docs/parallel.md).
  *
  * P2 nodes. Global P2 node ids are the mesh vertices 0..nv-1, then the edges nv..nv+ne-1, edges
  * numbered in increasing (min vertex, max vertex) order (deterministic, partition independent).

@@ -1,7 +1,7 @@
 /* mesh: the global tetrahedral mesh with element region tags and boundary-face tags, and the two
  * name tables that give those tags a meaning (docs/mesh.md, docs/registry.md).
  *
- * One mesh carries fluid and solid (DESIGN.md section 4). The mesh stores straight (affine) 4-node
+ * One mesh carries fluid and solid (docs/mesh.md). The mesh stores straight (affine) 4-node
  * tetrahedra; P2 nodes are edge midpoints created by the dof module. Every tet is positively
  * oriented: det[x1-x0, x2-x0, x3-x0] > 0.
  *

@@ -2,7 +2,7 @@
  *
  * Every function works on the global mesh (rank 0 in practice; nothing here is collective) and
  * writes one part id in [0, nparts) per tet. The METIS partition balances TWO constraints at
- * once, fluid work and solid work (DESIGN.md section 4): tet vertex weights are (1,0) for fluid
+ * once, fluid work and solid work (docs/parallel.md "Partitioning"): tet vertex weights are (1,0) for fluid
  * tets and (0,1) for solid tets, so every block of the block preconditioner is balanced.
  */
 #ifndef LAMINA_PARTITION_H
