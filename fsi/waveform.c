@@ -3,6 +3,7 @@
 #include "waveform.h"
 
 #include <errno.h>
+#include <float.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -31,14 +32,34 @@ static int waveform_push(fsi_waveform *w, int *cap, double t, double p) {
   return UTIL_OK;
 }
 
+/* Largest |pressure| of a waveform row (dyne/cm^2): 1e9 = 7.5e5 mmHg, far above any physiological or test
+ * load, far below where a load would overflow the assembly (docs/waveforms.md "CSV files"). */
+#define WAVEFORM_MAX_ABS_PRESSURE 1e9
+
+/* A value of a row: finite and |v| <= limit, else an input error at file:line:column (column = the
+ * 1-based character position where the field starts). */
+static int waveform_value(const char *path, int lineno, const char *line, const char *field, const char *what,
+                          double v, double limit) {
+  int col = (int)(field - line) + 1;
+  while (*field == ' ' || *field == '\t') field++, col++;
+  if (!isfinite(v) || fabs(v) > limit)
+    return UTIL_ERROR(UTIL_ERR_INPUT, "%s:%d:%d: %s = %g; allowed: a finite number%s", path, lineno, col, what, v,
+                      limit < DBL_MAX ? " with |pressure| <= 1e9 dyne/cm^2" : "");
+  return UTIL_OK;
+}
+
 /* One line of the table: a header on line 1 and blank or '#' lines are skipped; else "time,pressure"
- * with a time above the previous one. */
+ * with a time above the previous one, both finite and in range. A first line whose two fields read as
+ * numbers (even nan) is a row, so a bad first value is reported where it is. */
 static int waveform_line(fsi_waveform *w, int *cap, const char *path, int lineno, const char *line) {
   double t, p;
   if (lineno == 1 && sscanf(line, "%lf,%lf", &t, &p) != 2) return UTIL_OK; /* header */
   if (line[0] == '\n' || line[0] == '\r' || line[0] == '#') return UTIL_OK;
   if (sscanf(line, "%lf , %lf", &t, &p) != 2)
     return UTIL_ERROR(UTIL_ERR_INPUT, "%s:%d: expected 'time,pressure', got '%.60s'", path, lineno, line);
+  const char *comma = strchr(line, ',');
+  UTIL_CHECK(waveform_value(path, lineno, line, line, "time", t, DBL_MAX));
+  UTIL_CHECK(waveform_value(path, lineno, line, comma ? comma + 1 : line, "pressure", p, WAVEFORM_MAX_ABS_PRESSURE));
   if (w->n > 0 && !(t > w->t[w->n - 1]))
     return UTIL_ERROR(UTIL_ERR_INPUT, "%s:%d: time %g does not increase (previous %g)", path, lineno, t,
                       w->t[w->n - 1]);

@@ -128,6 +128,15 @@ CASES = [
     # --- boundaries and waveforms ---
     C("unknown_boundary", 1, TINY + "[boundary nosuch]\npressure = 0\n",
       regex=r"\[boundary nosuch\].*the mesh has no boundary group 'nosuch'"),
+    # non-finite and out-of-range values of a CSV waveform: refused at file:line:column (exit 2)
+    C("csv_nan", 1, TINY + "[inlet]\ntype = csv\nfile = w.csv\n", files={"w.csv": WAVEFORM + "0.003,nan\n"},
+      regex=r"w\.csv:5:7: pressure = nan; allowed: a finite number with \|pressure\| <= 1e9"),
+    C("csv_inf_2ranks", 2, TINY + "[inlet]\ntype = csv\nfile = w.csv\n", files={"w.csv": WAVEFORM + "0.003, inf\n"},
+      regex=r"w\.csv:5:8: pressure = inf"),
+    C("csv_1e308", 1, TINY + "[inlet]\ntype = csv\nfile = w.csv\n", files={"w.csv": WAVEFORM + "0.003,1e308\n"},
+      regex=r"w\.csv:5:7: pressure = 1e\+308; allowed"),
+    C("csv_first_time_nan", 1, TINY + "[inlet]\ntype = csv\nfile = w.csv\n", files={"w.csv": "nan,0\n0.001,1\n0.002,0\n"},
+      regex=r"w\.csv:1:1: time = nan; allowed: a finite number"),
     C("csv_missing", 1, TINY + "[inlet]\ntype = csv\nfile = nosuch.csv\n",
       regex=r"\[inlet\] file = .*nosuch\.csv: cannot open the waveform file '.*nosuch\.csv': No such file or "
             r"directory"),
