@@ -23,6 +23,11 @@ int fsi_case_build_mesh(const config *c, mesh *m) {
     return UTIL_ERROR(UTIL_ERR_INPUT, "[mesh] type = partitioned: '%s' holds one part per rank and no global mesh "
                       "(build the global mesh from the case that was partitioned)", c->mesh.file);
   if (c->mesh.type == CONFIG_MESH_GMSH) {
+    if (c->mesh.refinement != 1) /* never silently ignored (docs/mesh.md "Gmsh reader") */
+      return UTIL_ERROR(UTIL_ERR_INPUT, "[mesh] refinement = %d: refinement applies to the generated tube, not to the "
+                        "Gmsh mesh '%s'; allowed: 1 (the default); re-mesh finer with Gmsh (e.g. gmsh -3 -format msh41 "
+                        "-clscale 0.5 CASE.geo, or Mesh.CharacteristicLengthMax in the .geo)", c->mesh.refinement,
+                        c->mesh.file);
     UTIL_CHECK(mesh_read_msh_checked(c->mesh.file, fsi_mem_check_msh, (void *)c, m)); /* memcheck.h */
     return UTIL_OK;
   }
