@@ -666,10 +666,18 @@ static int mesh_check_conformity(const mesh *m, const mesh_ftab *ft, const char 
       if (run > 2)
         return UTIL_ERROR(UTIL_ERR_MESH, "face (%lld %lld %lld) of tet %lld is shared by %lld tets", (long long)a,
                           (long long)ft->e[i].b, (long long)ft->e[i].c, (long long)t0, (long long)run);
-      if (run == 1 && !mark[i])
-        return UTIL_ERROR(UTIL_ERR_MESH,
-                          "tet %lld: boundary face (%lld %lld %lld) has no tag (hole or non-conforming mesh?)",
-                          (long long)t0, (long long)a, (long long)ft->e[i].b, (long long)ft->e[i].c);
+      if (run == 1 && !mark[i]) { /* an input error: the file lacks a face group (docs/mesh.md "Gmsh reader") */
+        int64_t fv[3] = {a, ft->e[i].b, ft->e[i].c};
+        double x[3] = {0, 0, 0};
+        for (int k = 0; k < 3; k++)
+          for (int d = 0; d < 3; d++) x[d] += m->xyz[3 * fv[k] + d] / 3.0;
+        return UTIL_ERROR(UTIL_ERR_INPUT,
+                          "tet %lld: the boundary triangle at (%.6g, %.6g, %.6g) cm (vertices %lld %lld %lld, 0-based) "
+                          "belongs to no face group; likely cause: a surface without a physical group in the .geo "
+                          "(Gmsh writes only the triangles of surfaces in a Physical Surface), else a hole or a "
+                          "non-conforming mesh; allowed: every boundary triangle in one physical surface",
+                          (long long)t0, x[0], x[1], x[2], (long long)fv[0], (long long)fv[1], (long long)fv[2]);
+      }
       if (run == 2) {
         int64_t tf, ts;
         int is_iface;

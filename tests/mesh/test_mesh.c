@@ -215,14 +215,17 @@ static void test_tube_layers(void) {
 }
 
 /* mesh_check must reject corrupted meshes, naming the element. */
-static void expect_check_fails(mesh *m, const char *want1, const char *want2) {
+static void expect_check_fails_code(mesh *m, int code, const char *want1, const char *want2) {
   int st = mesh_check(m);
-  EXPECT_TRUE(st == UTIL_ERR_MESH);
+  EXPECT_TRUE(st == code);
   if (!strstr(util_error_message(), want1) || !strstr(util_error_message(), want2)) {
     fprintf(stderr, "FAIL: message lacks '%s'/'%s': %s\n", want1, want2, util_error_message());
     fails++;
   }
   util_error_clear();
+}
+static void expect_check_fails(mesh *m, const char *want1, const char *want2) {
+  expect_check_fails_code(m, UTIL_ERR_MESH, want1, want2);
 }
 
 static void test_check_catches(void) {
@@ -242,7 +245,8 @@ static void test_check_catches(void) {
   EXPECT_OK(mesh_orient_faces(&m, NULL));
   EXPECT_OK(mesh_check(&m));
   m.nface--;
-  expect_check_fails(&m, "has no tag", "boundary face");
+  /* an untagged boundary triangle is an input error (exit 2) naming where it is and the likely cause */
+  expect_check_fails_code(&m, UTIL_ERR_INPUT, "belongs to no face group", "physical group");
   m.nface++;
   tmp = m.tet[4 * 5];
   m.tet[4 * 5] = m.nv;
