@@ -16,6 +16,7 @@
 
 #include <errno.h>
 #include <math.h>
+#include <ctype.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -235,6 +236,19 @@ static int msh_physical_names(msh_ctx *c) {
       return UTIL_ERROR(UTIL_ERR_INPUT, "%s:%ld: physical name '%.*s...' longer than %zu characters", r->path,
                         r->tok_line, 40, r->tok, sizeof p->name - 1);
     snprintf(p->name, sizeof p->name, "%.*s", (int)r->ntok, r->tok);
+    /* a name the data file can refer to: [region NAME] / [boundary NAME] take letters, digits, _ - . +
+     * (docs/registry.md); refused here, where the user can still rename it, not later in the data file */
+    for (const char *q = p->name; *q; q++)
+      if (!isalnum((unsigned char)*q) && !strchr("_-.+", *q)) {
+        char fix[MESH_NAME_MAX];
+        snprintf(fix, sizeof fix, "%s", p->name);
+        for (char *f = fix; *f; f++)
+          if (!isalnum((unsigned char)*f) && !strchr("_-.+", *f)) *f = '_';
+        return UTIL_ERROR(UTIL_ERR_INPUT, "%s:%ld: physical group \"%s\" (dimension %d, tag %d): character '%c' "
+                          "cannot be used in [region NAME] / [boundary NAME]; rename the physical group in the .geo, "
+                          "e.g. to \"%s\" (allowed: letters, digits, '_', '-', '.', '+')", r->path, r->tok_line,
+                          p->name, p->dim, p->tag, *q, fix);
+      }
   }
   return msh_expect(r, "$EndPhysicalNames");
 }

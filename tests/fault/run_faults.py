@@ -120,6 +120,9 @@ CASES = [
     C("gmsh_refinement_2ranks", 2, gmsh_ini("small.msh"), files={"small.msh": open(SMALL_MSH).read()},
       args=["-s", "mesh.refinement=7"],
       regex=r"\[mesh\] refinement = 7: refinement applies to the generated tube, not to the Gmsh mesh .*small\.msh"),
+    C("gmsh_name_with_space", 1, gmsh_ini("m.msh"), files={"m.msh": msh_variant('"wall"', '"arterial wall"')},
+      regex=r'm\.msh:\d+: physical group "arterial wall" \(dimension 3, tag \d+\): character \' \' cannot be used in '
+            r'\[region NAME\] / \[boundary NAME\]; rename the physical group in the \.geo, e.g\. to "arterial_wall"'),
     C("gmsh_directory", 1, gmsh_ini("."), regex=r"the mesh file '.*' is a directory; allowed: a regular file"),
     C("gmsh_dev_zero", 1, gmsh_ini("/dev/zero"), regex=r"the mesh file '/dev/zero' is a character device"),
     C("gmsh_fifo", 1, gmsh_ini("fifo.msh"), files={"fifo.msh": "FIFO"},
