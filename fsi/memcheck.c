@@ -6,6 +6,7 @@
 #include <stdio.h>
 #include <string.h>
 
+#include "la/la_chol.h"
 #include "util/util.h"
 
 void fsi_mem_estimate_mesh(double nv, double ntet, double fluid_fraction, int ranks, int node_ranks,
@@ -31,8 +32,8 @@ static int mem_gathers_on_rank0(const char *kind, int ranks) {
 void fsi_mem_add_rank0(const config *c, int ranks, fsi_mem_estimate *e) {
   double ns = e->solid_dofs, ng = (e->dofs - e->solid_dofs) * 3.0 / 7.0; /* fluid: u 3 + d_f 3 + p ~1 per node */
   double x = 0;
-  if (mem_gathers_on_rank0(c->facsi.structure.solver, ranks)) x += 116.0 * pow(ns, 1.35);
-  if (mem_gathers_on_rank0(c->facsi.geometry.solver, ranks)) x += 11.5 * pow(ng, 1.38);
+  if (mem_gathers_on_rank0(c->facsi.structure.solver, ranks)) x += la_chol_estimate_bytes((int64_t)ns, 1);
+  if (mem_gathers_on_rank0(c->facsi.geometry.solver, ranks)) x += la_chol_estimate_bytes((int64_t)ng, 3);
   e->rank0_bytes += x;
   e->node_bytes += x;
 }

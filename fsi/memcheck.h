@@ -41,8 +41,7 @@ void fsi_mem_estimate_mesh(double nv, double ntet, double fluid_fraction, int ra
                            double bytes_per_dof, fsi_mem_estimate *e);
 /* Rank 0's excess when S or G is solved by a factor that ends on rank 0 on more than
  * FSI_MEM_AUTO_EXACT_RANKS ranks (`cholesky`, or `cholesky_schur` named explicitly): the serial factor, by
- * the fit of docs/facsi.md "auto" (116 n^1.35 bytes for S, 11.5 n^1.38 for G; test subsolver_np1 keeps it
- * equal to precond's facsi_auto_rank0_bytes). Added to e->rank0_bytes and e->node_bytes. */
+ * core/la's la_chol_estimate_bytes, the estimate FaCSI's `auto` uses (docs/facsi.md "auto"). Added to e->rank0_bytes and e->node_bytes. */
 void fsi_mem_add_rank0(const config *c, int ranks, fsi_mem_estimate *e);
 /* Bytes per DoF of c's S and G solvers on `ranks` ranks: FSI_MEM_BYTES_PER_DOF, times FSI_MEM_SCHUR_FACTOR
  * when [facsi] structure_solver or geometry_solver is cholesky_schur and ranks > 1 (on 1 rank it is the

@@ -74,7 +74,7 @@ void facsi_params_default(facsi_params *p) {
   p->reuse_factor = 1.5;
 }
 
-/* The sub-solver of block `block` (FACSI_SUB_*) on matrix a: auto resolved for S and G (the choice and
+/* The sub-solver of block `block` (FACSI_SUB_*) on matrix a: auto resolved (the choice and
  * its reason go into the stats), created through the registry (subsolver.h). */
 static int block_prec(facsi *fc, la_mat a, int block, const facsi_block_params *b, facsi_sub **out) {
   const char *kind = b->kind;

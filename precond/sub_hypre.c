@@ -53,6 +53,7 @@ static const facsi_sub_option OPTIONS[] = {
 extern const facsi_sub_kind facsi_sub_kind_hypre;
 #define OPT_INT(o, n) facsi_sub_opt_int(&facsi_sub_kind_hypre, b->block, o, n)
 #define OPT_STR(o, n) facsi_sub_opt_str(&facsi_sub_kind_hypre, b->block, o, n)
+#define OPT_CHOICE(o, n) facsi_sub_opt_choice(&facsi_sub_kind_hypre, b->block, o, n)
 
 typedef struct hyp {
   la_mat a;                    /* the block (for A_ID x_D) */
@@ -82,12 +83,6 @@ static int hcheck(HYPRE_Int rc, const char *what) {
   return UTIL_OK;
 }
 #define HCHECK(call) UTIL_CHECK(hcheck((call), #call))
-
-static int choice(const char *const *names, const char *v) {
-  for (int i = 0; names[i]; i++)
-    if (!strcmp(names[i], v)) return i;
-  return 0;
-}
 
 /* Row i is an identity row: its only non-zero is the diagonal, equal to 1 (la_chol.h). */
 static int identity_row(const int *rp, const int64_t *cg, const double *v, int i, int64_t gi) {
@@ -209,10 +204,10 @@ static int configure(hyp *h, const facsi_sub_block *b, const facsi_sub_opts *o, 
   HCHECK(HYPRE_BoomerAMGSetTol(s, 0.0));
   HCHECK(HYPRE_BoomerAMGSetPrintLevel(s, OPT_INT(o, "print_level")));
   HCHECK(HYPRE_BoomerAMGSetStrongThreshold(s, facsi_sub_opt_double(&facsi_sub_kind_hypre, b->block, o, "strong_threshold")));
-  HCHECK(HYPRE_BoomerAMGSetCoarsenType(s, COARSEN_ID[choice(COARSEN, OPT_STR(o, "coarsen"))]));
-  HCHECK(HYPRE_BoomerAMGSetInterpType(s, INTERP_ID[choice(INTERP, OPT_STR(o, "interp"))]));
+  HCHECK(HYPRE_BoomerAMGSetCoarsenType(s, COARSEN_ID[OPT_CHOICE(o, "coarsen")]));
+  HCHECK(HYPRE_BoomerAMGSetInterpType(s, INTERP_ID[OPT_CHOICE(o, "interp")]));
   HCHECK(HYPRE_BoomerAMGSetPMaxElmts(s, OPT_INT(o, "pmax")));
-  HCHECK(HYPRE_BoomerAMGSetRelaxType(s, RELAX_ID[choice(RELAX, OPT_STR(o, "relax"))]));
+  HCHECK(HYPRE_BoomerAMGSetRelaxType(s, RELAX_ID[OPT_CHOICE(o, "relax")]));
   HCHECK(HYPRE_BoomerAMGSetNumSweeps(s, OPT_INT(o, "sweeps")));
   HCHECK(HYPRE_BoomerAMGSetAggNumLevels(s, OPT_INT(o, "agg_levels")));
   HCHECK(HYPRE_BoomerAMGSetMaxLevels(s, OPT_INT(o, "max_levels")));

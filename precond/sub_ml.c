@@ -29,12 +29,6 @@ static const facsi_sub_option OPTIONS[] = {
     {"coarse_max_size", FACSI_SUB_OPT_INT, "128", 1, 100000, NULL, "largest coarse level (factorised by KLU)", {0}},
 };
 
-static int choice_index(const char *const *names, const char *v) {
-  for (int i = 0; names[i]; i++)
-    if (!strcmp(names[i], v)) return i;
-  return 0;
-}
-
 extern const facsi_sub_kind facsi_sub_kind_ml;
 static const char *opt(const facsi_sub_block *b, const facsi_sub_opts *o, const char *name) {
   return facsi_sub_opt_str(&facsi_sub_kind_ml, b->block, o, name);
@@ -44,9 +38,9 @@ static int ml_create(const facsi_sub_block *b, const facsi_sub_opts *o, void **s
   la_ml_params p;
   la_ml_params_default(&p);
   snprintf(p.type, sizeof p.type, "%s", strcmp(opt(b, o, "type"), "nssa") ? "SA" : "NSSA");
-  snprintf(p.smoother, sizeof p.smoother, "%s", ML_SMOOTHERS[choice_index(SMOOTHERS, opt(b, o, "smoother"))]);
+  snprintf(p.smoother, sizeof p.smoother, "%s", ML_SMOOTHERS[facsi_sub_opt_choice(&facsi_sub_kind_ml, b->block, o, "smoother")]);
   snprintf(p.aggregation, sizeof p.aggregation, "%s",
-           ML_AGGREGATIONS[choice_index(AGGREGATIONS, opt(b, o, "aggregation"))]);
+           ML_AGGREGATIONS[facsi_sub_opt_choice(&facsi_sub_kind_ml, b->block, o, "aggregation")]);
   p.cycles = atoi(opt(b, o, "cycles"));
   p.sweeps = atoi(opt(b, o, "sweeps"));
   p.max_levels = atoi(opt(b, o, "max_levels"));

@@ -8,6 +8,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "la/la_chol.h"
 #include "util/util.h"
 
 /* The built-in kinds: one file precond/sub_KIND.c each, one line here. */
@@ -171,6 +172,13 @@ const char *facsi_sub_opt_str(const facsi_sub_kind *k, int block, const facsi_su
   if (!op) return "";
   return block >= 0 && block < FACSI_SUB_NBLOCKS && op->block_def[block] ? op->block_def[block] : op->def;
 }
+int facsi_sub_opt_choice(const facsi_sub_kind *k, int block, const facsi_sub_opts *o, const char *name) {
+  const facsi_sub_option *op = find_option(k, name);
+  const char *v = facsi_sub_opt_str(k, block, o, name);
+  for (int i = 0; op && op->choices && op->choices[i]; i++)
+    if (!strcmp(op->choices[i], v)) return i;
+  return 0;
+}
 double facsi_sub_opt_double(const facsi_sub_kind *k, int block, const facsi_sub_opts *o, const char *name) {
   return strtod(facsi_sub_opt_str(k, block, o, name), NULL);
 }
@@ -206,14 +214,11 @@ void facsi_sub_print_registry(FILE *f) {
 }
 
 /* ---- auto ----------------------------------------------------------------------------------------- */
-/* Bytes of the serial CHOLMOD factor of S (3 components) or G (one scalar factor), fitted to the factors
- * of data/tube.ini at refinements 1-3 on 1 rank (docs/facsi.md "auto": S 5.5, 69.4, 324 MB at n = 3,024,
- * 19,680, 61,488 rows; G 0.6, 13.4, 68 MB at 3,591, 25,707, 83,631 rows): S 116 n^1.35, G 11.5 n^1.38
- * bytes. With cholesky_schur the interface factor on rank 0 approaches the serial factor as the rank count
- * grows (the interface is 51 % of S on 16 ranks), so the serial factor is the bound used. */
+/* Bytes of the serial factor that ends on rank 0 with cholesky_schur: the interface approaches the whole
+ * block as the ranks grow (51 % of S on 16 ranks), so the serial factor (la_chol_estimate_bytes) is the
+ * bound used; G is factorised as one scalar matrix applied to its 3 components. */
 double facsi_auto_rank0_bytes(const facsi_auto_input *in) {
-  double n = (double)in->nglobal;
-  return in->block == FACSI_SUB_GEOMETRY ? 11.5 * pow(n, 1.38) : 116.0 * pow(n, 1.35);
+  return la_chol_estimate_bytes(in->nglobal, in->block == FACSI_SUB_GEOMETRY ? 3 : 1);
 }
 
 const char *facsi_sub_resolve(const facsi_auto_input *in, char *why, size_t n) {

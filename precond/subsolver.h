@@ -107,6 +107,8 @@ void facsi_sub_opts_for(const facsi_sub_opts *all, const char *kind, facsi_sub_o
 int facsi_sub_opt_int(const facsi_sub_kind *k, int block, const facsi_sub_opts *o, const char *name);
 double facsi_sub_opt_double(const facsi_sub_kind *k, int block, const facsi_sub_opts *o, const char *name);
 const char *facsi_sub_opt_str(const facsi_sub_kind *k, int block, const facsi_sub_opts *o, const char *name);
+/* A CHOICE option's value as its index in the option's choices (0 for an unknown name or option). */
+int facsi_sub_opt_choice(const facsi_sub_kind *k, int block, const facsi_sub_opts *o, const char *name);
 /* Print the registry (kinds, blocks, options with defaults) for `lamina precond --list`. */
 void facsi_sub_print_registry(FILE *f);
 

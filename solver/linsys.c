@@ -73,17 +73,17 @@ static void opts_add(facsi_sub_opts *o, const char *name, const char *value) {
   o->n++;
 }
 
-static void ml_legacy_opts(const config_facsi_block *b, facsi_sub_opts *o) {
-  static const char *const smoothers[] = {"symmetric_gauss_seidel", "gauss_seidel", "jacobi", "chebyshev", "ilu"};
-  static const char *const aggregations[] = {"uncoupled", "mis", "uncoupled_mis"};
-  char buf[32];
-  opts_add(o, "ml.type", b->type == CONFIG_ML_NSSA ? "nssa" : "sa");
-  opts_add(o, "ml.smoother", smoothers[b->smoother]);
-  opts_add(o, "ml.aggregation", aggregations[b->aggregation]);
-  snprintf(buf, sizeof buf, "%d", b->cycles), opts_add(o, "ml.cycles", buf);
-  snprintf(buf, sizeof buf, "%d", b->sweeps), opts_add(o, "ml.sweeps", buf);
-  snprintf(buf, sizeof buf, "%d", b->max_levels), opts_add(o, "ml.max_levels", buf);
-  snprintf(buf, sizeof buf, "%.17g", b->threshold), opts_add(o, "ml.threshold", buf);
+/* The legacy keys of block k, formatted by the config module itself (the choice names of the enums). */
+static int ml_legacy_opts(const config *c, int k, facsi_sub_opts *o) {
+  static const char *const keys[] = {"type", "smoother", "aggregation", "cycles", "sweeps", "max_levels", "threshold"};
+  for (size_t i = 0; i < sizeof keys / sizeof keys[0]; i++) {
+    char key[96], name[64], value[64];
+    snprintf(key, sizeof key, "facsi.%s_%s", facsi_sub_block_name(k), keys[i]);
+    UTIL_CHECK(config_get(c, key, value, sizeof value));
+    snprintf(name, sizeof name, "ml.%s", keys[i]);
+    opts_add(o, name, value);
+  }
+  return UTIL_OK;
 }
 
 /* Where an option came from, for messages: "FILE:LINE" or "-s". */
@@ -131,7 +131,7 @@ static int block_from_config(const config *c, int k, const config_facsi_block *b
     snprintf(out->opts.name[out->opts.n - 1], FACSI_SUB_OPT_MAX, "%s", kind); /* KIND.OPTION */
     snprintf(out->opts.value[out->opts.n - 1], FACSI_SUB_OPT_MAX, "%s", o->value);
   }
-  if (!strcmp(out->kind, "ml") || !strcmp(out->kind, "auto")) ml_legacy_opts(b, &out->opts);
+  if (!strcmp(out->kind, "ml") || !strcmp(out->kind, "auto")) UTIL_CHECK(ml_legacy_opts(c, k, &out->opts));
   return UTIL_OK;
 }
 

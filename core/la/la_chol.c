@@ -1549,3 +1549,8 @@ void la_chol_destroy(la_chol **pc) {
   free(c);
   *pc = NULL;
 }
+
+double la_chol_estimate_bytes(int64_t n, int scalar_components) { /* la_chol.h: the fit and its data */
+  if (scalar_components > 1) return 11.5 * pow((double)n, 1.38);
+  return 116.0 * pow((double)n, 1.35);
+}

@@ -77,4 +77,12 @@ __attribute__((warn_unused_result)) int la_chol_apply(void *ctx, la_vec x, la_ve
 void la_chol_get_stats(const la_chol *c, la_chol_stats *s);
 void la_chol_destroy(la_chol **c);
 
+/* Estimated bytes of the supernodal factor of a block of n rows before it is built: a fit
+ * bytes = 116 n^1.35 (the 3-component structure block S) to the factors of data/tube.ini at refinements
+ * 1-3 on 1 rank (5.5, 69.4, 324 MB at n = 3,024, 19,680, 61,488), and 11.5 n^1.38 (n = all rows) for a
+ * block factorised as one scalar matrix applied to scalar_components > 1 components (the geometry block G,
+ * 3: 0.6, 13.4, 68 MB at n = 3,591, 25,707, 83,631); docs/facsi.md "auto". Used by FaCSI's `auto` and by the
+ * memory check (fsi/memcheck.c). */
+double la_chol_estimate_bytes(int64_t n, int scalar_components);
+
 #endif
