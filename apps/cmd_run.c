@@ -87,10 +87,7 @@ int lamina_cmd_run(int argc, char **argv) {
   free(rest);
   UTIL_CHECK(st);
   if (c.solver.type == CONFIG_SOLVER_FACSI) { /* sub-solver names and options before the mesh is built */
-    facsi_params *fp = util_malloc(1, sizeof *fp);
-    if (!fp) return UTIL_ERROR(UTIL_ERR_MEMORY, "no memory for the FaCSI parameters");
-    st = solver_facsi_params(&c, fp);
-    free(fp);
+    st = solver_facsi_check(&c);
     if (st) {
       lamina_usage_error = 1;
       return util_error_trace(st, __func__, __FILE__, __LINE__);

@@ -52,7 +52,7 @@ void fsi_mem_tube_counts(const config *c, double *nv, double *ntet, double *flui
 
 /* Block solver `kind` on `ranks` ranks is the substructured Cholesky: named, or auto on at most
  * FSI_MEM_AUTO_EXACT_RANKS ranks (the rule of precond/subsolver.h facsi_sub_resolve, docs/facsi.md "auto";
- * fsi does not link precond, the test fault_memcheck keeps the two in step). */
+ * fsi does not link precond: test subsolver's _Static_assert keeps the two rank counts equal). */
 static int mem_is_schur(const char *kind, int ranks) {
   return !strcmp(kind, "cholesky_schur") || (!strcmp(kind, "auto") && ranks <= FSI_MEM_AUTO_EXACT_RANKS);
 }

@@ -221,6 +221,15 @@ double facsi_auto_rank0_bytes(const facsi_auto_input *in) {
   return la_chol_estimate_bytes(in->nglobal, in->block == FACSI_SUB_GEOMETRY ? 3 : 1);
 }
 
+/* The kind auto uses on one node for block (facsi_sub_resolve below). */
+static const char *auto_one_node_kind(int block) {
+  return block == FACSI_SUB_MOMENTUM || block == FACSI_SUB_SCHUR ? "ml" : "cholesky_schur";
+}
+
+int facsi_sub_auto_may_pick(int block, const char *kind) {
+  return !strcmp(kind, "hypre") || !strcmp(kind, auto_one_node_kind(block));
+}
+
 const char *facsi_sub_resolve(const facsi_auto_input *in, char *why, size_t n) {
   if (in->block == FACSI_SUB_MOMENTUM || in->block == FACSI_SUB_SCHUR) {
     if (in->nranks > FACSI_AUTO_MAX_RANKS) {
@@ -230,7 +239,7 @@ const char *facsi_sub_resolve(const facsi_auto_input *in, char *why, size_t n) {
     }
     snprintf(why, n, "%d rank%s <= %d: ML (the fastest on one node)", in->nranks, in->nranks == 1 ? "" : "s",
              FACSI_AUTO_MAX_RANKS);
-    return "ml";
+    return auto_one_node_kind(in->block);
   }
   double est = facsi_auto_rank0_bytes(in), limit = FACSI_AUTO_MEMORY_FRACTION * in->node_memory_bytes;
   if (in->nranks > FACSI_AUTO_MAX_RANKS) {
@@ -247,7 +256,7 @@ const char *facsi_sub_resolve(const facsi_auto_input *in, char *why, size_t n) {
   snprintf(why, n, "%d rank%s <= %d and the exact factor (estimated %.0f MB on rank 0) fits in %.0f %% of the node's "
            "memory: exact substructured Cholesky", in->nranks, in->nranks == 1 ? "" : "s", FACSI_AUTO_MAX_RANKS,
            est / 1048576.0, 100 * FACSI_AUTO_MEMORY_FRACTION);
-  return "cholesky_schur";
+  return auto_one_node_kind(in->block);
 }
 
 /* ---- the object ------------------------------------------------------------------------------------ */

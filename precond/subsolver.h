@@ -126,6 +126,9 @@ typedef struct facsi_auto_input {
 } facsi_auto_input;
 /* Estimated bytes of the exact factor that ends on rank 0 with cholesky_schur (docs/facsi.md "auto"). */
 double facsi_auto_rank0_bytes(const facsi_auto_input *in);
+/* 1 if auto may pick `kind` for block (hypre, or the one-node kind: cholesky_schur for S and G, ml for F^
+ * and S_p): options of such a kind are kept under auto. */
+int facsi_sub_auto_may_pick(int block, const char *kind);
 /* The kind auto picks, and why (one sentence into why, for the log and run.json). */
 const char *facsi_sub_resolve(const facsi_auto_input *in, char *why, size_t n);
 

@@ -95,7 +95,7 @@ static void opt_origin(const config *c, const config_facsi_opt *o, char *buf, si
 /* Block k's kind and its options: the dotted keys BLOCK.KIND.OPTION of that block whose KIND is the
  * block's kind (or, for auto, either kind auto may pick), then the legacy ML keys. Every dotted key is
  * checked against its kind (unknown kind or option, bad value: UTIL_ERR_INPUT naming the allowed ones). */
-static int block_from_config(const config *c, int k, const config_facsi_block *b, facsi_block_params *out) {
+static int block_from_config(const config *c, int k, const config_facsi_block *b, int quiet, facsi_block_params *out) {
   memset(out, 0, sizeof *out);
   snprintf(out->kind, sizeof out->kind, "%s", b->solver);
   UTIL_CHECK(facsi_sub_check(k, b->solver, NULL));
@@ -117,10 +117,9 @@ static int block_from_config(const config *c, int k, const config_facsi_block *b
       snprintf(cause, sizeof cause, "%s", util_error_message());
       return UTIL_ERROR(st, "%s: %s", where, cause);
     }
-    int fluid = k == FACSI_SUB_MOMENTUM || k == FACSI_SUB_SCHUR; /* auto: ml or hypre; S, G: cholesky_schur or hypre */
-    int used = !strcmp(kname, out->kind) ||
-               (!strcmp(out->kind, "auto") && (!strcmp(kname, "hypre") || !strcmp(kname, fluid ? "ml" : "cholesky_schur")));
+    int used = !strcmp(kname, out->kind) || (!strcmp(out->kind, "auto") && facsi_sub_auto_may_pick(k, kname));
     if (!used) {
+      if (quiet) continue;
       util_log(UTIL_LOG_WARN, "%s: [facsi] %s = %s is not used: %s_solver = %s", where, o->name, o->value, bname,
                out->kind);
       continue;
@@ -135,16 +134,27 @@ static int block_from_config(const config *c, int k, const config_facsi_block *b
   return UTIL_OK;
 }
 
-int solver_facsi_params(const config *c, facsi_params *p) {
+/* quiet: no warning for an unused option (lamina run checks the keys first, then builds FaCSI). */
+static int facsi_params_build(const config *c, int quiet, facsi_params *p) {
   facsi_params_default(p);
   p->variant = c->facsi.variant;
   p->fluid = c->facsi.fluid;
   p->shape_derivatives = c->facsi.shape_derivatives;
   p->reuse = c->facsi.reuse;
   p->reuse_factor = c->facsi.reuse_factor;
-  UTIL_CHECK(block_from_config(c, FACSI_SUB_STRUCTURE, &c->facsi.structure, &p->structure));
-  UTIL_CHECK(block_from_config(c, FACSI_SUB_GEOMETRY, &c->facsi.geometry, &p->geometry));
-  UTIL_CHECK(block_from_config(c, FACSI_SUB_MOMENTUM, &c->facsi.momentum, &p->momentum));
-  UTIL_CHECK(block_from_config(c, FACSI_SUB_SCHUR, &c->facsi.schur, &p->schur));
+  UTIL_CHECK(block_from_config(c, FACSI_SUB_STRUCTURE, &c->facsi.structure, quiet, &p->structure));
+  UTIL_CHECK(block_from_config(c, FACSI_SUB_GEOMETRY, &c->facsi.geometry, quiet, &p->geometry));
+  UTIL_CHECK(block_from_config(c, FACSI_SUB_MOMENTUM, &c->facsi.momentum, quiet, &p->momentum));
+  UTIL_CHECK(block_from_config(c, FACSI_SUB_SCHUR, &c->facsi.schur, quiet, &p->schur));
   return UTIL_OK;
+}
+
+int solver_facsi_params(const config *c, facsi_params *p) { return facsi_params_build(c, 0, p); }
+
+int solver_facsi_check(const config *c) {
+  facsi_params *p = util_malloc(1, sizeof *p);
+  if (!p) return UTIL_ERROR(UTIL_ERR_MEMORY, "no memory for the FaCSI parameters");
+  int st = facsi_params_build(c, 1, p);
+  free(p);
+  return st;
 }

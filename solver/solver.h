@@ -107,9 +107,12 @@ typedef struct solver {
  * into *lid / *gid (caller frees). */
 SOLVER_MUST_CHECK int solver_block_system(const fsi_problem *P, facsi_system *sys, int **lid, int64_t **gid);
 /* FaCSI parameters from [facsi]: the sub-solver kinds and their options are checked against the sub-solver
- * registry (precond/subsolver.h; UTIL_ERR_INPUT naming the allowed names). lamina run calls it before the
- * mesh is built so a bad name stops the run at once. */
+ * registry (precond/subsolver.h; UTIL_ERR_INPUT naming the allowed names); an option of a kind the block
+ * does not use is a warning. */
 SOLVER_MUST_CHECK int solver_facsi_params(const config *c, facsi_params *p);
+/* The same checks without building anything to keep and without the unused-option warnings (given once,
+ * when FaCSI is built): what lamina run calls before the mesh. */
+SOLVER_MUST_CHECK int solver_facsi_check(const config *c);
 
 /* ---- newton.c [collective] --------------------------------------------------------------------- */
 SOLVER_MUST_CHECK int solver_create(fsi_problem *P, solver *s);
