@@ -182,6 +182,18 @@ static void test_registry(la_mat G) {
   EXPECT(facsi_sub_find("test_jacobi") == NULL, "not registered yet");
   EXPECT(facsi_sub_register(&JAC) == UTIL_OK, "register: %s", util_error_message());
   EXPECT(refused_with(facsi_sub_register(&JAC), "exists"), "duplicate: %s", util_error_message());
+  FILE *f = tmpfile(); /* the registry listing names every kind with its options and defaults */
+  char listing[8192] = "";
+  if (f) {
+    facsi_sub_print_registry(f);
+    rewind(f);
+    size_t len = fread(listing, 1, sizeof listing - 1, f);
+    listing[len] = '\0';
+    fclose(f);
+  }
+  EXPECT(strstr(listing, "BLOCK.hypre.strong_threshold = 0.5 (structure: 0.8)") && strstr(listing, "test_jacobi:") &&
+             strstr(listing, "BLOCK.ml.type = sa (momentum: nssa)"),
+         "registry listing: %.300s", listing);
   char names[512];
   facsi_sub_list_names(FACSI_SUB_GEOMETRY, names, sizeof names);
   EXPECT(strstr(names, "test_jacobi") && strstr(names, "auto") && strstr(names, "hypre"), "names: %s", names);
