@@ -40,6 +40,7 @@ struct facsi {
    * build (< 0 = none yet) and of the last solve, and whether the next update must rebuild */
   double ref_rate, last_rate;
   int stale;
+  int auto_fallback[2]; /* S, G: auto's hypre could not be set up, cholesky_schur is used from then on */
 };
 
 /* ---- the block table ----------------------------------------------------------------------------- */
@@ -78,7 +79,9 @@ void facsi_params_default(facsi_params *p) {
  * its reason go into the stats), created through the registry (subsolver.h). */
 static int block_prec(facsi *fc, la_mat a, int block, const facsi_block_params *b, facsi_sub **out) {
   const char *kind = b->kind;
-  if (!strcmp(kind, "auto")) {
+  if (!strcmp(kind, "auto") && block <= FACSI_SUB_GEOMETRY && fc->auto_fallback[block]) {
+    kind = "cholesky_schur"; /* hypre failed at an earlier set-up of this block (below): not tried again */
+  } else if (!strcmp(kind, "auto")) {
     facsi_auto_input in = {.block = block, .nranks = util_size(), .nglobal = la_map_num_global(la_mat_row_map(a)),
                            .node_memory_bytes = (double)util_phys_memory()};
     int first = !fc->st.auto_why[block][0];
@@ -91,7 +94,20 @@ static int block_prec(facsi *fc, la_mat a, int block, const facsi_block_params *
   facsi_sub_block sb = {.block = block, .a = a, .pde_equations = block == FACSI_SUB_SCHUR ? 1 : 3,
                         .coords = block == FACSI_SUB_STRUCTURE ? fc->sys.structure_coords : NULL,
                         .scalar_components = block == FACSI_SUB_GEOMETRY ? 3 : 0, .direct = fc->kind};
-  UTIL_CHECK(facsi_sub_create(kind, &sb, &b->opts, out));
+  int st = facsi_sub_create(kind, &sb, &b->opts, out); /* collective: the same status on every rank */
+  if (st && !strcmp(b->kind, "auto") && !strcmp(kind, "hypre") && block <= FACSI_SUB_GEOMETRY) {
+    /* auto's distributed choice could not be set up (BoomerAMG refused the stented S on 4 ranks, docs/facsi.md
+     * "auto"): the exact substructured factor still solves S and G, at rank 0's memory */
+    util_log(UTIL_LOG_WARN, "facsi: %s_solver = auto: hypre could not be set up (%s); using cholesky_schur instead",
+             facsi_sub_block_name(block), util_error_message());
+    util_error_clear();
+    fc->auto_fallback[block] = 1;
+    kind = "cholesky_schur";
+    snprintf(fc->st.kind[block], sizeof fc->st.kind[block], "%s", kind);
+    snprintf(fc->st.auto_why[block], sizeof fc->st.auto_why[block], "hypre could not be set up: cholesky_schur");
+    st = facsi_sub_create(kind, &sb, &b->opts, out);
+  }
+  UTIL_CHECK(st);
   if (block <= FACSI_SUB_GEOMETRY) {
     facsi_sub_stats ss;
     facsi_sub_get_stats(*out, &ss);

@@ -17,4 +17,10 @@ if(TARGET lamina)
   set_tests_properties(perf_distributed_np4 PROPERTIES ENVIRONMENT
     "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1"
     WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR} PROCESSORS 2 TIMEOUT 1200)
+  # auto falls back to cholesky_schur when hypre cannot set up S (the stented case on 4 ranks; ~40 s: label long)
+  add_test(NAME perf_fallback_np4 COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/perf/check_answer.py
+           $<TARGET_FILE:lamina> ${CMAKE_SOURCE_DIR}/data/stented.ini fallback 4)
+  set_tests_properties(perf_fallback_np4 PROPERTIES ENVIRONMENT
+    "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1" LABELS long
+    WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR} PROCESSORS 2 TIMEOUT 1200)
 endif()

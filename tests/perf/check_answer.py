@@ -14,6 +14,8 @@
                 default on RANKS > 2 ranks (auto: hypre for every block, docs/facsi.md "auto"): the probe u_r at
                 every output step within 1e-5 of the peak, Newton <= 3 per step, and run.json records the
                 chosen sub-solvers (issue "Scale-out": "same answer")
+  fallback RANKS  data/stented.ini on RANKS > 2: auto's hypre cannot set up the stented structure block, so S
+                falls back to cholesky_schur (run.json says why) and two steps run without a retry (label long)
 usage: check_answer.py LAMINA DATAFILE MODE RANKS"""
 import csv
 import os
@@ -141,5 +143,18 @@ elif mode == "distributed":
         expect(all(sb.get(k) == "hypre" for k in ("structure", "geometry", "momentum", "schur")),
                "%d ranks chose %s" % (ranks, sb))
         expect("ranks" in sb.get("structure_auto", ""), "no reason recorded: %s" % sb)
+elif mode == "fallback":
+    import json
+    # the stented case (DATAFILE = data/stented.ini) on RANKS > 2: BoomerAMG refuses its structure block, auto
+    # falls back to cholesky_schur for S (docs/facsi.md "auto") and the steps run without a retry
+    a = run("fallback_np%d" % ranks, ["-s", "time.end=0.002"])
+    if not fails:
+        sa = json.load(open(os.path.join(a, "run.json"))).get("facsi_solvers", {})
+        s = rows(os.path.join(a, "steps.csv"))
+        print("fallback: %s; %d steps, retries %s" % (sa, len(s), [r["retries"] for r in s]))
+        expect(sa.get("structure") == "cholesky_schur" and "could not be set up" in sa.get("structure_auto", ""),
+               "structure: %s" % sa)
+        expect(sa.get("geometry") == "hypre", "geometry: %s" % sa)
+        expect(len(s) == 2 and all(r["retries"] == "0" for r in s), "steps %s" % s)
 print("check_answer %s: %s" % (mode, "passed" if not fails else "%d failures" % len(fails)))
 sys.exit(1 if fails else 0)
