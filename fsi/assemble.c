@@ -172,6 +172,8 @@ static int assemble_sections(fsi_problem *P, int jac) {
     int total = b->condition == CONFIG_COND_TOTAL_PRESSURE;
     /* the load of the step [t^n, t^{n+1}] (docs/registry.md "Waveforms": a pulse's step average) */
     double pv = fsi_registry_pressure_step(b, P->time - P->bdf.dt, P->time), xv[3][3], Rf[18];
+    int zk = fsi_outlets_index(&P->zd, b->tag);
+    if (zk >= 0) pv = P->zd.P[zk]; /* a 0D outlet: P = alpha Q + beta (fsi/zerod.h (Z2)); its Jacobian is low-rank */
     if (pv == 0.0 && !total && !(b->backflow > 0)) continue;
     const int *ln = &dm->face_lnode[6 * f];
     tri_xv(dm, ln, xv);
@@ -298,6 +300,7 @@ int fsi_assemble(fsi_problem *P, la_vec X, la_vec R, int jac) {
   const int fluid_blocks[] = {FSI_BLK_F, FSI_BLK_BT, FSI_BLK_B, FSI_BLK_SDU, FSI_BLK_SDP};
   if (jac)
     for (int k = 0; k < 5; k++) UTIL_CHECK(la_mat_zero(P->blk[fluid_blocks[k]].mat));
+  UTIL_CHECK(fsi_outlets_pressures(P)); /* collective, so before the fluid loop that may fail on one rank */
   UTIL_CHECK(util_agree(assemble_fluid(P, jac)));
   UTIL_CHECK(assemble_wall(P));
   for (int f = 0; f < FSI_NFIELDS; f++) UTIL_CHECK(la_vec_assemble(P->res[f]));

@@ -25,6 +25,7 @@
 
 #include "dof/dof.h"
 #include "membrane.h"
+#include "outlets.h"
 #include "stent.h"
 #include "registry.h"
 #include "timeint.h"
@@ -86,6 +87,7 @@ typedef struct fsi_problem {
   int n_dir_u, n_dir_s;
   int64_t *dir_u_gid, *dir_s_gid;
   int *dir_u_lid, *dir_s_lid;
+  fsi_outlets zd;                      /* the 0D outlets (outlets.h; n = 0 without) */
 } fsi_problem;
 
 /* Per-quadrature-point membrane materials of local Gamma triangle e (membrane.h *_pts kernels). */
@@ -101,6 +103,8 @@ typedef struct fsi_state {
   la_vec h[FSI_NHIST][2];
   int64_t step;              /* n: steps completed */
   double time;               /* t^n */
+  double *zd[2];             /* 0D outlet states of levels n and n-1 (nzd = P->zd.nstate each, the same on every rank) */
+  int nzd;
 } fsi_state;
 
 /* ---- case set-up (case.c) ----------------------------------------------------------------------- */
@@ -169,6 +173,34 @@ __attribute__((warn_unused_result)) int fsi_energy(fsi_problem *P, const fsi_sta
  * overlap views P->ovl. Collective. */
 __attribute__((warn_unused_result)) int fsi_energy_state(fsi_problem *P, const double *u_own, const double *df_own, const double *ds_own,
                      const double *vs_own, double e[5]);
+
+/* ---- 0D outlets (outlets.c) [collective] ----------------------------------------------------------- */
+/* The outlets of the registry's resistance/rcr/coronary face groups and their flux vectors v_k (after the
+ * Dirichlet sets are known). */
+__attribute__((warn_unused_result)) int fsi_outlets_create(fsi_problem *P);
+void fsi_outlets_free(fsi_outlets *o);
+/* Outlet index of face tag `tag`, -1 if it is not a 0D outlet. */
+int fsi_outlets_index(const fsi_outlets *o, int tag);
+/* Q_k = v_k . u for the owned u entries u_own (one allreduce). */
+__attribute__((warn_unused_result)) int fsi_outlets_flow(const fsi_problem *P, const double *u_own, double *Q);
+/* alpha_k, beta_k of the step being assembled (P->bdf, P->time = t^{n+1}) from the history xn, xnm1. */
+void fsi_outlets_prepare(fsi_problem *P);
+/* Q_k and P_k = alpha_k Q_k + beta_k at the iterate whose u is in P->own[FSI_U] (fsi_assemble). */
+__attribute__((warn_unused_result)) int fsi_outlets_pressures(fsi_problem *P);
+/* Y += sum_k alpha_k v_k (v_k . X_u) on the u rows of monolithic vectors (the Jacobian's rank-k term). */
+__attribute__((warn_unused_result)) int fsi_outlets_apply(fsi_problem *P, la_vec X, la_vec Y);
+/* Initial states (zerod.h fsi_zerod_initial at t = 0 with the flow of S->X) into S->zd[0] and S->zd[1]. */
+__attribute__((warn_unused_result)) int fsi_outlets_initial(const fsi_problem *P, fsi_state *S);
+/* After the step converged (P->bdf, P->time of that step): x^{n+1} from the flow of S->X; the history shifts
+ * (called by fsi_state_advance). */
+__attribute__((warn_unused_result)) int fsi_outlets_advance(const fsi_problem *P, fsi_state *S);
+/* steps.csv: the number of 0D columns, their names ",P0d_<name>,<STATE>_<name>..." appended to buf, and the
+ * values of level n of S (P0d = the outlet pressure c.x + r Q + s of the converged state). */
+int fsi_outlets_ncols(const fsi_problem *P);
+__attribute__((warn_unused_result)) int fsi_outlets_header(const fsi_problem *P, char *buf, size_t size);
+__attribute__((warn_unused_result)) int fsi_outlets_row(const fsi_problem *P, const fsi_state *S, double *vals);
+/* The 0D energy of level n of S: e[0] stored, e[1] dissipation rate at the state and flow of level n. */
+__attribute__((warn_unused_result)) int fsi_outlets_energy(const fsi_problem *P, const fsi_state *S, double e[2]);
 
 /* ---- state (state.c) [collective] ---------------------------------------------------------------- */
 /* Vectors on P's maps, all zero, step 0 at time 0. */

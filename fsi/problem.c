@@ -119,6 +119,7 @@ int fsi_problem_create(const config *c, fsi_problem *P) {
   UTIL_CHECK(problem_dirichlet(P, FSI_U, PROBLEM_RING, &P->n_dir_u, &P->dir_u_gid, &P->dir_u_lid));
   UTIL_CHECK(problem_dirichlet(P, FSI_DS, PROBLEM_CLAMPED, &P->n_dir_s, &P->dir_s_gid, &P->dir_s_lid));
   UTIL_CHECK(problem_blocks(P));
+  UTIL_CHECK(fsi_outlets_create(P)); /* after the Dirichlet sets: v_k is zero on their rows */
   UTIL_CHECK(fsi_assemble_geometry(P));
   UTIL_CHECK(fsi_problem_set_bdf(P, c->time.scheme == CONFIG_TIME_BDF1 ? 1 : 2));
   return UTIL_OK;
@@ -153,6 +154,12 @@ int fsi_problem_update_history(fsi_problem *P, const fsi_state *S) {
   UTIL_CHECK(la_vec_import(P->ahist_o, P->tmp[FSI_DS], P->field[FSI_DS].import));
   timeint_velocity_history(&P->bdf, ns, dn, dnm1, t);
   UTIL_CHECK(la_vec_import(P->vhist_o, P->tmp[FSI_DS], P->field[FSI_DS].import));
+  /* 0D outlets: their history and (Z2) of the step (fsi/zerod.h) */
+  if (S->nzd != P->zd.nstate)
+    return UTIL_ERROR(UTIL_ERR_INTERNAL, "history: the state has %d 0D states, the problem %d", S->nzd, P->zd.nstate);
+  memcpy(P->zd.xn, S->zd[0], sizeof(double) * (size_t)S->nzd);
+  memcpy(P->zd.xnm1, S->zd[1], sizeof(double) * (size_t)S->nzd);
+  fsi_outlets_prepare(P);
   return UTIL_OK;
 }
 
@@ -184,6 +191,7 @@ void fsi_problem_free(fsi_problem *P) {
   }
   free(P->dir_u_gid), free(P->dir_u_lid), free(P->dir_s_gid), free(P->dir_s_lid);
   free(P->membrane_tri);
+  fsi_outlets_free(&P->zd);
   fsi_stent_problem_free(P);
   fsi_scratch_free(&P->ws);
   fsi_registry_free(&P->reg);

@@ -40,17 +40,22 @@ static void reg_list_boundaries(const mesh_boundary *b, int n, char *buf, size_t
 
 static const char *reg_kind_faces(int kind) { return kind == MESH_KIND_FLUID ? "fluid faces" : "solid faces"; }
 
-static const char *const REG_CONDITIONS[] = {"normal_stress", "total_pressure", "clamped", "free", "robin"};
+static const char *const REG_CONDITIONS[] = {"normal_stress", "total_pressure", "clamped", "free", "robin",
+                                             "resistance", "rcr", "coronary"};
+#define REG_NCONDITIONS ((int)(sizeof REG_CONDITIONS / sizeof REG_CONDITIONS[0]))
 static const char *const REG_WAVEFORMS[] = {"constant", "pulse", "csv", "sine2"};
 static const char *reg_wave_name(int w) { return w >= 0 && w <= CONFIG_WAVE_SINE2 ? REG_WAVEFORMS[w] : "?"; }
 
 const char *fsi_registry_condition_name(int condition) {
-  return condition >= 0 && condition <= CONFIG_COND_ROBIN ? REG_CONDITIONS[condition] : "?";
+  return condition >= 0 && condition < REG_NCONDITIONS ? REG_CONDITIONS[condition] : "?";
 }
 
 int fsi_registry_condition_is_fluid(int condition) {
-  return condition == CONFIG_COND_NORMAL_STRESS || condition == CONFIG_COND_TOTAL_PRESSURE;
+  return condition == CONFIG_COND_NORMAL_STRESS || condition == CONFIG_COND_TOTAL_PRESSURE ||
+         fsi_registry_condition_is_zerod(condition);
 }
+
+int fsi_registry_condition_is_zerod(int condition) { return fsi_zerod_kind_of_condition(condition) != NULL; }
 
 /* ---- (1) sections name mesh entries -------------------------------------------------------------- */
 
@@ -202,6 +207,7 @@ typedef struct {
   int waveform;
   double pressure, amplitude, duration, ks, cs, ramp, backflow;
   int periodic;
+  fsi_zerod_params zd; /* 0D outlets: the section's values (zd.given: their CONFIG_BOUNDARY_* bits) */
   char file[CONFIG_PATH_MAX];
   char file_origin[2 * CONFIG_PATH_MAX + 256]; /* the key that gave `file` (messages) */
   int has_default;
@@ -233,7 +239,7 @@ static void reg_boundary_default(const config *c, const char *name, reg_bnd *e) 
 
 /* The section's given keys on top of the default. */
 static void reg_boundary_apply(const config *c, const config_boundary *s, reg_bnd *e) {
-  unsigned set = s->set;
+  uint64_t set = s->set;
   if (set & CONFIG_BOUNDARY_CONDITION) e->condition = s->condition, e->auto_robin = 0;
   if (set & CONFIG_BOUNDARY_PRESSURE) e->pressure = s->pressure;
   if (set & CONFIG_BOUNDARY_WAVEFORM) e->waveform = s->waveform;
@@ -244,6 +250,7 @@ static void reg_boundary_apply(const config *c, const config_boundary *s, reg_bn
   if (set & CONFIG_BOUNDARY_ROBIN_STIFFNESS) e->ks = s->robin_stiffness;
   if (set & CONFIG_BOUNDARY_ROBIN_DAMPING) e->cs = s->robin_damping;
   if (set & CONFIG_BOUNDARY_BACKFLOW) e->backflow = s->backflow;
+  fsi_zerod_params_from_section(s, &e->zd);
   if (set & CONFIG_BOUNDARY_FILE) {
     char where[CONFIG_PATH_MAX + 32];
     reg_where(c, s->line, where, sizeof where);
@@ -254,11 +261,15 @@ static void reg_boundary_apply(const config *c, const config_boundary *s, reg_bn
 }
 
 /* Keys (CONFIG_BOUNDARY_* bits) that apply to a condition and waveform. */
-static unsigned reg_keys_applying(int condition, int waveform) {
-  unsigned a = CONFIG_BOUNDARY_CONDITION;
+static uint64_t reg_keys_applying(int condition, int waveform) {
+  uint64_t a = CONFIG_BOUNDARY_CONDITION;
   if (condition == CONFIG_COND_ROBIN) a |= CONFIG_BOUNDARY_ROBIN_STIFFNESS | CONFIG_BOUNDARY_ROBIN_DAMPING;
   if (!fsi_registry_condition_is_fluid(condition)) return a;
-  a |= CONFIG_BOUNDARY_WAVEFORM | CONFIG_BOUNDARY_RAMP | CONFIG_BOUNDARY_BACKFLOW;
+  a |= CONFIG_BOUNDARY_BACKFLOW;
+  const fsi_zerod_kind *zk = fsi_zerod_kind_of_condition(condition);
+  if (zk) a |= zk->keys;
+  if (zk && !zk->uses_waveform) return a; /* resistance, rcr: no p(t) */
+  a |= CONFIG_BOUNDARY_WAVEFORM | CONFIG_BOUNDARY_RAMP;
   if (waveform == CONFIG_WAVE_CONSTANT) a |= CONFIG_BOUNDARY_PRESSURE;
   if (waveform == CONFIG_WAVE_PULSE || waveform == CONFIG_WAVE_SINE2) a |= CONFIG_BOUNDARY_AMPLITUDE | CONFIG_BOUNDARY_DURATION;
   if (waveform == CONFIG_WAVE_CSV) a |= CONFIG_BOUNDARY_FILE | CONFIG_BOUNDARY_PERIODIC;
@@ -266,7 +277,7 @@ static unsigned reg_keys_applying(int condition, int waveform) {
 }
 
 static const struct {
-  unsigned bit;
+  uint64_t bit;
   const char *key, *use;
 } REG_BKEYS[] = {
     {CONFIG_BOUNDARY_PRESSURE, "pressure", "condition normal_stress or total_pressure with waveform = constant"},
@@ -278,12 +289,24 @@ static const struct {
     {CONFIG_BOUNDARY_RAMP, "ramp", "condition normal_stress or total_pressure"},
     {CONFIG_BOUNDARY_ROBIN_STIFFNESS, "robin_stiffness", "condition = robin"},
     {CONFIG_BOUNDARY_ROBIN_DAMPING, "robin_damping", "condition = robin"},
-    {CONFIG_BOUNDARY_BACKFLOW, "backflow", "condition normal_stress or total_pressure"},
+    {CONFIG_BOUNDARY_BACKFLOW, "backflow", "a fluid-face condition"},
+    {CONFIG_BOUNDARY_R, "r", "condition = resistance"},
+    {CONFIG_BOUNDARY_PD, "pd", "condition = resistance or rcr"},
+    {CONFIG_BOUNDARY_RP, "rp", "condition = rcr"},
+    {CONFIG_BOUNDARY_C, "c", "condition = rcr"},
+    {CONFIG_BOUNDARY_RD, "rd", "condition = rcr"},
+    {CONFIG_BOUNDARY_P0, "p0", "condition = rcr or coronary"},
+    {CONFIG_BOUNDARY_RA, "ra", "condition = coronary"},
+    {CONFIG_BOUNDARY_RAM, "ram", "condition = coronary"},
+    {CONFIG_BOUNDARY_RV, "rv", "condition = coronary"},
+    {CONFIG_BOUNDARY_CA, "ca", "condition = coronary"},
+    {CONFIG_BOUNDARY_CIM, "cim", "condition = coronary"},
+    {CONFIG_BOUNDARY_PV, "pv", "condition = coronary"},
 };
 
 /* A given key that the effective condition/waveform does not use is an error (a likely typo). */
 static int reg_boundary_keys(const config *c, const config_boundary *s, const reg_bnd *e) {
-  unsigned extra = s->set & ~reg_keys_applying(e->condition, e->waveform);
+  uint64_t extra = s->set & ~reg_keys_applying(e->condition, e->waveform);
   for (size_t i = 0; extra && i < sizeof REG_BKEYS / sizeof REG_BKEYS[0]; i++) {
     if (!(extra & REG_BKEYS[i].bit)) continue;
     char where[CONFIG_PATH_MAX + 32];
@@ -313,7 +336,7 @@ static int reg_boundary_condition(const config *c, const mesh_boundary *b, const
                       "outer_wall", b->name, b->tag, reg_kind_faces(b->kind), b->name);
   int want_fluid = b->kind == MESH_KIND_FLUID;
   if (fsi_registry_condition_is_fluid(e->condition) == want_fluid) return UTIL_OK;
-  const char *allowed = want_fluid ? "normal_stress, total_pressure" : "clamped, free, robin";
+  const char *allowed = want_fluid ? "normal_stress, total_pressure, resistance, rcr, coronary" : "clamped, free, robin";
   if (s && (s->set & CONFIG_BOUNDARY_CONDITION)) {
     reg_where(c, s->line, where, sizeof where);
     return UTIL_ERROR(UTIL_ERR_INPUT, "[boundary %s] %s: condition = %s is a %s-face condition but '%s' is a group "
@@ -365,6 +388,12 @@ static int reg_boundary(const config *c, const mesh_boundary *b, fsi_registry_bo
   out->condition = e.condition;
   if (e.condition == CONFIG_COND_ROBIN) out->robin_stiffness = e.ks, out->robin_damping = e.cs;
   if (fsi_registry_condition_is_fluid(e.condition)) out->backflow = e.backflow;
+  if (fsi_registry_condition_is_zerod(e.condition)) {
+    char where[CONFIG_PATH_MAX + 32];
+    reg_where(c, s ? s->line : 0, where, sizeof where);
+    UTIL_CHECK(fsi_zerod_params_check(fsi_zerod_kind_of_condition(e.condition), b->name, where, &e.zd));
+    out->zerod = e.zd;
+  }
   UTIL_CHECK(reg_boundary_waveform(b, &e, out));
   return UTIL_OK;
 }
@@ -441,12 +470,18 @@ int fsi_registry_wall_material(const fsi_registry *r, int tag, wall_material *m)
   return UTIL_OK;
 }
 
+/* A prescribed section pressure: normal_stress and total_pressure only (a 0D outlet's pressure follows from
+ * its flow, fsi/zerod.h; the coronary's waveform is its Pim(t)). */
+static int reg_prescribed(int condition) {
+  return condition == CONFIG_COND_NORMAL_STRESS || condition == CONFIG_COND_TOTAL_PRESSURE;
+}
+
 double fsi_registry_pressure(const fsi_registry_boundary_info *b, double t) {
-  return fsi_registry_condition_is_fluid(b->condition) ? fsi_waveform_eval(&b->pressure, t) : 0.0;
+  return reg_prescribed(b->condition) ? fsi_waveform_eval(&b->pressure, t) : 0.0;
 }
 
 double fsi_registry_pressure_step(const fsi_registry_boundary_info *b, double t0, double t1) {
-  return fsi_registry_condition_is_fluid(b->condition) ? fsi_waveform_step(&b->pressure, t0, t1) : 0.0;
+  return reg_prescribed(b->condition) ? fsi_waveform_step(&b->pressure, t0, t1) : 0.0;
 }
 
 int fsi_registry_tags_match(const fsi_registry *r, const int *tags, int ntags, unsigned cond_mask) {
@@ -466,9 +501,16 @@ static const char *reg_from(int from) {
 
 static void reg_log_boundary(const fsi_registry_boundary_info *b) {
   const fsi_waveform *w = &b->pressure;
+  char zd[256];
   if (b->condition == CONFIG_COND_ROBIN)
     util_log(UTIL_LOG_INFO, "  boundary %-12s (tag %2d, %s): robin k_s %g c_s %g (%s)", b->name, b->tag,
              reg_kind_faces(b->kind), b->robin_stiffness, b->robin_damping, reg_from(b->from));
+  else if (fsi_registry_condition_is_zerod(b->condition)) {
+    fsi_zerod_params_describe(fsi_zerod_kind_of_condition(b->condition), &b->zerod, zd, sizeof zd);
+    util_log(UTIL_LOG_INFO, "  boundary %-12s (tag %2d, %s): %s%s, backflow %g (%s)", b->name, b->tag,
+             reg_kind_faces(b->kind), zd, b->condition == CONFIG_COND_CORONARY ? ", Pim(t) from its waveform" : "",
+             b->backflow, reg_from(b->from));
+  }
   else if (!fsi_registry_condition_is_fluid(b->condition))
     util_log(UTIL_LOG_INFO, "  boundary %-12s (tag %2d, %s): %s (%s)", b->name, b->tag, reg_kind_faces(b->kind),
              fsi_registry_condition_name(b->condition), reg_from(b->from));

@@ -35,6 +35,7 @@
 #include "mesh/mesh.h"
 #include "wall.h"
 #include "waveform.h"
+#include "zerod.h"
 
 /* Where the values of an entry come from (bits). */
 enum { FSI_REGISTRY_FROM_SECTION = 1, FSI_REGISTRY_FROM_DEFAULT = 2 };
@@ -50,11 +51,13 @@ typedef struct fsi_registry_region_info {
 typedef struct fsi_registry_boundary_info {
   int tag, kind;                  /* face tag; MESH_KIND_FLUID (fluid faces) | MESH_KIND_SOLID (solid faces) */
   char name[MESH_NAME_MAX];
-  int condition;                  /* CONFIG_COND_NORMAL_STRESS | TOTAL_PRESSURE (fluid), CLAMPED | FREE | ROBIN (solid) */
+  int condition;                  /* CONFIG_COND_NORMAL_STRESS | TOTAL_PRESSURE | RESISTANCE | RCR | CORONARY (fluid),
+                                     CLAMPED | FREE | ROBIN (solid) */
   fsi_waveform pressure;          /* normal_stress, total_pressure: p(t) (fsi_registry_pressure); else zero */
   double robin_stiffness;         /* robin: traction = -k_s d - c_s v  [dyne/cm^3] */
   double robin_damping;           /*                                   [dyne s/cm^3] */
   double backflow;                /* fluid faces: backflow stabilisation beta >= 0 (fsi/backflow.h); else 0 */
+  fsi_zerod_params zerod;         /* resistance, rcr, coronary: the 0D outlet's parameters (fsi/zerod.h) */
   int from;                       /* FSI_REGISTRY_FROM_* bits */
 } fsi_registry_boundary_info;
 
@@ -87,6 +90,8 @@ double fsi_registry_pressure(const fsi_registry_boundary_info *b, double t);
 double fsi_registry_pressure_step(const fsi_registry_boundary_info *b, double t0, double t1);
 /* Conditions: 1 if fluid-face (normal_stress, total_pressure), 0 if solid-face; and a name. */
 int fsi_registry_condition_is_fluid(int condition);
+/* 1 for the 0D outlets (resistance, rcr, coronary: fluid-face conditions whose pressure follows from the flow). */
+int fsi_registry_condition_is_zerod(int condition);
 const char *fsi_registry_condition_name(int condition);
 /* Bit of condition c in a condition mask. */
 #define FSI_REGISTRY_COND(c) (1u << (c))

@@ -20,6 +20,9 @@ int fsi_state_create(const fsi_problem *P, fsi_state *S) {
   UTIL_CHECK(la_vec_create(P->mono.map, &S->X_prev));
   for (int k = 0; k < FSI_NHIST; k++)
     for (int l = 0; l < 2; l++) UTIL_CHECK(la_vec_create(P->field[hist_field(k)].owned, &S->h[k][l]));
+  for (int l = 0; l < 2; l++) UTIL_CALLOC(S->zd[l], P->zd.nstate + 1);
+  S->nzd = P->zd.nstate;
+  UTIL_CHECK(fsi_outlets_initial(P, S)); /* the 0D states at t = 0 (fsi/outlets.h) */
   return UTIL_OK;
 }
 
@@ -29,10 +32,14 @@ void fsi_state_free(fsi_state *S) {
   for (int k = 0; k < FSI_NHIST; k++)
     for (int l = 0; l < 2; l++)
       if (S->h[k][l]) la_vec_destroy(&S->h[k][l]);
+  free(S->zd[0]), free(S->zd[1]);
   memset(S, 0, sizeof *S);
 }
 
 int fsi_state_copy(fsi_state *dst, const fsi_state *src) {
+  if (dst->nzd != src->nzd)
+    return UTIL_ERROR(UTIL_ERR_INTERNAL, "state copy: %d and %d 0D states", dst->nzd, src->nzd);
+  for (int l = 0; l < 2; l++) memcpy(dst->zd[l], src->zd[l], sizeof(double) * (size_t)src->nzd);
   UTIL_CHECK(la_vec_copy(dst->X, src->X));
   UTIL_CHECK(la_vec_copy(dst->X_prev, src->X_prev));
   for (int k = 0; k < FSI_NHIST; k++)
@@ -61,6 +68,7 @@ int fsi_state_advance(const fsi_problem *P, fsi_state *S) {
   shift(P, S, FSI_H_DS, d);
   shift(P, S, FSI_H_U, fsi_state_field(P, S->X, FSI_U));
   shift(P, S, FSI_H_DF, fsi_state_field(P, S->X, FSI_DF));
+  UTIL_CHECK(fsi_outlets_advance(P, S));
   S->step++;
   S->time = P->time;
   return UTIL_OK;

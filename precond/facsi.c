@@ -15,6 +15,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "lowrank.h"
 #include "util/util.h"
 
 enum { NV = 6 }; /* scratch vectors per field */
@@ -41,6 +42,7 @@ struct facsi {
   double ref_rate, last_rate;
   int stale;
   int auto_fallback[2]; /* S, G: auto's hypre could not be set up, cholesky_schur is used from then on */
+  facsi_lowrank lr;     /* the rank-k term of the u-u block in the fluid solve (lowrank.h) */
 };
 
 /* ---- the block table ----------------------------------------------------------------------------- */
@@ -73,6 +75,7 @@ void facsi_params_default(facsi_params *p) {
   p->shape_derivatives = 1;
   p->reuse = 1;
   p->reuse_factor = 1.5;
+  p->lowrank_correction = 1;
 }
 
 /* The sub-solver of block `block` (FACSI_SUB_*) on matrix a: auto resolved (the choice and
@@ -139,6 +142,8 @@ static int facsi_init(facsi *fc) {
   double t0 = util_wtime();
   UTIL_CHECK(block_prec(fc, s->block[FACSI_BLK_G], FACSI_SUB_GEOMETRY, &fc->prm.geometry, &fc->pg));
   fc->st.setup_geometry = util_wtime() - t0;
+  const la_map lr_maps[FACSI_LOWRANK_NF] = {s->field_map[FACSI_U], s->field_map[FACSI_P], s->field_map[FACSI_LAM]};
+  UTIL_CHECK(facsi_lowrank_create(&fc->lr, fc->prm.lowrank_correction ? s->nlowrank : 0, lr_maps));
   return UTIL_OK;
 }
 
@@ -179,6 +184,7 @@ void facsi_destroy(facsi **pfc) {
   facsi *fc = *pfc;
   if (!fc) return;
   fluid_free(fc);
+  facsi_lowrank_free(&fc->lr);
   facsi_sub_destroy(&fc->ps);
   facsi_sub_destroy(&fc->pg);
   for (int k = 0; k < NV; k++)
@@ -281,6 +287,7 @@ static int up_solve(facsi *fc) {
 }
 
 /* ---- update (every Newton iteration) -------------------------------------------------------------- */
+static int fluid_lambda_fn(void *ctx, la_vec *x, la_vec *y);
 void facsi_invalidate(facsi *fc) { fc->stale = 1; }
 
 /* Reuse test: a fluid part exists, reuse is on, nothing invalidated it, and the last solve needed at most
@@ -326,6 +333,10 @@ int facsi_update(facsi *fc) {
     UTIL_CHECK(block_prec(fc, fc->Fh, FACSI_SUB_MOMENTUM, &fc->prm.momentum, &fc->pf));
     UTIL_CHECK(block_prec(fc, fc->Sp, FACSI_SUB_SCHUR, &fc->prm.schur, &fc->pschur));
   }
+  if (fc->lr.k) { /* Z_j = M^-1 [v_j; 0; 0] of the new fluid part (lowrank.h) */
+    la_vec x[FACSI_LOWRANK_NF] = {fc->v[0][FACSI_U], fc->v[0][FACSI_P], fc->v[0][FACSI_LAM]};
+    UTIL_CHECK(facsi_lowrank_setup(&fc->lr, fc->sys.lowrank_v, fluid_lambda_fn, fc, x));
+  }
   fc->st.setup_fluid = util_wtime() - t0;
   fc->st.setup_fluid_total += fc->st.setup_fluid;
   return UTIL_OK;
@@ -348,7 +359,7 @@ static int sub_apply(const facsi *fc, int blk, la_vec b, la_vec x, la_vec t, la_
 
 /* Steps 5-7: fluid with Dirichlet Gamma rows, then the multiplier.
  * In: z_u, z_p, z_lam. Out: y_u, y_p, y_lam. s1, s2: u scratch; sp: p scratch. */
-static int fluid_lambda(facsi *fc, la_vec zu, la_vec zp, la_vec zl, la_vec yu, la_vec yp, la_vec yl, la_vec s1,
+static int fluid_lambda_base(facsi *fc, la_vec zu, la_vec zp, la_vec zl, la_vec yu, la_vec yp, la_vec yl, la_vec s1,
                         la_vec s2, la_vec sp) {
   const facsi_system *s = &fc->sys;
   /* 5: w = z_u with the coupled rows replaced by z_lam (the rows C1 picks) */
@@ -384,6 +395,22 @@ static int fluid_lambda(facsi *fc, la_vec zu, la_vec zp, la_vec zl, la_vec yu, l
   UTIL_CHECK(sub_apply(fc, FACSI_BLK_BT, yp, s1, s2, s1));
   UTIL_CHECK(la_mat_apply(s->block[FACSI_BLK_C1], s1, yl));
   return UTIL_OK;
+}
+
+/* Steps 5-7 with the low-rank term of the u-u block (lowrank.h): the base solve, then Woodbury's correction. */
+static int fluid_lambda(facsi *fc, la_vec zu, la_vec zp, la_vec zl, la_vec yu, la_vec yp, la_vec yl, la_vec s1,
+                        la_vec s2, la_vec sp) {
+  UTIL_CHECK(fluid_lambda_base(fc, zu, zp, zl, yu, yp, yl, s1, s2, sp));
+  la_vec y[FACSI_LOWRANK_NF] = {yu, yp, yl};
+  UTIL_CHECK(facsi_lowrank_correct(&fc->lr, fc->sys.lowrank_v, fc->sys.lowrank_alpha, y));
+  return UTIL_OK;
+}
+
+/* The base fluid solve as a facsi_lowrank_solve_fn (scratch: fc->v[3], v[4]). */
+static int fluid_lambda_fn(void *ctx, la_vec *x, la_vec *y) {
+  facsi *fc = ctx;
+  la_vec *t = fc->v[3], *s = fc->v[4];
+  return fluid_lambda_base(fc, x[0], x[1], x[2], y[0], y[1], y[2], t[FACSI_U], s[FACSI_U], t[FACSI_P]);
 }
 
 /* ---- apply ------------------------------------------------------------------------------------------ */
@@ -462,6 +489,8 @@ int facsi_block_apply(void *ctx, la_vec X, la_vec Y) {
     UTIL_CHECK(la_mat_apply(fc->sys.block[b], x[col], t[r]));
     UTIL_CHECK(la_vec_axpby(y[r], 1.0, t[r], 1.0));
   }
+  /* the rank-k term of the u-u block (0D outlets) */
+  UTIL_CHECK(facsi_lowrank_add(fc->sys.nlowrank, fc->sys.lowrank_v, fc->sys.lowrank_alpha, x[FACSI_U], y[FACSI_U]));
   for (int f = 0; f < FACSI_NFIELDS; f++) mono_set(fc, Y, f, y[f]);
   fc->st.block_applies++;
   fc->st.block_apply_seconds += util_wtime() - t0;

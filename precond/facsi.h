@@ -23,6 +23,8 @@
 
 #define FACSI_MUST_CHECK __attribute__((warn_unused_result))
 
+#define FACSI_LOWRANK_MAX 16 /* terms of the low-rank part of the u-u block (facsi_system.nlowrank) */
+
 /* Fields of the block system, in the monolithic order. */
 enum { FACSI_U = 0, FACSI_P = 1, FACSI_DS = 2, FACSI_LAM = 3, FACSI_DF = 4, FACSI_NFIELDS = 5 };
 /* Named blocks (row field, column field):
@@ -55,6 +57,12 @@ typedef struct facsi_system {
   const int64_t *coupled_u_gid;
   const double *structure_coords;      /* 3 per owned d_s node: rigid-body null space of S */
   int shape_derivatives;               /* the Jacobian carries SDu, SDp */
+  /* a rank-k term of the u-u block, F + sum_j alpha_j v_j v_j^T (the 0D outlets, fsi/outlets.h): never
+   * assembled; facsi_block_apply adds it, facsi_apply's fluid solve includes it exactly by Woodbury
+   * (params.lowrank_correction). alpha is read at every apply (it may change with the time step). */
+  int nlowrank;                        /* at most FACSI_LOWRANK_MAX */
+  const la_vec *lowrank_v;             /* nlowrank vectors on the u owned map */
+  const double *lowrank_alpha;
   /* exact fluid solve: first u and p field gid owned by each rank (nranks + 1 entries each) */
   int nranks;
   const int64_t *u_first, *p_first;
@@ -96,6 +104,7 @@ typedef struct facsi_params {
    * that build; otherwise (and always with reuse = 0) it rebuilds them from the current blocks. */
   int reuse;
   double reuse_factor;
+  int lowrank_correction;       /* 1 (default): Woodbury correction of the fluid solve for the low-rank term */
 } facsi_params;
 
 typedef struct facsi facsi; /* opaque */
@@ -138,6 +147,11 @@ FACSI_MUST_CHECK int facsi_block_apply(void *ctx, la_vec x, la_vec y);
  * facsi_apply). Non-convergence is reported in res->converged (not an error). */
 FACSI_MUST_CHECK int facsi_solve(facsi *fc, la_vec rhs, la_vec dx, const la_gmres_params *gp, la_gmres_result *res);
 void facsi_get_stats(const facsi *fc, facsi_stats *s);
+/* Woodbury's small system for y = M^-1 x with a rank-k term U diag(alpha) U^T added to M: given
+ * W = U^T M^-1 U (k x k, row-major) and w = U^T M^-1 x, the coefficients c with
+ * (M + U diag(alpha) U^T)^-1 x = M^-1 x - (M^-1 U) c, i.e. (I + diag(alpha) W) c = diag(alpha) w (k <= 16).
+ * UTIL_ERR_SOLVER if the system is singular. */
+FACSI_MUST_CHECK int facsi_woodbury_coeffs(int k, const double *alpha, const double *W, const double *w, double *c);
 /* Read-only view of what one facsi_apply works with (bench/gmres_cost.c counts their non-zeros): F^, B^t,
  * S_p and the (u, p) saddle-point matrix (NULL when not built), the ML or exact sub-solvers (NULL when not
  * used); facsi_sub_state gives a kind's own object (la_prec for ml/exact, la_chol for cholesky*). Owned by fc. */

@@ -55,6 +55,9 @@ int solver_block_system(const fsi_problem *P, facsi_system *sys, int **lid, int6
   sys->coupled_u_gid = *gid;
   sys->structure_coords = dof_field_owned_xyz(&P->field[FSI_DS]);
   sys->shape_derivatives = P->shape_derivatives;
+  sys->nlowrank = P->zd.n; /* the 0D outlets' alpha_k v_k v_k^T (fsi/outlets.h) */
+  sys->lowrank_v = P->zd.v;
+  sys->lowrank_alpha = P->zd.alpha;
   sys->nranks = P->mono.nranks;
   sys->u_first = P->mono.field_first + (size_t)FSI_U * (size_t)(P->mono.nranks + 1);
   sys->p_first = P->mono.field_first + (size_t)FSI_P * (size_t)(P->mono.nranks + 1);
@@ -142,6 +145,7 @@ static int facsi_params_build(const config *c, int quiet, facsi_params *p) {
   p->shape_derivatives = c->facsi.shape_derivatives;
   p->reuse = c->facsi.reuse;
   p->reuse_factor = c->facsi.reuse_factor;
+  p->lowrank_correction = c->facsi.outlet_correction;
   UTIL_CHECK(block_from_config(c, FACSI_SUB_STRUCTURE, &c->facsi.structure, quiet, &p->structure));
   UTIL_CHECK(block_from_config(c, FACSI_SUB_GEOMETRY, &c->facsi.geometry, quiet, &p->geometry));
   UTIL_CHECK(block_from_config(c, FACSI_SUB_MOMENTUM, &c->facsi.momentum, quiet, &p->momentum));

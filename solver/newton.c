@@ -68,7 +68,35 @@ static const char *direct_kind(const fsi_problem *P) {
   }
 }
 
-/* Factorise J (symbolic once per run, numeric refactorisation afterwards) and solve J dX = -R. */
+/* The 0D outlets' rank-k term U A U^T of the Jacobian (fsi/outlets.h) with the exact factorisation of J
+ * (Woodbury, precond/facsi.h facsi_woodbury_coeffs): dX <- dX - Z c, Z_j = J^-1 [v_j; 0...]. */
+static int direct_lowrank(solver *s, la_vec dX) {
+  fsi_problem *P = s->P;
+  int k = P->zd.n;
+  if (!k) return UTIL_OK;
+  if (k > FACSI_LOWRANK_MAX) return UTIL_ERROR(UTIL_ERR_INPUT, "%d 0D outlets; allowed: at most %d", k, FACSI_LOWRANK_MAX);
+  la_vec Z[FACSI_LOWRANK_MAX] = {NULL}, U = NULL;
+  double W[FACSI_LOWRANK_MAX * FACSI_LOWRANK_MAX], w[FACSI_LOWRANK_MAX], c[FACSI_LOWRANK_MAX];
+  int st = la_vec_create(P->mono.map, &U);
+  for (int j = 0; !st && j < k; j++) {
+    st = la_vec_create(P->mono.map, &Z[j]);
+    if (!st) st = la_vec_set(U, 0.0);
+    if (!st) memcpy(fsi_state_field(P, U, FSI_U), la_vec_data(P->zd.v[j]), sizeof(double) * (size_t)P->field[FSI_U].nowned);
+    if (!st) st = la_direct_solve(s->direct, U, Z[j]);
+    if (!st) st = fsi_outlets_flow(P, fsi_state_field(P, Z[j], FSI_U), w);
+    for (int i = 0; !st && i < k; i++) W[i * k + j] = w[i];
+  }
+  if (!st) st = fsi_outlets_flow(P, fsi_state_field(P, dX, FSI_U), w);
+  if (!st) st = facsi_woodbury_coeffs(k, P->zd.alpha, W, w, c);
+  for (int j = 0; !st && j < k; j++) st = la_vec_axpby(dX, -c[j], Z[j], 1.0);
+  for (int j = 0; j < k; j++)
+    if (Z[j]) la_vec_destroy(&Z[j]);
+  if (U) la_vec_destroy(&U);
+  return st ? util_error_trace(st, __func__, __FILE__, __LINE__) : UTIL_OK;
+}
+
+/* Factorise J (symbolic once per run, numeric refactorisation afterwards) and solve J dX = -R (with the 0D
+ * outlets' low-rank term, direct_lowrank). */
 static int newton_linear_solve(solver *s, la_vec R, la_vec dX) {
   if (!s->direct) {
     snprintf(s->direct_kind, sizeof s->direct_kind, "%s", direct_kind(s->P));
@@ -79,6 +107,7 @@ static int newton_linear_solve(solver *s, la_vec R, la_vec dX) {
   double t0 = util_wtime();
   UTIL_CHECK(la_vec_scale(R, -1.0));
   UTIL_CHECK(la_direct_solve(s->direct, R, dX));
+  UTIL_CHECK(direct_lowrank(s, dX));
   util_log(UTIL_LOG_DEBUG, "direct solve (%s): %.3f s after the factorisation", s->direct_kind, util_wtime() - t0);
   return UTIL_OK;
 }

@@ -47,6 +47,26 @@ static int field_rows(const fsi_problem *P, io_ckpt *c, const char *name, int f,
 }
 
 /* Every vector of S, through field_rows. */
+/* The 0D outlet states of levels n and n-1 (fsi/outlets.h), replicated: "zerod.n", "zerod.nm1" with nstate values
+ * each (docs/checkpoint-format.md). */
+static int zerod_rows(const fsi_problem *P, io_ckpt *c, const fsi_state *S, int rd) {
+  static const char *const name[2] = {"zerod.n", "zerod.nm1"};
+  int n = P->zd.nstate;
+  if (!n) return UTIL_OK;
+  for (int l = 0; l < 2; l++) {
+    if (!rd) {
+      UTIL_CHECK(io_ckpt_put_doubles(c, name[l], n, S->zd[l]));
+      continue;
+    }
+    if (!io_ckpt_has(c, name[l]))
+      return UTIL_ERROR(UTIL_ERR_INPUT, "checkpoint '%s' has no 0D outlet states (%s) but the case has %d 0D outlet(s) "
+                        "with %d state(s); allowed: a checkpoint of this case (written with the same outlets)",
+                        io_ckpt_file(c), name[l], P->zd.n, n);
+    UTIL_CHECK(io_ckpt_get_doubles(c, name[l], n, S->zd[l]));
+  }
+  return UTIL_OK;
+}
+
 static int state_rows(const fsi_problem *P, io_ckpt *c, const fsi_state *S, int rd) {
   char name[IO_CKPT_NAME_MAX];
   for (int f = 0; f < FSI_NFIELDS; f++) {
@@ -60,6 +80,7 @@ static int state_rows(const fsi_problem *P, io_ckpt *c, const fsi_state *S, int 
       snprintf(name, sizeof name, "history.%s.%s", HIST_NAMES[k], l ? "nm1" : "n");
       UTIL_CHECK(field_rows(P, c, name, HIST_FIELD[k], la_vec_data(S->h[k][l]), rd));
     }
+  UTIL_CHECK(zerod_rows(P, c, S, rd));
   return UTIL_OK;
 }
 

@@ -308,11 +308,12 @@ static const char NEWTON_HEADER[] =
  * columns on a restart, since they follow from the mesh's groups). */
 static int run_open_steps(run_ctx *r, const char *path) {
   UTIL_CHECK(fsi_flux_setup(r->P, &r->flux));
-  size_t size = sizeof STEPS_HEADER + (size_t)r->flux.n * (2 * MESH_NAME_MAX + 8) + 8;
+  size_t size = sizeof STEPS_HEADER + (size_t)(r->flux.n + fsi_outlets_ncols(r->P)) * (2 * MESH_NAME_MAX + 8) + 8;
   char *header = util_calloc(size, 1);
   if (!header) return UTIL_ERROR(UTIL_ERR_MEMORY, "steps.csv: no memory for the header (%zu bytes)", size);
   memcpy(header, STEPS_HEADER, sizeof STEPS_HEADER);
   int st = fsi_flux_header(&r->flux, header, size);
+  if (!st) st = fsi_outlets_header(r->P, header, size); /* P0d_<name> and the 0D states (fsi/outlets.h) */
   if (!st) st = io_csv_open(path, header, r->restarted, &r->steps);
   free(header);
   return st ? util_error_trace(st, __func__, __FILE__, __LINE__) : UTIL_OK;
@@ -397,13 +398,14 @@ static int run_step_outputs(run_ctx *r, const solver_newton_result *nr, double w
                      nr->assembly_seconds, nr->solve_seconds, e[4], fsi_problem_inlet_load(P),
                      mean, nr->prec_setup_seconds, nr->gmres_seconds, retries, dt_min, substeps,
                      nr->jacobians};
-  int nf = fsi_flux_ncols(&r->flux);
+  int nf = fsi_flux_ncols(&r->flux), nz = fsi_outlets_ncols(P);
   const int nb = (int)(sizeof base / sizeof base[0]);
-  double *row = util_calloc((size_t)(nb + nf), sizeof *row);
-  if (!row) return UTIL_ERROR(UTIL_ERR_MEMORY, "steps.csv: no memory for a row of %d values", nb + nf);
+  double *row = util_calloc((size_t)(nb + nf + nz), sizeof *row);
+  if (!row) return UTIL_ERROR(UTIL_ERR_MEMORY, "steps.csv: no memory for a row of %d values", nb + nf + nz);
   memcpy(row, base, sizeof base);
   fsi_flux_row(&r->flux, row + nb);
-  int st = io_csv_row(r->steps, nb + nf, row);
+  int st = fsi_outlets_row(P, &r->S, row + nb + nf);
+  if (!st) st = io_csv_row(r->steps, nb + nf + nz, row);
   free(row);
   UTIL_CHECK(st);
   char gl[256] = "", rt[128] = "";

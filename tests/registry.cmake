@@ -5,7 +5,7 @@
 # fsi/ is compiled here from its three sources (registry, waveform, wall) so these tests do not need
 # the whole lamina_fsi library.
 set(LAMINA_REGISTRY_SOURCES ${CMAKE_SOURCE_DIR}/fsi/registry.c ${CMAKE_SOURCE_DIR}/fsi/waveform.c
-    ${CMAKE_SOURCE_DIR}/fsi/wall.c)
+    ${CMAKE_SOURCE_DIR}/fsi/wall.c ${CMAKE_SOURCE_DIR}/fsi/zerod.c ${CMAKE_SOURCE_DIR}/fsi/timeint.c)
 if(TARGET lamina_config)
   lamina_test(NAME registry_mesh EXE test_registry SOURCES registry/test_registry.c ${LAMINA_REGISTRY_SOURCES}
               LIBS lamina_config lamina_mesh lamina_fe lamina_util ARGS mesh LABELS serial)

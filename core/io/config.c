@@ -49,7 +49,7 @@ typedef struct key_entry {
   size_t offset;                   /* of the value in struct config */
   size_t size;                     /* strings: capacity; lists: capacity in items */
   size_t count_offset;             /* lists: offset of the int item count */
-  unsigned setbit;                 /* keys of a named section: its bit in the entry's `set` mask */
+  uint64_t setbit;                 /* keys of a named section: its bit in the entry's `set` mask */
   const char *note;                /* appended to the cause of a range violation */
   const char *doc;
 } key_entry;
@@ -373,6 +373,11 @@ static const key_entry KEYS[] = {
      .offset = OFF(facsi.shape_derivatives),
      .doc = "Keep the shape-derivative blocks in the preconditioner (FaCSI step 4; only with "
             "newton.shape_derivatives = true)."},
+    {.section = "facsi", .key = "outlet_correction", .type = K_BOOL, .unit = "", .def = "true",
+     .offset = OFF(facsi.outlet_correction),
+     .doc = "The 0D outlets' rank-one Jacobian terms alpha v v^T in the fluid solve of the preconditioner, exactly "
+            "(Woodbury: one fluid solve per outlet at each fluid build); false: in the GMRES operator only "
+            "(docs/facsi.md \"0D outlets\")."},
     {.section = "facsi", .key = "reuse", .type = K_BOOL, .unit = "", .def = "true", .offset = OFF(facsi.reuse),
      .doc = "Reuse the fluid preconditioners (F^, S_p) across Newton iterations and time steps while GMRES needs "
             "at most reuse_factor x the iterations per decade of residual reduction of their first solve "
@@ -439,7 +444,7 @@ static const key_entry KEYS[] = {
  * CONFIG_BOUNDARY_* bit recorded when the key is given. A key not given keeps the table default in
  * the struct; the registry falls back to the defaults of the name instead (docs/registry.md). */
 static const char *const BOUNDARY_CONDITIONS[] = {"normal_stress", "total_pressure", "clamped", "free", "robin",
-                                                  NULL};
+                                                  "resistance", "rcr", "coronary", NULL};
 static const char *const WAVEFORMS[] = {"constant", "pulse", "csv", "sine2", NULL};
 _Static_assert((int)CONFIG_COND_NORMAL_STRESS == (int)CONFIG_BC_NORMAL_STRESS &&
                    (int)CONFIG_COND_TOTAL_PRESSURE == (int)CONFIG_BC_TOTAL_PRESSURE,
@@ -461,11 +466,20 @@ static const key_entry REGION_KEYS[] = {
      .doc = "Poisson ratio of the region. Not given: the region's default material, else this default."},
 };
 
+
+#define ZD_KEY(name_, field_, bit_, unit_, text_)                                                                \
+  {.section = "boundary", .key = name_, .type = K_DOUBLE, .unit = unit_, .def = "0", .flags = GE,                  \
+   .offset = BOFF(field_), .setbit = bit_, .doc = text_}
+#define ZD_RES "dyne s/cm^5"
+#define ZD_CAP "cm^5/dyne"
+#define ZD_P "dyne/cm^2"
+
 static const key_entry BOUNDARY_KEYS[] = {
     {.section = "boundary", .key = "condition", .type = K_ENUM, .unit = "", .def = "normal_stress",
      .choices = BOUNDARY_CONDITIONS, .offset = BOFF(condition), .setbit = CONFIG_BOUNDARY_CONDITION,
-     .doc = "Fluid faces: `normal_stress` (sigma n = -p(t) n) or `total_pressure` (eq. 24 with p(t)); solid "
-            "faces: `clamped` (d_s = 0), `free` (no traction) or `robin` (spring and dashpot). Not given: the "
+     .doc = "Fluid faces: `normal_stress` (sigma n = -p(t) n), `total_pressure` (eq. 24 with p(t)) or a 0D "
+            "outlet, `resistance`, `rcr` or `coronary` (sigma n = -P n with P from the outlet's flow, docs/registry.md "
+            "\"0D outlets\"); solid faces: `clamped` (d_s = 0), `free` (no traction) or `robin` (spring and dashpot). Not given: the "
             "group's default (inlet, outlet, wall_inlet, wall_outlet, outer_wall), else normal_stress on a "
             "fluid face; a solid face without default must give it."},
     {.section = "boundary", .key = "pressure", .type = K_DOUBLE, .unit = "dyne/cm^2", .def = "0",
@@ -499,6 +513,24 @@ static const key_entry BOUNDARY_KEYS[] = {
      .offset = BOFF(backflow), .setbit = CONFIG_BOUNDARY_BACKFLOW,
      .doc = "Fluid faces: backflow stabilisation beta (as [inlet] backflow). Not given: the group's default "
             "([inlet]/[outlet] backflow), else 0."},
+    /* 0D outlets (fsi/zerod.h, docs/registry.md "0D outlets") */
+    ZD_KEY("r", r, CONFIG_BOUNDARY_R, ZD_RES, "condition = resistance: P = r Q + pd (r > 0)."),
+    {.section = "boundary", .key = "pd", .type = K_DOUBLE, .unit = ZD_P, .def = "0", .offset = BOFF(pd),
+     .setbit = CONFIG_BOUNDARY_PD, .doc = "condition = resistance or rcr: the distal pressure Pd."},
+    ZD_KEY("rp", rp, CONFIG_BOUNDARY_RP, ZD_RES, "condition = rcr: the proximal resistance Rp (>= 0)."),
+    ZD_KEY("c", c, CONFIG_BOUNDARY_C, ZD_CAP, "condition = rcr: the capacitance C (> 0)."),
+    ZD_KEY("rd", rd, CONFIG_BOUNDARY_RD, ZD_RES, "condition = rcr: the distal resistance Rd (> 0)."),
+    {.section = "boundary", .key = "p0", .type = K_DOUBLE, .unit = ZD_P, .def = "0", .offset = BOFF(p0),
+     .setbit = CONFIG_BOUNDARY_P0,
+     .doc = "condition = rcr or coronary: the initial pressure of the capacitor(s). Not given: the steady state of "
+            "the outlet for the flow of the initial state (initialise from flow)."},
+    ZD_KEY("ra", ra, CONFIG_BOUNDARY_RA, ZD_RES, "condition = coronary: the arterial resistance Ra (>= 0)."),
+    ZD_KEY("ram", ram, CONFIG_BOUNDARY_RAM, ZD_RES, "condition = coronary: the microvascular resistance Ram (> 0)."),
+    ZD_KEY("rv", rv, CONFIG_BOUNDARY_RV, ZD_RES, "condition = coronary: the venous resistance Rv (> 0)."),
+    ZD_KEY("ca", ca, CONFIG_BOUNDARY_CA, ZD_CAP, "condition = coronary: the arterial capacitance Ca (> 0)."),
+    ZD_KEY("cim", cim, CONFIG_BOUNDARY_CIM, ZD_CAP, "condition = coronary: the intramyocardial capacitance Cim (> 0)."),
+    {.section = "boundary", .key = "pv", .type = K_DOUBLE, .unit = ZD_P, .def = "0", .offset = BOFF(pv),
+     .setbit = CONFIG_BOUNDARY_PV, .doc = "condition = coronary: the venous pressure Pv."},
 };
 
 /* A family of named sections: [word NAME] entries stored in an array of config. */
@@ -523,7 +555,7 @@ static const family_entry FAMILIES[] = {
      sizeof(config_boundary), BOFF(name), BOFF(line), BOFF(set)},
 };
 #define NFAMILIES NITEMS_OF(FAMILIES)
-#define FAMILY_KEYS_MAX 16 /* keys per named-section table (bits of `set`) */
+#define FAMILY_KEYS_MAX 64 /* keys per named-section table (bits of the 64-bit `set`) */
 #define FAMILY_MAX 64      /* entries per family */
 _Static_assert(CONFIG_MAX_REGIONS <= FAMILY_MAX && CONFIG_MAX_BOUNDARIES <= FAMILY_MAX, "FAMILY_MAX too small");
 _Static_assert(sizeof BOUNDARY_KEYS / sizeof BOUNDARY_KEYS[0] <= FAMILY_KEYS_MAX, "FAMILY_KEYS_MAX too small");
@@ -924,7 +956,7 @@ static char *fam_elem(const family_entry *f, const config *c, int i) {
 static int *fam_count(const family_entry *f, const config *c) { return (int *)((char *)c + f->count_offset); }
 static char *fam_name(const family_entry *f, char *elem) { return elem + f->name_offset; }
 static int *fam_line(const family_entry *f, char *elem) { return (int *)(elem + f->line_offset); }
-static unsigned *fam_set(const family_entry *f, char *elem) { return (unsigned *)(elem + f->set_offset); }
+static uint64_t *fam_set(const family_entry *f, char *elem) { return (uint64_t *)(elem + f->set_offset); }
 
 /* The family whose word starts `section` ("region media" -> region; name "media", trimmed, may be
  * empty); NULL if the first word is not a family word. */

@@ -26,6 +26,7 @@
 #include <stdbool.h>
 #include <stddef.h>
 #include <stdio.h>
+#include <stdint.h>
 
 #define CONFIG_PATH_MAX 4096      /* capacity of path and text values (bytes, with the NUL) */
 #define CONFIG_MAX_WALL_LAYERS 8  /* maximum entries of mesh.wall_thickness */
@@ -56,6 +57,8 @@ enum { CONFIG_AGGREGATION_UNCOUPLED = 0, CONFIG_AGGREGATION_MIS = 1, CONFIG_AGGR
  * the first two equal CONFIG_BC_*) and waveform of its pressure p(t) (docs/registry.md). */
 enum { CONFIG_COND_NORMAL_STRESS = 0, CONFIG_COND_TOTAL_PRESSURE = 1, CONFIG_COND_CLAMPED = 2, CONFIG_COND_FREE = 3,
        CONFIG_COND_ROBIN = 4 };
+/* The 0D outlets (fluid faces, fsi/zerod.h, docs/registry.md "0D outlets"): resistance, RCR, coronary. */
+enum { CONFIG_COND_RESISTANCE = 5, CONFIG_COND_RCR = 6, CONFIG_COND_CORONARY = 7 };
 enum { CONFIG_WAVE_CONSTANT = 0, CONFIG_WAVE_PULSE = 1, CONFIG_WAVE_CSV = 2, CONFIG_WAVE_SINE2 = 3 };
 /* Bits of config_region.set / config_boundary.set: the keys the section gave (the others fall back to
  * the defaults of that name, docs/registry.md). */
@@ -67,6 +70,20 @@ enum {
   CONFIG_BOUNDARY_BACKFLOW = 1u << 9
 };
 enum { CONFIG_BOUNDARY_RAMP = 1u << 10 }; /* [boundary NAME] ramp (docs/registry.md "Waveforms") */
+/* The 0D outlet parameters (docs/registry.md "0D outlets"): bits 32 and up of the 64-bit `set`. */
+#define CONFIG_BOUNDARY_BIT(k) ((uint64_t)1 << (k))
+#define CONFIG_BOUNDARY_R CONFIG_BOUNDARY_BIT(32)
+#define CONFIG_BOUNDARY_PD CONFIG_BOUNDARY_BIT(33)
+#define CONFIG_BOUNDARY_RP CONFIG_BOUNDARY_BIT(34)
+#define CONFIG_BOUNDARY_C CONFIG_BOUNDARY_BIT(35)
+#define CONFIG_BOUNDARY_RD CONFIG_BOUNDARY_BIT(36)
+#define CONFIG_BOUNDARY_P0 CONFIG_BOUNDARY_BIT(37)
+#define CONFIG_BOUNDARY_RA CONFIG_BOUNDARY_BIT(38)
+#define CONFIG_BOUNDARY_RAM CONFIG_BOUNDARY_BIT(39)
+#define CONFIG_BOUNDARY_RV CONFIG_BOUNDARY_BIT(40)
+#define CONFIG_BOUNDARY_CA CONFIG_BOUNDARY_BIT(41)
+#define CONFIG_BOUNDARY_CIM CONFIG_BOUNDARY_BIT(42)
+#define CONFIG_BOUNDARY_PV CONFIG_BOUNDARY_BIT(43)
 #define CONFIG_MAX_PROBES 16      /* maximum entries of probe.angles */
 /* output.log_level stores UTIL_LOG_ERROR/WARN/INFO/DEBUG (0..3) from util/util.h. */
 
@@ -218,6 +235,7 @@ typedef struct config_facsi {
   bool shape_derivatives;          /* step 4 of FaCSI (only with newton.shape_derivatives) */
   bool reuse;                      /* keep the fluid preconditioners while GMRES stays within reuse_factor */
   double reuse_factor;             /* rebuild when GMRES iterations exceed this factor x the fresh count */
+  bool outlet_correction;          /* the 0D outlets' rank-one terms in the fluid solve (Woodbury), docs/facsi.md */
   config_facsi_block structure, geometry, momentum, schur;
   /* per-block sub-solver options "BLOCK.KIND.OPTION = value" (docs/facsi.md "Sub-solvers"): stored as text in
    * the order given (a later -s of the same name replaces the value); names and values are checked against
@@ -249,7 +267,7 @@ typedef struct config_checkpoint {
 typedef struct config_region {
   char name[CONFIG_NAME_MAX];      /* NAME: letters, digits, _ - . + */
   int line;                        /* line of the section header in source_file; 0 = created by -s */
-  unsigned set;                    /* CONFIG_REGION_* bits of the keys given */
+  uint64_t set;                    /* CONFIG_REGION_* bits of the keys given */
   double density;                  /* [g/cm^3] */
   double young;                    /* [dyne/cm^2] */
   double poisson;                  /* [0, 0.5) */
@@ -259,7 +277,7 @@ typedef struct config_region {
 typedef struct config_boundary {
   char name[CONFIG_NAME_MAX];
   int line;                        /* line of the section header; 0 = created by -s */
-  unsigned set;                    /* CONFIG_BOUNDARY_* bits of the keys given */
+  uint64_t set;                    /* CONFIG_BOUNDARY_* bits of the keys given */
   int condition;                   /* CONFIG_COND_* */
   double pressure;                 /* waveform constant: p [dyne/cm^2] */
   int waveform;                    /* CONFIG_WAVE_* */
@@ -271,6 +289,10 @@ typedef struct config_boundary {
   double robin_damping;            /* robin [dyne s/cm^3] */
   double ramp;                     /* start-up ramp T [s] of p(t) (as [inlet] ramp); 0 = none */
   double backflow;                 /* fluid faces: backflow stabilisation beta >= 0 */
+  /* 0D outlets (docs/registry.md "0D outlets"; resistances dyne s/cm^5, capacitances cm^5/dyne, pressures
+   * dyne/cm^2): resistance P = r Q + pd; rcr (rp, c, rd, pd, p0); coronary (ra, ca, ram, cim, rv, pv, p0;
+   * Pim(t) is the boundary's waveform) */
+  double r, pd, rp, c, rd, p0, ra, ram, rv, ca, cim, pv;
 } config_boundary;
 
 typedef struct config {
