@@ -15,6 +15,20 @@ if(TARGET lamina_fsi AND EXISTS ${CMAKE_SOURCE_DIR}/fsi/fsi.h)
   # whole monolithic Jacobian with backflow on the inlet ([inlet] key) and on the outlet ([boundary outlet] key)
   lamina_test(NAME fsi_backflow_kernel EXE test_backflow SOURCES fsi/test_backflow.c LIBS lamina_fsi LABELS serial)
   lamina_test(NAME fsi_jacobian_fd_backflow EXE test_fsi RANKS 1 ARGS fd inlet.backflow=20 boundary.outlet.backflow=20)
+  # 0D outlets (fsi/zerod.h, fsi/outlets.h): the monolithic Jacobian with each kind's rank-one term alpha v v^T
+  # (the residual's P = alpha Q + beta differentiated by FD), on 1 and 2 ranks; Newton's quadratic convergence
+  # through the FaCSI GMRES operator with the term (and the Woodbury-corrected fluid solve)
+  set(LAMINA_RCR boundary.outlet.condition=rcr boundary.outlet.rp=500 boundary.outlet.c=1e-4 boundary.outlet.rd=2000)
+  set(LAMINA_CORONARY boundary.outlet.condition=coronary boundary.outlet.ra=300 boundary.outlet.ram=500
+      boundary.outlet.rv=800 boundary.outlet.ca=2e-5 boundary.outlet.cim=1e-4 boundary.outlet.pv=50
+      boundary.outlet.waveform=sine2 boundary.outlet.amplitude=2000 boundary.outlet.duration=0.004)
+  lamina_test(NAME zerod_models EXE test_zerod SOURCES fsi/test_zerod.c LIBS lamina_fsi lamina_precond LABELS serial)
+  lamina_test(NAME fsi_jacobian_fd_resistance EXE test_fsi RANKS 1 ARGS fd boundary.outlet.condition=resistance
+              boundary.outlet.r=1000 boundary.outlet.pd=10)
+  lamina_test(NAME fsi_jacobian_fd_rcr EXE test_fsi RANKS 1 ARGS fd ${LAMINA_RCR})
+  lamina_test(NAME fsi_jacobian_fd_rcr_2ranks EXE test_fsi RANKS 2 ARGS fd ${LAMINA_RCR})
+  lamina_test(NAME fsi_jacobian_fd_coronary EXE test_fsi RANKS 1 ARGS fd ${LAMINA_CORONARY})
+  lamina_test(NAME fsi_newton_rcr EXE test_fsi RANKS 1 ARGS newton ${LAMINA_RCR})
   set_tests_properties(fsi_norms_1 fsi_norms_2 PROPERTIES FIXTURES_SETUP fsi_norms)
   set_tests_properties(fsi_ranks_compare PROPERTIES FIXTURES_REQUIRED fsi_norms)
 endif()

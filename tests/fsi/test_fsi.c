@@ -21,16 +21,18 @@
 static const char *FIELD[FSI_NFIELDS] = {"u", "p", "d_s", "lambda", "d_f"};
 
 /* Extra settings from the command line (e.g. geometry.extension=elastic), applied to every config. */
-static const char *EXTRA = NULL, *EXTRA2 = NULL;
+#define NEXTRA_MAX 8
+static const char *EXTRA[NEXTRA_MAX];
+static int NEXTRA = 0;
 
 /* Small tube: L = 1, 8 x 4 cells, one radial cell per region; 1 and 2 ranks. */
 static void small_config3(config *c, const char *extra0, const char *extra1, const char *extra2) {
-  const char *sets[] = {"mesh.length=1", "mesh.n_circ=8", "mesh.n_axial=4", "mesh.n_radial_lumen=1",
-                        "mesh.n_radial_layer=1", "output.directory=out_fsi", "output.log_level=warn",
-                        extra0 ? extra0 : "time.dt=5e-4", extra1 ? extra1 : "time.dt=5e-4",
-                        extra2 ? extra2 : "time.dt=5e-4",
-                        EXTRA ? EXTRA : "time.dt=5e-4", EXTRA2 ? EXTRA2 : "time.dt=5e-4"};
-  CHECK(config_init(NULL, 12, sets, c));
+  const char *sets[10 + NEXTRA_MAX] = {"mesh.length=1", "mesh.n_circ=8", "mesh.n_axial=4", "mesh.n_radial_lumen=1",
+                                        "mesh.n_radial_layer=1", "output.directory=out_fsi", "output.log_level=warn",
+                                        extra0 ? extra0 : "time.dt=5e-4", extra1 ? extra1 : "time.dt=5e-4",
+                                        extra2 ? extra2 : "time.dt=5e-4"};
+  for (int i = 0; i < NEXTRA; i++) sets[10 + i] = EXTRA[i];
+  CHECK(config_init(NULL, 10 + NEXTRA, sets, c));
 }
 static void small_config(config *c, const char *extra0, const char *extra1) { small_config3(c, extra0, extra1, NULL); }
 
@@ -74,7 +76,14 @@ static void test_fd(void) {
   double hs[] = {10, 10, 1e-3, 1e-3, 1e-3, 1e-3, 1, 1};
   for (int k = 0; k < 8; k++)
     for (int i = 0; i < hn[k]; i++) h[k][i] = hs[k] * urand();
+  for (int l = 0; l < 2; l++) /* 0D outlet states (fsi/outlets.h): random pressures, so beta != 0 */
+    for (int i = 0; i < S.nzd; i++) S.zd[l][i] = 100.0 * (1.0 + 0.5 * urand());
+  CHECK(util_allreduce_max_double(S.zd[0], S.nzd)); /* the same on every rank */
+  CHECK(util_allreduce_max_double(S.zd[1], S.nzd));
   CHECK(fsi_problem_update_history(&P, &S));
+  if (util_rank() == 0)
+    for (int k = 0; k < P.zd.n; k++) printf("0D outlet %s (%s): alpha %.6e beta %.6e\n", P.zd.b[k]->name,
+                                           P.zd.kind[k]->name, P.zd.alpha[k], P.zd.beta[k]);
   random_field(&P, S.X, -1);
   la_vec X0, v, Jv, Rp, Rm, Xe;
   CHECK(la_vec_create(P.mono.map, &X0));
@@ -91,6 +100,7 @@ static void test_fd(void) {
   for (int only = -1; only < FSI_NFIELDS; only++) {
     random_field(&P, v, only);
     CHECK(la_mat_apply(sv.J, v, Jv));
+    CHECK(fsi_outlets_apply(&P, v, Jv)); /* the 0D outlets' rank-k term (never assembled) */
     CHECK(la_vec_copy(Xe, X0));
     CHECK(la_vec_axpby(Xe, eps, v, 1.0));
     CHECK(fsi_assemble(&P, Xe, Rp, 0));
@@ -252,8 +262,9 @@ static void test_energy(void) {
 int main(int argc, char **argv) {
   CHECK(util_init(&argc, &argv));
   const char *mode = argc > 1 ? argv[1] : "fd";
-  if ((!strcmp(mode, "fd") || !strcmp(mode, "newton")) && argc > 2) EXTRA = argv[2]; /* e.g. geometry.extension=elastic */
-  if ((!strcmp(mode, "fd") || !strcmp(mode, "newton")) && argc > 3) EXTRA2 = argv[3];
+  /* KEY=VAL settings, e.g. geometry.extension=elastic */
+  for (int i = 2; (!strcmp(mode, "fd") || !strcmp(mode, "newton")) && i < argc && NEXTRA < NEXTRA_MAX; i++)
+    EXTRA[NEXTRA++] = argv[i];
   if (!strcmp(mode, "fd")) test_fd();
   else if (!strcmp(mode, "newton")) test_newton();
   else if (!strcmp(mode, "norms") && argc > 2) test_norms(argv[2]);
