@@ -3,10 +3,11 @@
 # output row); a 2-rank checkpoint restarted on 1 rank; SIGTERM mid-run -> checkpoint, exit 3, restart
 # reproduces the run; truncated / foreign / missing checkpoints refused with exit 2 on all ranks.
 # TAWSS/OSI (output.cycle) across a restart inside a cycle equal the uninterrupted run (fsi/post.h).
+# restart_zerod: the same 2N = N + N equality with an RCR outlet (its 0D state is in the checkpoint).
 if(TARGET lamina)
   set(LAMINA_RESTART_CHECK /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/restart/check_restart.py
       $<TARGET_FILE:lamina> ${CMAKE_SOURCE_DIR}/data/tube.ini)
-  foreach(t "equal;1" "equal;2" "ranks;2" "sigterm;2" "sigusr1;2" "refuse;2" "tawss;2")
+  foreach(t "equal;1" "equal;2" "zerod;2" "ranks;2" "sigterm;2" "sigusr1;2" "refuse;2" "tawss;2")
     list(GET t 0 mode)
     list(GET t 1 np)
     set(name restart_${mode})

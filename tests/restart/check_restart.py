@@ -2,6 +2,7 @@
 """Checkpoint/restart and signal tests of `lamina run` (tests/restart.cmake; docs/checkpoint-format.md).
 
 usage: check_restart.py LAMINA DATAFILE MODE [RANKS]
+  zerod RANKS     the same with an RCR outlet: its 0D state in the checkpoint and its steps.csv columns to 1e-12
   equal RANKS     a run of 2N steps equals N steps + restart + N steps: every field of the final checkpoint
                   to 1e-12 relative, identical Newton and GMRES counts in steps.csv/newton.csv, no gap or
                   duplicate row in steps.csv, newton.csv, the probe, and the XDMF series (2N + 1 steps)
@@ -124,14 +125,20 @@ def xdmf_steps(outdir, name):
         return f.read().count("<Time ")
 
 
-def test_equal(ranks):
-    a, b = "restart_equal_np%d_a" % ranks, "restart_equal_np%d_b" % ranks
+# two 0D outlets are not possible on the tube (one outlet): an RCR outlet whose capacitor starts away from its steady
+# state, so its state changes at every step (docs/formulation-fluid.md "0D outlets")
+ZEROD = ["-s", "boundary.outlet.condition=rcr", "-s", "boundary.outlet.rp=300", "-s", "boundary.outlet.c=2e-5",
+         "-s", "boundary.outlet.rd=3000", "-s", "boundary.outlet.p0=500", "-s", "boundary.outlet.pd=100"]
+
+
+def test_equal(ranks, extra=(), tag="equal"):
+    a, b = "restart_%s_np%d_a" % (tag, ranks), "restart_%s_np%d_b" % (tag, ranks)
     for d in (a, b):
         shutil.rmtree(d, ignore_errors=True)
-    run(ranks, a, 2 * N, ["-s", "checkpoint.every=%d" % N])
-    run(ranks, b, N, ["-s", "checkpoint.every=%d" % N])
+    run(ranks, a, 2 * N, ["-s", "checkpoint.every=%d" % N] + list(extra))
+    run(ranks, b, N, ["-s", "checkpoint.every=%d" % N] + list(extra))
     expect(os.path.exists(checkpoint(b, N)), "no checkpoint of step %d in %s" % (N, b))
-    p = run(ranks, b, 2 * N, ["-s", "checkpoint.every=%d" % N], restart="latest")
+    p = run(ranks, b, 2 * N, ["-s", "checkpoint.every=%d" % N] + list(extra), restart="latest")
     expect("restart from" in p.stdout + p.stderr, "the restart is not logged")
     compare_checkpoints(checkpoint(a, 2 * N), checkpoint(b, 2 * N), 1e-12, "%d ranks, 2N vs N + N" % ranks)
     compare_logs(a, b, "%d ranks" % ranks)
@@ -140,6 +147,14 @@ def test_equal(ranks):
     with open(os.path.join(b, "run.json")) as f:
         txt = f.read()
     expect('"status": "completed"' in txt and "restart" in txt, "run.json of the restarted run: " + txt[:200])
+    zcols = [c for c in rows(os.path.join(a, "steps.csv"))[0] if c.startswith("P0d_") or c.startswith("Pc_")]
+    expect(bool(zcols) == bool(extra), "0D columns %s with settings %s" % (zcols, list(extra)))
+    for c in zcols:  # the 0D pressure and state of every step: the restarted run's rows equal the uninterrupted run's
+        va = np.array([float(r[c]) for r in rows(os.path.join(a, "steps.csv"))])
+        vb = np.array([float(r[c]) for r in rows(os.path.join(b, "steps.csv"))])
+        rel = np.max(np.abs(va - vb)) / np.max(np.abs(va))
+        print("%s: restarted vs uninterrupted %.3e relative (range %.6g .. %.6g)" % (c, rel, va.min(), va.max()))
+        expect(len(va) == len(vb) and rel <= 1e-12, "%s differs by %.3e" % (c, rel))
 
 
 def test_ranks():
@@ -288,7 +303,7 @@ def test_tawss(ranks):
                    "a checkpoint without the accumulators inside a cycle")
 
 
-{"equal": lambda: test_equal(RANKS), "tawss": lambda: test_tawss(RANKS), "ranks": test_ranks, "sigterm": lambda: test_signal("SIGTERM"),
+{"equal": lambda: test_equal(RANKS), "zerod": lambda: test_equal(RANKS, ZEROD, "zerod"), "tawss": lambda: test_tawss(RANKS), "ranks": test_ranks, "sigterm": lambda: test_signal("SIGTERM"),
  "sigusr1": lambda: test_signal("SIGUSR1"), "refuse": test_refuse}[MODE]()
 print("check_restart %s: %s" % (MODE, "FAILED (%d)" % len(fails) if fails else "passed"))
 sys.exit(1 if fails else 0)
