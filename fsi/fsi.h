@@ -199,8 +199,9 @@ __attribute__((warn_unused_result)) int fsi_outlets_advance(const fsi_problem *P
 int fsi_outlets_ncols(const fsi_problem *P);
 __attribute__((warn_unused_result)) int fsi_outlets_header(const fsi_problem *P, char *buf, size_t size);
 __attribute__((warn_unused_result)) int fsi_outlets_row(const fsi_problem *P, const fsi_state *S, double *vals);
-/* The 0D energy of level n of S: e[0] stored, e[1] dissipation rate at the state and flow of level n. */
-__attribute__((warn_unused_result)) int fsi_outlets_energy(const fsi_problem *P, const fsi_state *S, double e[2]);
+/* The 0D energy of level n of S: e[0] stored 1/2 x.M x, e[1] the resistors' dissipation rate and e[2] the power
+ * P Q the fluid delivers to the outlets, at the state and flow of level n (summed over the outlets). */
+__attribute__((warn_unused_result)) int fsi_outlets_energy(const fsi_problem *P, const fsi_state *S, double e[3]);
 
 /* ---- state (state.c) [collective] ---------------------------------------------------------------- */
 /* Vectors on P's maps, all zero, step 0 at time 0. */

@@ -163,9 +163,9 @@ int fsi_outlets_advance(const fsi_problem *P, fsi_state *S) {
   return st ? util_error_trace(st, __func__, __FILE__, __LINE__) : UTIL_OK;
 }
 
-int fsi_outlets_energy(const fsi_problem *P, const fsi_state *S, double e[2]) {
+int fsi_outlets_energy(const fsi_problem *P, const fsi_state *S, double e[3]) {
   const fsi_outlets *o = &P->zd;
-  e[0] = e[1] = 0;
+  e[0] = e[1] = e[2] = 0;
   if (!o->n) return UTIL_OK;
   double *Q = util_calloc((size_t)o->n, sizeof *Q);
   if (!Q) return UTIL_ERROR(UTIL_ERR_MEMORY, "outlets: no memory for %d flows", o->n);
@@ -174,6 +174,7 @@ int fsi_outlets_energy(const fsi_problem *P, const fsi_state *S, double e[2]) {
     double w = outlets_drive(o, k, S->time);
     e[0] += fsi_zerod_stored(o->kind[k], &o->b[k]->zerod, w, S->zd[0] + o->off[k]);
     e[1] += fsi_zerod_dissipation(o->kind[k], &o->b[k]->zerod, w, S->zd[0] + o->off[k], Q[k]);
+    e[2] += fsi_zerod_pressure(o->kind[k], &o->b[k]->zerod, w, S->zd[0] + o->off[k], Q[k]) * Q[k];
   }
   free(Q);
   return st ? util_error_trace(st, __func__, __FILE__, __LINE__) : UTIL_OK;

@@ -28,4 +28,7 @@ if(TARGET test_physics)
   lamina_test(NAME physics_energy_bdf1_normal EXE test_physics RANKS 1 ARGS energy normal_stress bdf1 normal_stress)
   lamina_test(NAME physics_energy_bdf1_total EXE test_physics RANKS 1 ARGS energy total_pressure bdf1 total_pressure)
   lamina_test(NAME physics_energy_bdf2_total EXE test_physics RANKS 2 ARGS energy total_pressure bdf2 total_pressure)
+  # with an RCR outlet (Pd = 0): E_fsi + 1/2 C Pc^2 decays (BDF1) / its G-norm does not grow (BDF2), direct solver
+  lamina_test(NAME physics_energy_bdf1_rcr EXE test_physics RANKS 1 ARGS energy total_pressure bdf1 rcr)
+  lamina_test(NAME physics_energy_bdf2_rcr EXE test_physics RANKS 2 ARGS energy total_pressure bdf2 rcr)
 endif()

@@ -370,22 +370,41 @@ static void gnorm_energy(fsi_problem *P, double eg[5]) {
   for (int k = 0; k < 4; k++) free(ext[k]);
 }
 
+/* The 0D outlets' stored energy 1/2 x.M x of level n (g = 0) or its G-norm 1/2 [E(x^n) + E(2 x^n - x^{n-1})]. */
+static double zerod_stored(const fsi_problem *P, int g) {
+  double e = 0;
+  for (int k = 0; k < P->zd.n; k++) {
+    const double *a = S.zd[0] + P->zd.off[k], *b = S.zd[1] + P->zd.off[k];
+    double x2[FSI_ZEROD_MAX_STATE] = {0, 0};
+    for (int i = 0; i < P->zd.kind[k]->nstate; i++) x2[i] = 2 * a[i] - b[i];
+    const fsi_zerod_params *zp = &P->zd.b[k]->zerod;
+    e += g ? 0.5 * (fsi_zerod_stored(P->zd.kind[k], zp, 0, a) + fsi_zerod_stored(P->zd.kind[k], zp, 0, x2))
+           : fsi_zerod_stored(P->zd.kind[k], zp, 0, a);
+  }
+  return e;
+}
+
+/* outlet_kind normal_stress, total_pressure, or rcr (a 0D outlet with Pd = 0: its stored energy counts, E = E_fsi +
+ * 1/2 C Pc^2; it dissipates in its resistors, docs/formulation-fluid.md "0D outlets"). */
 static void test_energy(const char *kind, const char *scheme, const char *outlet_kind) {
   char k1[64], k2[64], s1[64];
+  int rcr = !strcmp(outlet_kind, "rcr");
   snprintf(k1, sizeof k1, "inlet.kind=%s", kind);
-  snprintf(k2, sizeof k2, "outlet.kind=%s", outlet_kind);
+  snprintf(k2, sizeof k2, rcr ? "boundary.outlet.condition=rcr" : "outlet.kind=%s", outlet_kind);
   snprintf(s1, sizeof s1, "time.scheme=%s", scheme);
   const char *ex[] = {k1, k2, s1, "time.dt=5e-4", "inlet.duration=1e-3" /* steps 1, 2 (step load) */, "newton.reltol=1e-10",
-                      "newton.abstol=1e-13"};
+                      "newton.abstol=1e-13", "boundary.outlet.rp=500", "boundary.outlet.c=1e-4", "boundary.outlet.rd=2000"};
   config c;
-  small_config(&c, 2, 7, ex);
+  small_config(&c, 2, rcr ? 10 : 7, ex);
   static fsi_problem P;
   CHECK(fsi_problem_create(&c, &P));
   begin(&P);
   double prev = 0, prev_g = 0, worst = -1e300, worst_g = -1e300;
   const int N = getenv("PHYS_NSTEPS") ? atoi(getenv("PHYS_NSTEPS")) : 8;
   const double tol_g = 1e-8; /* relative: Newton-tolerance level (measured growth <= 1e-12 or negative) */
-  int is_bdf1 = !strcmp(scheme, "bdf1"), tp = !strcmp(kind, "total_pressure") && !strcmp(outlet_kind, kind);
+  /* tp: the G-norm criterion applies: total-pressure inlet with a total-pressure or 0D outlet */
+  int is_bdf1 = !strcmp(scheme, "bdf1"),
+      tp = !strcmp(kind, "total_pressure") && (!strcmp(outlet_kind, kind) || rcr);
   for (int n = 1; n <= N; n++) {
     P.time = n * c.time.dt;
     CHECK(fsi_problem_set_bdf(&P, (!is_bdf1 && n > 1) ? 2 : 1));
@@ -396,6 +415,8 @@ static void test_energy(const char *kind, const char *scheme, const char *outlet
     double e[5], eg[5] = {0, 0, 0, 0, 0};
     CHECK(fsi_energy(&P, &S, e));
     if (!is_bdf1) gnorm_energy(&P, eg);
+    e[4] += zerod_stored(&P, 0);
+    if (!is_bdf1) eg[4] += zerod_stored(&P, 1);
     double g = n > 1 ? (e[4] - prev) / prev : 0, gg = n > 1 ? (eg[4] - prev_g) / prev_g : 0;
     if (n >= 3 && g > worst) worst = g;
     if (n >= 3 && gg > worst_g) worst_g = gg;
