@@ -280,13 +280,13 @@ static const struct {
   uint64_t bit;
   const char *key, *use;
 } REG_BKEYS[] = {
-    {CONFIG_BOUNDARY_PRESSURE, "pressure", "condition normal_stress or total_pressure with waveform = constant"},
-    {CONFIG_BOUNDARY_WAVEFORM, "waveform", "condition normal_stress or total_pressure"},
-    {CONFIG_BOUNDARY_AMPLITUDE, "amplitude", "condition normal_stress or total_pressure with waveform = pulse or sine2"},
-    {CONFIG_BOUNDARY_DURATION, "duration", "condition normal_stress or total_pressure with waveform = pulse or sine2"},
-    {CONFIG_BOUNDARY_FILE, "file", "condition normal_stress or total_pressure with waveform = csv"},
-    {CONFIG_BOUNDARY_PERIODIC, "periodic", "condition normal_stress or total_pressure with waveform = csv"},
-    {CONFIG_BOUNDARY_RAMP, "ramp", "condition normal_stress or total_pressure"},
+    {CONFIG_BOUNDARY_PRESSURE, "pressure", "condition normal_stress, total_pressure or coronary (its Pim) with waveform = constant"},
+    {CONFIG_BOUNDARY_WAVEFORM, "waveform", "condition normal_stress, total_pressure or coronary"},
+    {CONFIG_BOUNDARY_AMPLITUDE, "amplitude", "condition normal_stress, total_pressure or coronary with waveform = pulse or sine2"},
+    {CONFIG_BOUNDARY_DURATION, "duration", "condition normal_stress, total_pressure or coronary with waveform = pulse or sine2"},
+    {CONFIG_BOUNDARY_FILE, "file", "condition normal_stress, total_pressure or coronary with waveform = csv"},
+    {CONFIG_BOUNDARY_PERIODIC, "periodic", "condition normal_stress, total_pressure or coronary with waveform = csv"},
+    {CONFIG_BOUNDARY_RAMP, "ramp", "condition normal_stress, total_pressure or coronary"},
     {CONFIG_BOUNDARY_ROBIN_STIFFNESS, "robin_stiffness", "condition = robin"},
     {CONFIG_BOUNDARY_ROBIN_DAMPING, "robin_damping", "condition = robin"},
     {CONFIG_BOUNDARY_BACKFLOW, "backflow", "a fluid-face condition"},
@@ -311,7 +311,8 @@ static int reg_boundary_keys(const config *c, const config_boundary *s, const re
     if (!(extra & REG_BKEYS[i].bit)) continue;
     char where[CONFIG_PATH_MAX + 32];
     reg_where(c, s->line, where, sizeof where);
-    int fluid = fsi_registry_condition_is_fluid(e->condition);
+    const fsi_zerod_kind *zk = fsi_zerod_kind_of_condition(e->condition);
+    int fluid = fsi_registry_condition_is_fluid(e->condition) && (!zk || zk->uses_waveform);
     return UTIL_ERROR(UTIL_ERR_INPUT, "[boundary %s] %s: %s does not apply to condition = %s%s%s; allowed: %s only "
                       "with %s", s->name, where, REG_BKEYS[i].key, fsi_registry_condition_name(e->condition),
                       fluid ? ", waveform = " : "", fluid ? reg_wave_name(e->waveform) : "", REG_BKEYS[i].key,
