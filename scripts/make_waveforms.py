@@ -1,6 +1,7 @@
 #!/usr/bin/python3
 """Synthetic coronary (LAD) pressure waveforms for the inlet and the outlet of a stenosis case
-(data/waveforms/coronary_inlet.csv, coronary_outlet.csv; docs/waveforms.md).
+(data/waveforms/coronary_inlet.csv, coronary_outlet.csv) and the intramyocardial pressure of a coronary 0D
+outlet (coronary_pim.csv); docs/waveforms.md.
 
 SYNTHETIC: shaped like figure 6 of Forti et al. 2016 (the LAD pressures measured by Marques et al.
 2002, ref. [40] of the paper), NOT measured data. Each pressure is a baseline plus periodic Gaussian
@@ -17,6 +18,7 @@ outlet (distal):   base 71.7, bumps (45, 0.30, 0.085), (7.7, 0.52, 0.06), (5.5, 
                    the distal pressure (intramyocardial compression), which makes the gradient NEGATIVE near
                    t = 0.1 s (-0.51 mmHg). (The first version, outlet (36, 0.31, 0.09), had an 11 mmHg systolic
                    gradient: flow rates above 8 cm^3/s at t = 0.24 s and Newton/GMRES failing there.)
+pim    (Pim(t)):   base 0, bump (80, 0.22, 0.07): the myocardial compression in systole (docs/waveforms.md).
 
 Sampled at t_i = i T / N, i = 0..N (N = 100): 101 rows, the last row equal to the first (periodic).
 
@@ -33,6 +35,9 @@ MMHG = 1333.22
 WAVES = {
     "inlet": (72.0, [(46.0, 0.30, 0.085), (8.0, 0.52, 0.06), (6.0, 0.70, 0.12)]),
     "outlet": (71.7, [(45.0, 0.30, 0.085), (7.7, 0.52, 0.06), (5.5, 0.70, 0.12), (1.0, 0.10, 0.035)]),
+    # the intramyocardial pressure Pim(t) of a coronary 0D outlet (data/coronary_rcr.ini): the compression of the
+    # myocardium in systole, a bump of 80 mmHg centred at 0.22 s (isovolumic contraction and ejection), ~0 in diastole
+    "pim": (0.0, [(80.0, 0.22, 0.07)]),
 }
 
 
@@ -62,7 +67,7 @@ def text(name):
 
 def table():
     fine = [i * T / 8000 for i in range(8000)]
-    for name in WAVES:
+    for name in ("inlet", "outlet"):
         tp = max(fine, key=lambda t: mmhg(name, t))
         tm = min(fine, key=lambda t: mmhg(name, t))
         print("%-6s peak %.4f s %.2f mmHg, minimum %.4f s %.2f mmHg" % (name, tp, mmhg(name, tp), tm, mmhg(name, tm)))

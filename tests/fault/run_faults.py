@@ -154,6 +154,17 @@ CASES = [
       regex=r"big\.csv' has 268435457 bytes .*allowed: at most 268435456 bytes \(256\.0 MiB\) for a waveform file"),
     C("csv_dev_zero", 1, TINY + "[inlet]\ntype = csv\nfile = /dev/zero\n",
       regex=r"\[inlet\] file = /dev/zero: the waveform file '/dev/zero' is a character device"),
+    # --- 0D outlets (docs/registry.md "0D outlets") ---
+    C("rcr_without_c_2ranks", 2, TINY + "[boundary outlet]\ncondition = rcr\nrd = 1000\n",
+      regex=r"\[boundary outlet\] \(.*case\.ini:\d+\): condition = rcr needs c; allowed: c > 0 .*required: c, rd"),
+    C("resistance_negative", 1, TINY + "[boundary outlet]\ncondition = resistance\nr = -5\n",
+      regex=r"case\.ini:\d+: \[boundary outlet\] r = -5.*must be >= 0"),
+    C("coronary_pim_missing", 1, TINY + "[boundary outlet]\ncondition = coronary\nram = 1e3\nrv = 1e3\nca = 1e-5\n"
+      "cim = 1e-5\nwaveform = csv\nfile = nosuch_pim.csv\n",
+      regex=r"face group 'outlet': .*nosuch_pim\.csv.*cannot open the waveform file"),
+    C("rcr_with_pressure", 1, TINY + "[boundary outlet]\ncondition = rcr\nc = 1e-4\nrd = 1e3\npressure = 5\n",
+      regex=r"pressure does not apply to condition = rcr; allowed: pressure only with condition normal_stress, "
+            r"total_pressure or coronary"),
 ]
 SIGKILL_CASE = "sigkill_hdf5"
 
