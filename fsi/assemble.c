@@ -72,10 +72,10 @@ static int scatter_state(fsi_problem *P, la_vec X) {
 }
 
 /* Face f carries a Robin support (registry condition robin with k_s or c_s > 0): its constants. */
-static int robin_face(const fsi_problem *P, int f, double *ks, double *cs) {
+static int robin_face(const fsi_problem *P, int f, double *ks, double *cs, int *normal) {
   const fsi_registry_boundary_info *b = fsi_registry_boundary(&P->reg, P->dm.face_tag[f]);
   if (!b || b->condition != CONFIG_COND_ROBIN) return 0;
-  *ks = b->robin_stiffness, *cs = b->robin_damping;
+  *ks = b->robin_stiffness, *cs = b->robin_damping, *normal = b->robin_components == CONFIG_ROBIN_NORMAL;
   return *ks > 0 || *cs > 0;
 }
 
@@ -246,14 +246,15 @@ static int assemble_wall(fsi_problem *P) {
   }
   for (int f = 0; f < dm->nface; f++) {
     double ks, cs;
-    if (!robin_face(P, f, &ks, &cs)) continue;
+    int nrm;
+    if (!robin_face(P, f, &ks, &cs, &nrm)) continue;
     const int *ln = &dm->face_lnode[6 * f];
     double xv[3][3], de[18], ve[18], R[18];
     tri_xv(dm, ln, xv);
     UTIL_CHECK(fe_tri_p2_eval(xv, &q2, &W->tri));
     gather(fs, ln, 6, d, de);
     gather(fs, ln, 6, vh, ve);
-    wall_robin_residual(&W->tri, ks, cs, c_v, de, ve, R);
+    (nrm ? wall_robin_normal_residual : wall_robin_residual)(&W->tri, ks, cs, c_v, de, ve, R);
     int64_t g[18];
     node_gids(fs, ln, 6, g);
     UTIL_CHECK(la_vec_sum_values(P->res[FSI_DS], 18, g, R));
@@ -350,10 +351,11 @@ int fsi_assemble_structure(fsi_problem *P) {
   }
   for (int f = 0; f < dm->nface; f++) {
     double ks, cs, xv[3][3];
-    if (!robin_face(P, f, &ks, &cs)) continue;
+    int nrm;
+    if (!robin_face(P, f, &ks, &cs, &nrm)) continue;
     tri_xv(dm, &dm->face_lnode[6 * f], xv);
     UTIL_CHECK(fe_tri_p2_eval(xv, &q2, &W->tri));
-    wall_robin_jacobian(&W->tri, ks, cs, c_v, A2);
+    (nrm ? wall_robin_normal_jacobian : wall_robin_jacobian)(&W->tri, ks, cs, c_v, A2);
     int64_t g[18];
     node_gids(fs, &dm->face_lnode[6 * f], 6, g);
     UTIL_CHECK(la_mat_sum_block(S, 18, g, 18, g, &A2[0][0]));

@@ -202,6 +202,7 @@ typedef struct {
   int waveform;
   double pressure, amplitude, duration, ks, cs, ramp, backflow;
   int periodic;
+  int robin_components; /* CONFIG_ROBIN_ALL (memset default) | CONFIG_ROBIN_NORMAL */
   char file[CONFIG_PATH_MAX];
   char file_origin[2 * CONFIG_PATH_MAX + 256]; /* the key that gave `file` (messages) */
   int has_default;
@@ -244,6 +245,7 @@ static void reg_boundary_apply(const config *c, const config_boundary *s, reg_bn
   if (set & CONFIG_BOUNDARY_ROBIN_STIFFNESS) e->ks = s->robin_stiffness;
   if (set & CONFIG_BOUNDARY_ROBIN_DAMPING) e->cs = s->robin_damping;
   if (set & CONFIG_BOUNDARY_BACKFLOW) e->backflow = s->backflow;
+  if (set & CONFIG_BOUNDARY_ROBIN_COMPONENTS) e->robin_components = s->robin_components;
   if (set & CONFIG_BOUNDARY_FILE) {
     char where[CONFIG_PATH_MAX + 32];
     reg_where(c, s->line, where, sizeof where);
@@ -256,7 +258,8 @@ static void reg_boundary_apply(const config *c, const config_boundary *s, reg_bn
 /* Keys (CONFIG_BOUNDARY_* bits) that apply to a condition and waveform. */
 static unsigned reg_keys_applying(int condition, int waveform) {
   unsigned a = CONFIG_BOUNDARY_CONDITION;
-  if (condition == CONFIG_COND_ROBIN) a |= CONFIG_BOUNDARY_ROBIN_STIFFNESS | CONFIG_BOUNDARY_ROBIN_DAMPING;
+  if (condition == CONFIG_COND_ROBIN)
+    a |= CONFIG_BOUNDARY_ROBIN_STIFFNESS | CONFIG_BOUNDARY_ROBIN_DAMPING | CONFIG_BOUNDARY_ROBIN_COMPONENTS;
   if (!fsi_registry_condition_is_fluid(condition)) return a;
   a |= CONFIG_BOUNDARY_WAVEFORM | CONFIG_BOUNDARY_RAMP | CONFIG_BOUNDARY_BACKFLOW;
   if (waveform == CONFIG_WAVE_CONSTANT) a |= CONFIG_BOUNDARY_PRESSURE;
@@ -279,6 +282,7 @@ static const struct {
     {CONFIG_BOUNDARY_ROBIN_STIFFNESS, "robin_stiffness", "condition = robin"},
     {CONFIG_BOUNDARY_ROBIN_DAMPING, "robin_damping", "condition = robin"},
     {CONFIG_BOUNDARY_BACKFLOW, "backflow", "condition normal_stress or total_pressure"},
+    {CONFIG_BOUNDARY_ROBIN_COMPONENTS, "robin_components", "condition = robin"},
 };
 
 /* A given key that the effective condition/waveform does not use is an error (a likely typo). */
@@ -363,7 +367,8 @@ static int reg_boundary(const config *c, const mesh_boundary *b, fsi_registry_bo
   UTIL_CHECK(reg_boundary_condition(c, b, s, &e));
   if (s) UTIL_CHECK(reg_boundary_keys(c, s, &e));
   out->condition = e.condition;
-  if (e.condition == CONFIG_COND_ROBIN) out->robin_stiffness = e.ks, out->robin_damping = e.cs;
+  if (e.condition == CONFIG_COND_ROBIN)
+    out->robin_stiffness = e.ks, out->robin_damping = e.cs, out->robin_components = e.robin_components;
   if (fsi_registry_condition_is_fluid(e.condition)) out->backflow = e.backflow;
   UTIL_CHECK(reg_boundary_waveform(b, &e, out));
   return UTIL_OK;
@@ -467,8 +472,9 @@ static const char *reg_from(int from) {
 static void reg_log_boundary(const fsi_registry_boundary_info *b) {
   const fsi_waveform *w = &b->pressure;
   if (b->condition == CONFIG_COND_ROBIN)
-    util_log(UTIL_LOG_INFO, "  boundary %-12s (tag %2d, %s): robin k_s %g c_s %g (%s)", b->name, b->tag,
-             reg_kind_faces(b->kind), b->robin_stiffness, b->robin_damping, reg_from(b->from));
+    util_log(UTIL_LOG_INFO, "  boundary %-12s (tag %2d, %s): robin k_s %g c_s %g%s (%s)", b->name, b->tag,
+             reg_kind_faces(b->kind), b->robin_stiffness, b->robin_damping,
+             b->robin_components == CONFIG_ROBIN_NORMAL ? ", normal only" : "", reg_from(b->from));
   else if (!fsi_registry_condition_is_fluid(b->condition))
     util_log(UTIL_LOG_INFO, "  boundary %-12s (tag %2d, %s): %s (%s)", b->name, b->tag, reg_kind_faces(b->kind),
              fsi_registry_condition_name(b->condition), reg_from(b->from));

@@ -54,6 +54,7 @@ typedef struct fsi_registry_boundary_info {
   fsi_waveform pressure;          /* normal_stress, total_pressure: p(t) (fsi_registry_pressure); else zero */
   double robin_stiffness;         /* robin: traction = -k_s d - c_s v  [dyne/cm^3] */
   double robin_damping;           /*                                   [dyne s/cm^3] */
+  int robin_components;           /* robin: CONFIG_ROBIN_ALL (every component) | CONFIG_ROBIN_NORMAL (d.n, v.n only) */
   double backflow;                /* fluid faces: backflow stabilisation beta >= 0 (fsi/backflow.h); else 0 */
   int from;                       /* FSI_REGISTRY_FROM_* bits */
 } fsi_registry_boundary_info;

@@ -204,3 +204,37 @@ void wall_robin_residual(const fe_tri_p2_table *f, double k_s, double c_s, doubl
       R[3 * a + i] = s;
     }
 }
+
+/* Normal-only Robin support (Moireau et al. 2012, docs/formulation-structure.md "Robin support"):
+ *   t = −(k_s d·n + c_s v·n) n  ⇒  ∫ (k_s d·n + c_s v·n)(ζ·n) dΓ,  v = c_v d + v_hist,
+ * with n the (constant) unit normal of the straight face; A[3a+i][3b+j] = (k_s + c_s c_v) m_ab n_i n_j. */
+void wall_robin_normal_jacobian(const fe_tri_p2_table *f, double k_s, double c_s, double c_v,
+                                double A[WALL_FACE_NDOF][WALL_FACE_NDOF]) {
+  double m[6][6];
+  const double c = k_s + c_s * c_v, *n = f->geom.n;
+  face_mass(f, m);
+  for (int a = 0; a < 6; a++)
+    for (int b = 0; b < 6; b++)
+      for (int i = 0; i < 3; i++)
+        for (int j = 0; j < 3; j++) A[3 * a + i][3 * b + j] = c * m[a][b] * n[i] * n[j];
+}
+
+void wall_robin_normal_residual(const fe_tri_p2_table *f, double k_s, double c_s, double c_v,
+                                const double d[WALL_FACE_NDOF], const double v_hist[WALL_FACE_NDOF],
+                                double R[WALL_FACE_NDOF]) {
+  double m[6][6], dn[6], vn[6];
+  const double *n = f->geom.n;
+  face_mass(f, m);
+  for (int b = 0; b < 6; b++) { /* nodal normal components d·n and v·n */
+    dn[b] = vn[b] = 0.0;
+    for (int j = 0; j < 3; j++) {
+      dn[b] += d[3 * b + j] * n[j];
+      vn[b] += (c_v * d[3 * b + j] + (v_hist ? v_hist[3 * b + j] : 0.0)) * n[j];
+    }
+  }
+  for (int a = 0; a < 6; a++) {
+    double s = 0.0;
+    for (int b = 0; b < 6; b++) s += m[a][b] * (k_s * dn[b] + c_s * vn[b]);
+    for (int i = 0; i < 3; i++) R[3 * a + i] = s * n[i];
+  }
+}

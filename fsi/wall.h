@@ -10,7 +10,8 @@
  *   K[3a+i][3b+j] = ∫ μ δij ∇φa·∇φb + μ ∂jφa ∂iφb + λ ∂iφa ∂jφb        (= a^s(φb e_j, φa e_i), 22)
  *   M[3a+i][3b+j] = δij ρ ∫ φa φb                                           (m^s, 22)
  *   residual R = M (c_a d + a_hist) + K d, Jacobian c_a M + K  (first-order BDF form, timeint.h)
- *   Robin support on the outer wall:  ∫ (k_s d + c_s v)·ζ dΓ,  v = c_v d + v_hist.
+ *   Robin support on the outer wall:  ∫ (k_s d + c_s v)·ζ dΓ,  v = c_v d + v_hist (robin_components = all),
+ *   or its normal part ∫ (k_s d·n + c_s v·n)(ζ·n) dΓ (robin_components = normal).
  *
  * Quadrature: WALL_QUAD_DEGREE = 4 integrates M exactly on affine tets (K needs 2). No allocation:
  * all arrays belong to the caller. */
@@ -67,5 +68,13 @@ void wall_robin_jacobian(const fe_tri_p2_table *f, double k_s, double c_s, doubl
 void wall_robin_residual(const fe_tri_p2_table *f, double k_s, double c_s, double c_v,
                          const double d[WALL_FACE_NDOF], const double v_hist[WALL_FACE_NDOF],
                          double R[WALL_FACE_NDOF]);
+/* The normal-only support (robin_components = normal), n = f->geom.n the face's unit normal:
+ *   A = (k_s + c_s c_v) ∫ φa φb n⊗n                      (18x18, overwritten)
+ *   R = ∫ (k_s d·n + c_s (c_v d + v_hist)·n) (ζ·n)       (overwritten; v_hist may be NULL)  */
+void wall_robin_normal_jacobian(const fe_tri_p2_table *f, double k_s, double c_s, double c_v,
+                                double A[WALL_FACE_NDOF][WALL_FACE_NDOF]);
+void wall_robin_normal_residual(const fe_tri_p2_table *f, double k_s, double c_s, double c_v,
+                                const double d[WALL_FACE_NDOF], const double v_hist[WALL_FACE_NDOF],
+                                double R[WALL_FACE_NDOF]);
 
 #endif

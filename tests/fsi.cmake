@@ -15,6 +15,8 @@ if(TARGET lamina_fsi AND EXISTS ${CMAKE_SOURCE_DIR}/fsi/fsi.h)
   # whole monolithic Jacobian with backflow on the inlet ([inlet] key) and on the outlet ([boundary outlet] key)
   lamina_test(NAME fsi_backflow_kernel EXE test_backflow SOURCES fsi/test_backflow.c LIBS lamina_fsi LABELS serial)
   lamina_test(NAME fsi_jacobian_fd_backflow EXE test_fsi RANKS 1 ARGS fd inlet.backflow=20 boundary.outlet.backflow=20)
+  # normal-only tissue support (robin_components = normal) on the outer wall, with the fd case's k_s, c_s
+  lamina_test(NAME fsi_jacobian_fd_robin_normal EXE test_fsi RANKS 1 ARGS fd boundary.outer_wall.robin_components=normal)
   set_tests_properties(fsi_norms_1 fsi_norms_2 PROPERTIES FIXTURES_SETUP fsi_norms)
   set_tests_properties(fsi_ranks_compare PROPERTIES FIXTURES_REQUIRED fsi_norms)
 endif()

@@ -16,3 +16,7 @@ lamina_test(NAME verify_fluid_time_np1 EXE test_fluid_mms RANKS 1 ARGS time flui
 lamina_add_exe(test_wall_lame SOURCES verify/test_wall_lame.c ../fsi/wall.c ../fsi/post_kernel.c ../fsi/fluid.c
                LIBS ${VERIFY_FSI_LIBS})
 lamina_test(NAME verify_wall_lame_np1 EXE test_wall_lame RANKS 1 ARGS wall_lame_np1.txt)
+# Lame with the tissue support (fsi/wall.h Robin kernels, every component and normal only)
+lamina_add_exe(test_wall_lame_robin SOURCES verify/test_wall_lame_robin.c ../fsi/wall.c LIBS ${VERIFY_FSI_LIBS})
+lamina_test(NAME verify_wall_lame_robin_all EXE test_wall_lame_robin RANKS 1 ARGS all wall_lame_robin_all.txt)
+lamina_test(NAME verify_wall_lame_robin_normal EXE test_wall_lame_robin RANKS 1 ARGS normal wall_lame_robin_normal.txt)

@@ -191,6 +191,17 @@ static const key_entry KEYS[] = {
     {.section = "wall", .key = "robin_damping", .type = K_DOUBLE, .unit = "dyne s/cm^3", .def = "0",
      .flags = GE, .offset = OFF(wall.robin_damping),
      .doc = "Viscous support of the outer wall surface (traction = -damping * velocity)."},
+    {.section = "wall", .key = "prestress_pressure", .type = K_DOUBLE, .unit = "dyne/cm^2", .def = "0",
+     .flags = GE, .offset = OFF(wall.prestress_pressure),
+     .doc = "Prestress: the lumen pressure p0 the reference (imaged) geometry is in equilibrium with. Before the "
+            "time loop one static solve K d0 = f(p0) gives the initial stress, whose internal force is added to "
+            "the wall residual, so a fluid load p0 leaves the wall at d_s = 0 (docs/formulation-structure.md "
+            "\"Prestress\"). 0 = no prestress."},
+    {.section = "wall", .key = "prestress_geometric", .type = K_BOOL, .unit = "", .def = "false",
+     .offset = OFF(wall.prestress_geometric),
+     .doc = "With prestress_pressure > 0: add the geometric stiffness of the prestress (int grad v : grad d "
+            "sigma0, wall and membrane) to the structure block S. false keeps the linear wall's stiffness "
+            "(the response to p - p0 is the unprestressed one); see docs/formulation-structure.md \"Prestress\"."},
     /* [membrane] */
     {.section = "membrane", .key = "thickness", .type = K_DOUBLE, .unit = "cm", .def = "0", .flags = GE,
      .offset = OFF(membrane.thickness), .doc = "Membrane thickness; 0 disables the membrane."},
@@ -441,6 +452,7 @@ static const key_entry KEYS[] = {
 static const char *const BOUNDARY_CONDITIONS[] = {"normal_stress", "total_pressure", "clamped", "free", "robin",
                                                   NULL};
 static const char *const WAVEFORMS[] = {"constant", "pulse", "csv", "sine2", NULL};
+static const char *const ROBIN_COMPONENTS[] = {"all", "normal", NULL}; /* = CONFIG_ROBIN_* */
 _Static_assert((int)CONFIG_COND_NORMAL_STRESS == (int)CONFIG_BC_NORMAL_STRESS &&
                    (int)CONFIG_COND_TOTAL_PRESSURE == (int)CONFIG_BC_TOTAL_PRESSURE,
                "boundary conditions extend the [inlet]/[outlet] kinds");
@@ -499,6 +511,11 @@ static const key_entry BOUNDARY_KEYS[] = {
      .offset = BOFF(backflow), .setbit = CONFIG_BOUNDARY_BACKFLOW,
      .doc = "Fluid faces: backflow stabilisation beta (as [inlet] backflow). Not given: the group's default "
             "([inlet]/[outlet] backflow), else 0."},
+    {.section = "boundary", .key = "robin_components", .type = K_ENUM, .unit = "", .def = "all",
+     .choices = ROBIN_COMPONENTS, .offset = BOFF(robin_components), .setbit = CONFIG_BOUNDARY_ROBIN_COMPONENTS,
+     .doc = "condition = robin: `all` (traction = -k_s d - c_s v, every component) or `normal` (traction = "
+            "-(k_s d.n + c_s v.n) n: the wall slides freely along the surface; docs/formulation-structure.md "
+            "\"Robin support\")."},
 };
 
 /* A family of named sections: [word NAME] entries stored in an array of config. */
@@ -523,7 +540,18 @@ static const family_entry FAMILIES[] = {
      sizeof(config_boundary), BOFF(name), BOFF(line), BOFF(set)},
 };
 #define NFAMILIES NITEMS_OF(FAMILIES)
-#define FAMILY_KEYS_MAX 16 /* keys per named-section table (bits of `set`) */
+
+/* Other names of named-section keys (docs/data-file.md): [word NAME] alias = v sets key. Giving a key and
+ * one of its aliases in one section is an error (handler_family_key), like a duplicate key. */
+static const struct {
+  const char *word, *alias, *key;
+} FAMILY_ALIASES[] = {
+    {"boundary", "type", "condition"},
+    {"boundary", "stiffness", "robin_stiffness"},
+    {"boundary", "damping", "robin_damping"},
+};
+#define NALIASES NITEMS_OF(FAMILY_ALIASES)
+#define FAMILY_KEYS_MAX 32 /* keys per named-section table (bits of `set`) */
 #define FAMILY_MAX 64      /* entries per family */
 _Static_assert(CONFIG_MAX_REGIONS <= FAMILY_MAX && CONFIG_MAX_BOUNDARIES <= FAMILY_MAX, "FAMILY_MAX too small");
 _Static_assert(sizeof BOUNDARY_KEYS / sizeof BOUNDARY_KEYS[0] <= FAMILY_KEYS_MAX, "FAMILY_KEYS_MAX too small");
@@ -958,9 +986,28 @@ static int fam_find(const family_entry *f, const config *c, const char *name) {
 }
 
 static const key_entry *fam_find_key(const family_entry *f, const char *key) {
+  for (int a = 0; a < NALIASES; a++) /* an alias names its key */
+    if (!strcmp(FAMILY_ALIASES[a].word, f->word) && !strcmp(FAMILY_ALIASES[a].alias, key)) key = FAMILY_ALIASES[a].key;
   for (int k = 0; k < f->nkeys; k++)
     if (!strcmp(f->keys[k].key, key)) return &f->keys[k];
   return NULL;
+}
+
+/* The alias of key k of family f, NULL if it has none. */
+static const char *fam_key_alias(const family_entry *f, const key_entry *k) {
+  for (int a = 0; a < NALIASES; a++)
+    if (!strcmp(FAMILY_ALIASES[a].word, f->word) && !strcmp(FAMILY_ALIASES[a].key, k->key)) return FAMILY_ALIASES[a].alias;
+  return NULL;
+}
+
+/* "Aliases: `type` = `condition`, ..." of family f (empty if it has none). */
+static void list_fam_aliases(const family_entry *f, char *buf, size_t n) {
+  size_t len = 0;
+  buf[0] = '\0';
+  for (int a = 0; a < NALIASES && len < n; a++)
+    if (!strcmp(FAMILY_ALIASES[a].word, f->word))
+      len += (size_t)snprintf(buf + len, n - len, "%s`%s` = `%s`", len ? ", " : "Aliases: ", FAMILY_ALIASES[a].alias,
+                              FAMILY_ALIASES[a].key);
 }
 
 /* Index of entry `name`, appended (keys at their table defaults, none set) if absent; -1 if full. */
@@ -989,8 +1036,11 @@ static int fam_get(const family_entry *f, config *c, const char *name, int line)
 static void list_fam_keys(const family_entry *f, char *buf, size_t n) {
   size_t len = 0;
   buf[0] = '\0';
-  for (int k = 0; k < f->nkeys && len < n; k++)
-    len += (size_t)snprintf(buf + len, n - len, "%s%s", k ? ", " : "", f->keys[k].key);
+  for (int k = 0; k < f->nkeys && len < n; k++) {
+    const char *alias = fam_key_alias(f, &f->keys[k]);
+    len += (size_t)snprintf(buf + len, n - len, "%s%s%s%s%s", k ? ", " : "", f->keys[k].key, alias ? " (or " : "",
+                            alias ? alias : "", alias ? ")" : "");
+  }
 }
 
 /* "<loc>: [region NAME]: <cause>; allowed: ..." for a bad section header or a full table. 0 if the
@@ -1280,6 +1330,13 @@ static int handler_family_key(parse_ctx *p, const char *loc, const char *key, co
   const family_entry *f = p->cur_family;
   const key_entry *k = fam_find_key(f, key);
   int *seen = k ? &p->fam_seen[f - FAMILIES][p->cur_index][k - f->keys] : NULL;
+  const char *alias = k ? fam_key_alias(f, k) : NULL;
+  if (seen && *seen && alias) {
+    say(p->msg, sizeof p->msg, "%s: [%s] %s = %s: %s and %s name the same key, already set on line %d; allowed: "
+        "one of the two, once per section", loc, p->cur_section, key, text, k->key, alias, *seen);
+    ctx_fail(p);
+    return 0;
+  }
   if (seen && *seen) {
     say(p->msg, sizeof p->msg, "%s: [%s] %s = %s: duplicate key (already set on line %d); allowed: each key once "
         "per file", loc, p->cur_section, key, text, *seen);
@@ -1712,6 +1769,9 @@ int config_write_reference_markdown(FILE *f) {
     fprintf(f, "\n### [%s NAME]\n\n%s At most %d such sections.\n\n%s", FAMILIES[fi].word, FAMILIES[fi].doc,
             FAMILIES[fi].max, MD_HEADER);
     for (int k = 0; k < FAMILIES[fi].nkeys; k++) md_row(f, &FAMILIES[fi].keys[k]);
+    char aliases[ALLOWED_MAX];
+    list_fam_aliases(&FAMILIES[fi], aliases, sizeof aliases);
+    if (aliases[0]) fprintf(f, "\n%s (another name of the key; giving both in one section is an error).\n", aliases);
   }
   fprintf(f, "\n%s\n", CONFIG_DOC_END);
   if (ferror(f)) return UTIL_ERROR(UTIL_ERR_IO, "config_write_reference_markdown: write error");

@@ -67,6 +67,9 @@ enum {
   CONFIG_BOUNDARY_BACKFLOW = 1u << 9
 };
 enum { CONFIG_BOUNDARY_RAMP = 1u << 10 }; /* [boundary NAME] ramp (docs/registry.md "Waveforms") */
+/* [boundary NAME] robin_components (docs/formulation-structure.md "Robin support") */
+enum { CONFIG_BOUNDARY_ROBIN_COMPONENTS = 1u << 24 };
+enum { CONFIG_ROBIN_ALL = 0, CONFIG_ROBIN_NORMAL = 1 }; /* robin_components: every component / normal only */
 #define CONFIG_MAX_PROBES 16      /* maximum entries of probe.angles */
 /* output.log_level stores UTIL_LOG_ERROR/WARN/INFO/DEBUG (0..3) from util/util.h. */
 
@@ -112,6 +115,9 @@ typedef struct config_wall {
   int n_density, n_young, n_poisson;
   double robin_stiffness;          /* elastic support of the outer surface [dyne/cm^3] */
   double robin_damping;            /* viscous support of the outer surface [dyne s/cm^3] */
+  double prestress_pressure;       /* lumen pressure the reference geometry is in equilibrium with [dyne/cm^2];
+                                      0 = no prestress (fsi/prestress.h) */
+  bool prestress_geometric;        /* add the prestress's geometric stiffness to S (fsi/prestress.h) */
 } config_wall;
 
 typedef struct config_membrane {
@@ -271,6 +277,7 @@ typedef struct config_boundary {
   double robin_damping;            /* robin [dyne s/cm^3] */
   double ramp;                     /* start-up ramp T [s] of p(t) (as [inlet] ramp); 0 = none */
   double backflow;                 /* fluid faces: backflow stabilisation beta >= 0 */
+  int robin_components;            /* robin: CONFIG_ROBIN_ALL | CONFIG_ROBIN_NORMAL */
 } config_boundary;
 
 typedef struct config {

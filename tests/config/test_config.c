@@ -375,7 +375,7 @@ static int boundaries_equal(const config_boundary *a, const config_boundary *b) 
          a->pressure == b->pressure && a->waveform == b->waveform && a->amplitude == b->amplitude &&
          a->duration == b->duration && !strcmp(a->file, b->file) && a->periodic == b->periodic &&
          a->robin_stiffness == b->robin_stiffness && a->robin_damping == b->robin_damping && a->ramp == b->ramp &&
-         a->backflow == b->backflow;
+         a->backflow == b->backflow && a->robin_components == b->robin_components;
 }
 static int named_equal(const config *a, const config *b) {
   if (a->nregion != b->nregion || a->nboundary != b->nboundary) return 0;
@@ -436,7 +436,14 @@ static void test_named_bad(void) {
   static const bad_case NAMED_BAD[] = {
       {"unknown named key", "[boundary outlet_b]\npressure = 1\npresure = 2\n", 3,
        {"[boundary outlet_b] presure = 2", "unknown key 'presure' in [boundary outlet_b]",
-        "allowed: condition, pressure, waveform"}},
+        "allowed: condition (or type), pressure, waveform"}},
+      {"key and alias", "[boundary outer_wall]\nrobin_stiffness = 1e4\nstiffness = 2e4\n", 3,
+       {"[boundary outer_wall] stiffness = 2e4", "robin_stiffness and stiffness name the same key",
+        "already set on line 2", "allowed: one of the two"}},
+      {"alias and key", "[boundary outer_wall]\ntype = robin\ncondition = free\n", 3,
+       {"[boundary outer_wall] condition = free", "condition and type name the same key", "line 2"}},
+      {"robin_components enum", "[boundary outer_wall]\nrobin_components = radial\n", 2,
+       {"[boundary outer_wall] robin_components = radial", "allowed: all, normal"}},
       {"named range", "[region media]\npoisson = 0.5\n", 2,
        {"[region media] poisson = 0.5", "must be < 0.5", "allowed: [0, 0.5)"}},
       {"named enum", "[boundary outlet]\ncondition = stuck\n", 2,
@@ -502,6 +509,32 @@ static void test_named_overrides(void) {
   EXPECT(config_validate(&c) == UTIL_ERR_INPUT && has("[boundary outlet_b] appears twice"));
 }
 
+/* Aliases (type, stiffness, damping) set their keys; config_print writes the keys' own names. */
+static void test_named_aliases(void) {
+  write_file("config_alias.ini", "[boundary outer_wall]\ntype = robin\nstiffness = 1e4\ndamping = 20\n"
+                                 "robin_components = normal\n");
+  config c, r;
+  int st = config_load("config_alias.ini", &c);
+  EXPECT(st == 0);
+  if (st) {
+    fprintf(stderr, "%s\n", msg());
+    return;
+  }
+  const config_boundary *b = &c.boundary[0];
+  EXPECT(c.nboundary == 1 && b->condition == CONFIG_COND_ROBIN && b->robin_stiffness == 1e4 && b->robin_damping == 20 &&
+         b->robin_components == CONFIG_ROBIN_NORMAL);
+  EXPECT(b->set == (CONFIG_BOUNDARY_CONDITION | CONFIG_BOUNDARY_ROBIN_STIFFNESS | CONFIG_BOUNDARY_ROBIN_DAMPING |
+                    CONFIG_BOUNDARY_ROBIN_COMPONENTS));
+  char buf[64];
+  EXPECT(config_get(&c, "boundary.outer_wall.stiffness", buf, sizeof buf) == 0 && !strcmp(buf, "1e+04"));
+  EXPECT(config_set(&c, "boundary.outer_wall.damping=30") == 0 && c.boundary[0].robin_damping == 30);
+  FILE *f = fopen("config_alias_roundtrip.ini", "w");
+  EXPECT(f && config_print(&c, f) == 0);
+  if (f) fclose(f);
+  EXPECT(config_load("config_alias_roundtrip.ini", &r) == 0 && named_equal(&c, &r));
+  EXPECT(r.boundary[0].robin_components == CONFIG_ROBIN_NORMAL && r.boundary[0].robin_damping == 30);
+}
+
 int main(void) {
   const char *src = getenv("LAMINA_SOURCE_DIR");
   char dir[4096];
@@ -517,6 +550,7 @@ int main(void) {
   test_named_load_and_roundtrip();
   test_named_bad();
   test_named_overrides();
+  test_named_aliases();
   printf("config_unit: %d checks, %d failures (%zu bad-input cases, %d keys)\n", checks, fails,
          sizeof BAD / sizeof BAD[0], config_key_count());
   return fails ? 1 : 0;

@@ -245,6 +245,36 @@ static void test_wall(void) {
   for (int i = 0; i < NF; i++)
     for (int j = 0; j < NF; j++) fsum += Af[i][j];
   CHECK(fabs(fsum - 3.0 * (ks + cs * cv) * ftri.area) <= 1e-12 * fsum, "Robin matrix sum %g", fsum);
+
+  /* normal-only Robin (robin_components = normal): R(d) = A d + c_s ∫ (v_hist·n)(ζ·n), A symmetric; a
+   * tangential field gives no traction; for d = (d·n) n it equals the all-components kernel */
+  const double *nf = ftri.geom.n;
+  double An[NF][NF], Rn[NF], Rn0[NF], Rt[NF], dt[NF], dnn[NF], Ra[NF];
+  wall_robin_normal_jacobian(&ftri, ks, cs, cv, An);
+  wall_robin_normal_residual(&ftri, ks, cs, cv, df, vh, Rn);
+  wall_robin_normal_residual(&ftri, cs, 0.0, 0.0, vh, NULL, Rn0);
+  matvec(NF, &An[0][0], df, Afd);
+  double ndiff = 0.0, nsym = 0.0, tmax = 0.0, pdiff = 0.0;
+  for (int i = 0; i < NF; i++) ndiff = fmax(ndiff, fabs(Rn[i] - Afd[i] - Rn0[i]));
+  for (int i = 0; i < NF; i++)
+    for (int j = 0; j < NF; j++) nsym = fmax(nsym, fabs(An[i][j] - An[j][i]));
+  CHECK(ndiff <= 1e-12 * norm(NF, Rn), "normal Robin residual vs Jacobian: %g", ndiff);
+  CHECK(nsym <= 1e-12 * (ks + cs * cv) * ftri.area, "normal Robin Jacobian not symmetric: %g", nsym);
+  for (int a = 0; a < 6; a++) { /* dt = tangential part of df, dnn = normal part */
+    double dn = 0.0, vn = 0.0;
+    for (int i = 0; i < 3; i++) dn += df[3 * a + i] * nf[i], vn += vh[3 * a + i] * nf[i];
+    for (int i = 0; i < 3; i++) dt[3 * a + i] = df[3 * a + i] - dn * nf[i], dnn[3 * a + i] = dn * nf[i];
+    for (int i = 0; i < 3; i++) vh[3 * a + i] = vn * nf[i]; /* normal history: kernels must agree below */
+  }
+  wall_robin_normal_residual(&ftri, ks, cs, cv, dt, NULL, Rt);
+  for (int i = 0; i < NF; i++) tmax = fmax(tmax, fabs(Rt[i]));
+  CHECK(tmax <= 1e-12 * norm(NF, Rn), "normal Robin: tangential displacement gives traction %g", tmax);
+  wall_robin_normal_residual(&ftri, ks, cs, cv, dnn, vh, Rn);
+  wall_robin_residual(&ftri, ks, cs, cv, dnn, vh, Ra);
+  for (int i = 0; i < NF; i++) pdiff = fmax(pdiff, fabs(Rn[i] - Ra[i]));
+  CHECK(pdiff <= 1e-12 * norm(NF, Ra), "normal Robin vs all components on a normal field: %g", pdiff);
+  printf("Robin normal-only: |R - A d - R_hist| %.2e, asymmetry %.2e, tangential traction %.2e, vs all on a "
+         "normal field %.2e\n", ndiff, nsym, tmax, pdiff);
 }
 
 /* ================================ membrane ====================================================== */
