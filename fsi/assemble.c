@@ -8,6 +8,7 @@
 #include "fluid.h"
 #include "fsi.h"
 #include "geometry.h"
+#include "prestress.h"
 #include "util/util.h"
 
 /* Element scratch of one problem (reentrant assembly: no static tables). */
@@ -302,6 +303,7 @@ int fsi_assemble(fsi_problem *P, la_vec X, la_vec R, int jac) {
   UTIL_CHECK(util_agree(assemble_fluid(P, jac)));
   UTIL_CHECK(assemble_wall(P));
   for (int f = 0; f < FSI_NFIELDS; f++) UTIL_CHECK(la_vec_assemble(P->res[f]));
+  UTIL_CHECK(fsi_prestress_add_residual(P)); /* owned: f0 + K_geo d_s (fsi/prestress.h) */
   if (jac) {
     for (int k = 0; k < 5; k++) UTIL_CHECK(la_mat_assemble(P->blk[fluid_blocks[k]].mat));
     UTIL_CHECK(la_mat_set_rows_identity(P->blk[FSI_BLK_F].mat, P->n_dir_u, P->dir_u_gid));
@@ -315,11 +317,11 @@ int fsi_assemble(fsi_problem *P, la_vec X, la_vec R, int jac) {
 }
 
 /* ---- constant blocks ------------------------------------------------------------------------------ */
-int fsi_assemble_structure(fsi_problem *P) {
+/* The wall, membrane and Robin element blocks with the coefficients c_a, c_v summed into S (zeroed first;
+ * not assembled). */
+static int structure_blocks(fsi_problem *P, la_mat S, double c_a, double c_v) {
   const dof_mesh *dm = &P->dm;
   const dof_field *fs = &P->field[FSI_DS];
-  la_mat S = P->blk[FSI_BLK_S].mat;
-  double c_a = timeint_accel_coeff(&P->bdf), c_v = timeint_velocity_coeff(&P->bdf);
   UTIL_CHECK(la_mat_zero(S));
   fe_quad q, q2;
   UTIL_CHECK(wall_quadrature(&q));
@@ -360,6 +362,20 @@ int fsi_assemble_structure(fsi_problem *P) {
     node_gids(fs, &dm->face_lnode[6 * f], 6, g);
     UTIL_CHECK(la_mat_sum_block(S, 18, g, 18, g, &A2[0][0]));
   }
+  return UTIL_OK;
+}
+
+int fsi_assemble_structure_static(fsi_problem *P, la_mat K) {
+  UTIL_CHECK(structure_blocks(P, K, 0.0, 0.0));
+  UTIL_CHECK(la_mat_assemble(K));
+  UTIL_CHECK(la_mat_set_rows_identity(K, P->n_dir_s, P->dir_s_gid));
+  return UTIL_OK;
+}
+
+int fsi_assemble_structure(fsi_problem *P) {
+  la_mat S = P->blk[FSI_BLK_S].mat;
+  UTIL_CHECK(structure_blocks(P, S, timeint_accel_coeff(&P->bdf), timeint_velocity_coeff(&P->bdf)));
+  UTIL_CHECK(fsi_prestress_add_jacobian(P, S)); /* geometric stiffness of the prestress, if on */
   UTIL_CHECK(la_mat_assemble(S));
   UTIL_CHECK(la_mat_set_rows_identity(S, P->n_dir_s, P->dir_s_gid));
   UTIL_CHECK(la_mat_set_rows_zero(P->blk[FSI_BLK_C1ST].mat, P->n_dir_s, P->dir_s_gid));

@@ -14,6 +14,7 @@
  *   R_u = fluid(u, p, d_f) + C1t lambda + inlet/outlet Neumann loads      (ring rows: R = u)
  *   R_p = -(q, div u) on the current configuration
  *   R_s = rho M (c_a d + a_hist) + K d + membrane + Robin - lambda          (clamped rows: R = d_s)
+ *         [+ f0 + K_geo d with [wall] prestress_pressure, fsi/prestress.h]
  *   R_lambda = u - (c_v d_s + v_hist) on coupled nodes
  *   R_df = G d_f (interior), d_f - d_s (coupled Gamma), d_f (inlet/outlet sections and rings)
  * S, G, C1.., C3 are constant (S and C2 are rebuilt when the BDF order changes); F, Bt, B, SDu, SDp are
@@ -45,6 +46,9 @@ typedef struct fsi_block {
   la_graph graph;
   la_mat mat;
 } fsi_block;
+
+/* The prestress of the wall (fsi/prestress.h); NULL in fsi_problem when [wall] prestress_pressure = 0. */
+typedef struct fsi_prestress fsi_prestress;
 
 /* Element scratch tables of one problem (assemble.c). */
 typedef struct fsi_scratch fsi_scratch;
@@ -80,6 +84,7 @@ typedef struct fsi_problem {
   /* assembly workspace: per-field owned/overlap views of the iterate, residual and scratch */
   la_vec own[FSI_NFIELDS], ovl[FSI_NFIELDS], res[FSI_NFIELDS], tmp[FSI_NFIELDS];
   fsi_scratch *ws;                     /* element scratch */
+  fsi_prestress *prestress;            /* initial stress of [wall] prestress_pressure (fsi/prestress.h), or NULL */
   la_vec uhist_o, dhist_o, ahist_o, vhist_o; /* overlap: fluid a1 u^n + a2 u^{n-1}, d_f likewise,
                                                 wall a_hist and v_hist (timeint.h), from fsi_problem_update_history */
   /* Dirichlet rows (owned gids in field numbering, and owned lids) */
@@ -154,6 +159,9 @@ __attribute__((warn_unused_result)) int fsi_coupling_set_c2(fsi_problem *P, doub
 __attribute__((warn_unused_result)) int fsi_assemble(fsi_problem *P, la_vec X, la_vec R, int jac);
 /* S (wall + membrane + Robin, with clamped identity rows) and G (extension, identity rows). */
 __attribute__((warn_unused_result)) int fsi_assemble_structure(fsi_problem *P);
+/* The static structure stiffness K (c_a = c_v = 0: wall + membrane + Robin springs, no mass, no damping, no
+ * prestress) on S's graph, zeroed, summed, assembled, with clamped identity rows (fsi/prestress.c). */
+__attribute__((warn_unused_result)) int fsi_assemble_structure_static(fsi_problem *P, la_mat K);
 __attribute__((warn_unused_result)) int fsi_assemble_geometry(fsi_problem *P);
 /* Copy field f's slice of a monolithic vector into / from a field owned vector. */
 __attribute__((warn_unused_result)) int fsi_mono_get(const fsi_problem *P, la_vec X, int f, la_vec xf);

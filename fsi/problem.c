@@ -6,6 +6,7 @@
 
 #include "fsi.h"
 #include "geometry.h"
+#include "prestress.h"
 #include "util/util.h"
 
 static const char *const BLOCK_NAMES[FSI_NBLOCKS] = {"F", "Bt", "B", "SDu", "SDp", "S", "G",
@@ -120,6 +121,7 @@ int fsi_problem_create(const config *c, fsi_problem *P) {
   UTIL_CHECK(problem_dirichlet(P, FSI_DS, PROBLEM_CLAMPED, &P->n_dir_s, &P->dir_s_gid, &P->dir_s_lid));
   UTIL_CHECK(problem_blocks(P));
   UTIL_CHECK(fsi_assemble_geometry(P));
+  UTIL_CHECK(fsi_prestress_setup(P)); /* before S: S carries the prestress's geometric stiffness */
   UTIL_CHECK(fsi_problem_set_bdf(P, c->time.scheme == CONFIG_TIME_BDF1 ? 1 : 2));
   return UTIL_OK;
 }
@@ -185,6 +187,7 @@ void fsi_problem_free(fsi_problem *P) {
   free(P->dir_u_gid), free(P->dir_u_lid), free(P->dir_s_gid), free(P->dir_s_lid);
   free(P->membrane_tri);
   fsi_stent_problem_free(P);
+  fsi_prestress_free(P);
   fsi_scratch_free(&P->ws);
   fsi_registry_free(&P->reg);
   dof_mono_free(&P->mono);

@@ -17,6 +17,11 @@ if(TARGET lamina_fsi AND EXISTS ${CMAKE_SOURCE_DIR}/fsi/fsi.h)
   lamina_test(NAME fsi_jacobian_fd_backflow EXE test_fsi RANKS 1 ARGS fd inlet.backflow=20 boundary.outlet.backflow=20)
   # normal-only tissue support (robin_components = normal) on the outer wall, with the fd case's k_s, c_s
   lamina_test(NAME fsi_jacobian_fd_robin_normal EXE test_fsi RANKS 1 ARGS fd boundary.outer_wall.robin_components=normal)
+  # prestress (fsi/prestress.h): prestress = load leaves d_s = 0; the geometric stiffness in the FD Jacobian
+  lamina_test(NAME fsi_prestress EXE test_prestress SOURCES fsi/test_prestress.c LIBS lamina_solver RANKS 1)
+  lamina_test(NAME fsi_prestress_2ranks EXE test_prestress RANKS 2)
+  lamina_test(NAME fsi_jacobian_fd_prestress EXE test_fsi RANKS 1 ARGS fd wall.prestress_pressure=1e5
+              wall.prestress_geometric=true)
   set_tests_properties(fsi_norms_1 fsi_norms_2 PROPERTIES FIXTURES_SETUP fsi_norms)
   set_tests_properties(fsi_ranks_compare PROPERTIES FIXTURES_REQUIRED fsi_norms)
 endif()
