@@ -8,6 +8,7 @@
 #include "fluid.h"
 #include "fsi.h"
 #include "geometry.h"
+#include "prestress.h"
 #include "util/util.h"
 
 /* Element scratch of one problem (reentrant assembly: no static tables). */
@@ -72,10 +73,10 @@ static int scatter_state(fsi_problem *P, la_vec X) {
 }
 
 /* Face f carries a Robin support (registry condition robin with k_s or c_s > 0): its constants. */
-static int robin_face(const fsi_problem *P, int f, double *ks, double *cs) {
+static int robin_face(const fsi_problem *P, int f, double *ks, double *cs, int *normal) {
   const fsi_registry_boundary_info *b = fsi_registry_boundary(&P->reg, P->dm.face_tag[f]);
   if (!b || b->condition != CONFIG_COND_ROBIN) return 0;
-  *ks = b->robin_stiffness, *cs = b->robin_damping;
+  *ks = b->robin_stiffness, *cs = b->robin_damping, *normal = b->robin_components == CONFIG_ROBIN_NORMAL;
   return *ks > 0 || *cs > 0;
 }
 
@@ -248,14 +249,15 @@ static int assemble_wall(fsi_problem *P) {
   }
   for (int f = 0; f < dm->nface; f++) {
     double ks, cs;
-    if (!robin_face(P, f, &ks, &cs)) continue;
+    int nrm;
+    if (!robin_face(P, f, &ks, &cs, &nrm)) continue;
     const int *ln = &dm->face_lnode[6 * f];
     double xv[3][3], de[18], ve[18], R[18];
     tri_xv(dm, ln, xv);
     UTIL_CHECK(fe_tri_p2_eval(xv, &q2, &W->tri));
     gather(fs, ln, 6, d, de);
     gather(fs, ln, 6, vh, ve);
-    wall_robin_residual(&W->tri, ks, cs, c_v, de, ve, R);
+    (nrm ? wall_robin_normal_residual : wall_robin_residual)(&W->tri, ks, cs, c_v, de, ve, R);
     int64_t g[18];
     node_gids(fs, ln, 6, g);
     UTIL_CHECK(la_vec_sum_values(P->res[FSI_DS], 18, g, R));
@@ -304,6 +306,7 @@ int fsi_assemble(fsi_problem *P, la_vec X, la_vec R, int jac) {
   UTIL_CHECK(util_agree(assemble_fluid(P, jac)));
   UTIL_CHECK(assemble_wall(P));
   for (int f = 0; f < FSI_NFIELDS; f++) UTIL_CHECK(la_vec_assemble(P->res[f]));
+  UTIL_CHECK(fsi_prestress_add_residual(P)); /* owned: f0 + K_geo d_s (fsi/prestress.h) */
   if (jac) {
     for (int k = 0; k < 5; k++) UTIL_CHECK(la_mat_assemble(P->blk[fluid_blocks[k]].mat));
     UTIL_CHECK(la_mat_set_rows_identity(P->blk[FSI_BLK_F].mat, P->n_dir_u, P->dir_u_gid));
@@ -317,11 +320,11 @@ int fsi_assemble(fsi_problem *P, la_vec X, la_vec R, int jac) {
 }
 
 /* ---- constant blocks ------------------------------------------------------------------------------ */
-int fsi_assemble_structure(fsi_problem *P) {
+/* The wall, membrane and Robin element blocks with the coefficients c_a, c_v summed into S (zeroed first;
+ * not assembled). */
+static int structure_blocks(fsi_problem *P, la_mat S, double c_a, double c_v) {
   const dof_mesh *dm = &P->dm;
   const dof_field *fs = &P->field[FSI_DS];
-  la_mat S = P->blk[FSI_BLK_S].mat;
-  double c_a = timeint_accel_coeff(&P->bdf), c_v = timeint_velocity_coeff(&P->bdf);
   UTIL_CHECK(la_mat_zero(S));
   fe_quad q, q2;
   UTIL_CHECK(wall_quadrature(&q));
@@ -353,14 +356,29 @@ int fsi_assemble_structure(fsi_problem *P) {
   }
   for (int f = 0; f < dm->nface; f++) {
     double ks, cs, xv[3][3];
-    if (!robin_face(P, f, &ks, &cs)) continue;
+    int nrm;
+    if (!robin_face(P, f, &ks, &cs, &nrm)) continue;
     tri_xv(dm, &dm->face_lnode[6 * f], xv);
     UTIL_CHECK(fe_tri_p2_eval(xv, &q2, &W->tri));
-    wall_robin_jacobian(&W->tri, ks, cs, c_v, A2);
+    (nrm ? wall_robin_normal_jacobian : wall_robin_jacobian)(&W->tri, ks, cs, c_v, A2);
     int64_t g[18];
     node_gids(fs, &dm->face_lnode[6 * f], 6, g);
     UTIL_CHECK(la_mat_sum_block(S, 18, g, 18, g, &A2[0][0]));
   }
+  return UTIL_OK;
+}
+
+int fsi_assemble_structure_static(fsi_problem *P, la_mat K) {
+  UTIL_CHECK(structure_blocks(P, K, 0.0, 0.0));
+  UTIL_CHECK(la_mat_assemble(K));
+  UTIL_CHECK(la_mat_set_rows_identity(K, P->n_dir_s, P->dir_s_gid));
+  return UTIL_OK;
+}
+
+int fsi_assemble_structure(fsi_problem *P) {
+  la_mat S = P->blk[FSI_BLK_S].mat;
+  UTIL_CHECK(structure_blocks(P, S, timeint_accel_coeff(&P->bdf), timeint_velocity_coeff(&P->bdf)));
+  UTIL_CHECK(fsi_prestress_add_jacobian(P, S)); /* geometric stiffness of the prestress, if on */
   UTIL_CHECK(la_mat_assemble(S));
   UTIL_CHECK(la_mat_set_rows_identity(S, P->n_dir_s, P->dir_s_gid));
   UTIL_CHECK(la_mat_set_rows_zero(P->blk[FSI_BLK_C1ST].mat, P->n_dir_s, P->dir_s_gid));

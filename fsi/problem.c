@@ -6,6 +6,7 @@
 
 #include "fsi.h"
 #include "geometry.h"
+#include "prestress.h"
 #include "util/util.h"
 
 static const char *const BLOCK_NAMES[FSI_NBLOCKS] = {"F", "Bt", "B", "SDu", "SDp", "S", "G",
@@ -121,6 +122,7 @@ int fsi_problem_create(const config *c, fsi_problem *P) {
   UTIL_CHECK(problem_blocks(P));
   UTIL_CHECK(fsi_outlets_create(P)); /* after the Dirichlet sets: v_k is zero on their rows */
   UTIL_CHECK(fsi_assemble_geometry(P));
+  UTIL_CHECK(fsi_prestress_setup(P)); /* before S: S carries the prestress's geometric stiffness */
   UTIL_CHECK(fsi_problem_set_bdf(P, c->time.scheme == CONFIG_TIME_BDF1 ? 1 : 2));
   return UTIL_OK;
 }
@@ -193,6 +195,7 @@ void fsi_problem_free(fsi_problem *P) {
   free(P->membrane_tri);
   fsi_outlets_free(&P->zd);
   fsi_stent_problem_free(P);
+  fsi_prestress_free(P);
   fsi_scratch_free(&P->ws);
   fsi_registry_free(&P->reg);
   dof_mono_free(&P->mono);

@@ -208,6 +208,7 @@ typedef struct {
   double pressure, amplitude, duration, ks, cs, ramp, backflow;
   int periodic;
   fsi_zerod_params zd; /* 0D outlets: the section's values (zd.given: their CONFIG_BOUNDARY_* bits) */
+  int robin_components; /* CONFIG_ROBIN_ALL (memset default) | CONFIG_ROBIN_NORMAL */
   char file[CONFIG_PATH_MAX];
   char file_origin[2 * CONFIG_PATH_MAX + 256]; /* the key that gave `file` (messages) */
   int has_default;
@@ -251,6 +252,7 @@ static void reg_boundary_apply(const config *c, const config_boundary *s, reg_bn
   if (set & CONFIG_BOUNDARY_ROBIN_DAMPING) e->cs = s->robin_damping;
   if (set & CONFIG_BOUNDARY_BACKFLOW) e->backflow = s->backflow;
   fsi_zerod_params_from_section(s, &e->zd);
+  if (set & CONFIG_BOUNDARY_ROBIN_COMPONENTS) e->robin_components = s->robin_components;
   if (set & CONFIG_BOUNDARY_FILE) {
     char where[CONFIG_PATH_MAX + 32];
     reg_where(c, s->line, where, sizeof where);
@@ -263,7 +265,8 @@ static void reg_boundary_apply(const config *c, const config_boundary *s, reg_bn
 /* Keys (CONFIG_BOUNDARY_* bits) that apply to a condition and waveform. */
 static uint64_t reg_keys_applying(int condition, int waveform) {
   uint64_t a = CONFIG_BOUNDARY_CONDITION;
-  if (condition == CONFIG_COND_ROBIN) a |= CONFIG_BOUNDARY_ROBIN_STIFFNESS | CONFIG_BOUNDARY_ROBIN_DAMPING;
+  if (condition == CONFIG_COND_ROBIN)
+    a |= CONFIG_BOUNDARY_ROBIN_STIFFNESS | CONFIG_BOUNDARY_ROBIN_DAMPING | CONFIG_BOUNDARY_ROBIN_COMPONENTS;
   if (!fsi_registry_condition_is_fluid(condition)) return a;
   a |= CONFIG_BOUNDARY_BACKFLOW;
   const fsi_zerod_kind *zk = fsi_zerod_kind_of_condition(condition);
@@ -302,6 +305,7 @@ static const struct {
     {CONFIG_BOUNDARY_CA, "ca", "condition = coronary"},
     {CONFIG_BOUNDARY_CIM, "cim", "condition = coronary"},
     {CONFIG_BOUNDARY_PV, "pv", "condition = coronary"},
+    {CONFIG_BOUNDARY_ROBIN_COMPONENTS, "robin_components", "condition = robin"},
 };
 
 /* A given key that the effective condition/waveform does not use is an error (a likely typo). */
@@ -387,7 +391,8 @@ static int reg_boundary(const config *c, const mesh_boundary *b, fsi_registry_bo
   UTIL_CHECK(reg_boundary_condition(c, b, s, &e));
   if (s) UTIL_CHECK(reg_boundary_keys(c, s, &e));
   out->condition = e.condition;
-  if (e.condition == CONFIG_COND_ROBIN) out->robin_stiffness = e.ks, out->robin_damping = e.cs;
+  if (e.condition == CONFIG_COND_ROBIN)
+    out->robin_stiffness = e.ks, out->robin_damping = e.cs, out->robin_components = e.robin_components;
   if (fsi_registry_condition_is_fluid(e.condition)) out->backflow = e.backflow;
   if (fsi_registry_condition_is_zerod(e.condition)) {
     char where[CONFIG_PATH_MAX + 32];
@@ -504,8 +509,9 @@ static void reg_log_boundary(const fsi_registry_boundary_info *b) {
   const fsi_waveform *w = &b->pressure;
   char zd[256];
   if (b->condition == CONFIG_COND_ROBIN)
-    util_log(UTIL_LOG_INFO, "  boundary %-12s (tag %2d, %s): robin k_s %g c_s %g (%s)", b->name, b->tag,
-             reg_kind_faces(b->kind), b->robin_stiffness, b->robin_damping, reg_from(b->from));
+    util_log(UTIL_LOG_INFO, "  boundary %-12s (tag %2d, %s): robin k_s %g c_s %g%s (%s)", b->name, b->tag,
+             reg_kind_faces(b->kind), b->robin_stiffness, b->robin_damping,
+             b->robin_components == CONFIG_ROBIN_NORMAL ? ", normal only" : "", reg_from(b->from));
   else if (fsi_registry_condition_is_zerod(b->condition)) {
     fsi_zerod_params_describe(fsi_zerod_kind_of_condition(b->condition), &b->zerod, zd, sizeof zd);
     util_log(UTIL_LOG_INFO, "  boundary %-12s (tag %2d, %s): %s%s, backflow %g (%s)", b->name, b->tag,

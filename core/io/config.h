@@ -84,6 +84,9 @@ enum { CONFIG_BOUNDARY_RAMP = 1u << 10 }; /* [boundary NAME] ramp (docs/registry
 #define CONFIG_BOUNDARY_CA CONFIG_BOUNDARY_BIT(41)
 #define CONFIG_BOUNDARY_CIM CONFIG_BOUNDARY_BIT(42)
 #define CONFIG_BOUNDARY_PV CONFIG_BOUNDARY_BIT(43)
+/* [boundary NAME] robin_components (docs/formulation-structure.md "Robin support") */
+enum { CONFIG_BOUNDARY_ROBIN_COMPONENTS = 1u << 24 };
+enum { CONFIG_ROBIN_ALL = 0, CONFIG_ROBIN_NORMAL = 1 }; /* robin_components: every component / normal only */
 #define CONFIG_MAX_PROBES 16      /* maximum entries of probe.angles */
 /* output.log_level stores UTIL_LOG_ERROR/WARN/INFO/DEBUG (0..3) from util/util.h. */
 
@@ -129,6 +132,9 @@ typedef struct config_wall {
   int n_density, n_young, n_poisson;
   double robin_stiffness;          /* elastic support of the outer surface [dyne/cm^3] */
   double robin_damping;            /* viscous support of the outer surface [dyne s/cm^3] */
+  double prestress_pressure;       /* lumen pressure the reference geometry is in equilibrium with [dyne/cm^2];
+                                      0 = no prestress (fsi/prestress.h) */
+  bool prestress_geometric;        /* add the prestress's geometric stiffness to S (fsi/prestress.h) */
 } config_wall;
 
 typedef struct config_membrane {
@@ -293,6 +299,7 @@ typedef struct config_boundary {
    * dyne/cm^2): resistance P = r Q + pd; rcr (rp, c, rd, pd, p0); coronary (ra, ca, ram, cim, rv, pv, p0;
    * Pim(t) is the boundary's waveform) */
   double r, pd, rp, c, rd, p0, ra, ram, rv, ca, cim, pv;
+  int robin_components;            /* robin: CONFIG_ROBIN_ALL | CONFIG_ROBIN_NORMAL */
 } config_boundary;
 
 typedef struct config {
