@@ -166,9 +166,10 @@ static int assemble_sections(fsi_problem *P, int jac) {
   fsi_scratch *W = P->ws;
   const double rho = P->cfg.fluid.density, *uo = la_vec_data(P->ovl[FSI_U]);
   for (int f = 0; f < dm->nface; f++) {
-    /* every fluid boundary of the registry: normal_stress or total_pressure with its own p(t) */
+    /* every fluid boundary of the registry: normal_stress or total_pressure with its own p(t) (flow_rate
+     * sections are Dirichlet rows: fsi/profile.h) */
     const fsi_registry_boundary_info *b = fsi_registry_boundary(&P->reg, dm->face_tag[f]);
-    if (!b || !fsi_registry_condition_is_fluid(b->condition)) continue;
+    if (!b || !fsi_registry_condition_is_pressure(b->condition)) continue;
     int total = b->condition == CONFIG_COND_TOTAL_PRESSURE;
     /* the load of the step [t^n, t^{n+1}] (docs/registry.md "Waveforms": a pulse's step average) */
     double pv = fsi_registry_pressure_step(b, P->time - P->bdf.dt, P->time), xv[3][3], Rf[18];
@@ -274,6 +275,7 @@ static int assemble_linear(fsi_problem *P) {
   double *ru = la_vec_data(P->res[FSI_U]), *rs = la_vec_data(P->res[FSI_DS]);
   const double *u = la_vec_data(P->own[FSI_U]), *d = la_vec_data(P->own[FSI_DS]);
   for (int i = 0; i < P->n_dir_u; i++) ru[P->dir_u_lid[i]] = u[P->dir_u_lid[i]];
+  fsi_profile_apply(&P->inflow, &P->reg, P->time, ru); /* flow_rate rows: R = u - Q(t^{n+1}) g (fsi/profile.h) */
   for (int i = 0; i < P->n_dir_s; i++) rs[P->dir_s_lid[i]] = d[P->dir_s_lid[i]];
   UTIL_CHECK(add_apply(P, FSI_BLK_C1T, P->own[FSI_LAM], P->res[FSI_U]));
   UTIL_CHECK(add_apply(P, FSI_BLK_C1ST, P->own[FSI_LAM], P->res[FSI_DS]));
@@ -399,12 +401,13 @@ int fsi_assemble_geometry(fsi_problem *P) {
     UTIL_CHECK(la_mat_sum_block(G, 30, g, 30, g, &A[0][0]));
   }
   UTIL_CHECK(la_mat_assemble(G));
-  /* identity rows on Gamma (coupled and rings) and on every fluid section (normal_stress or
-   * total_pressure boundaries of the registry) */
+  /* identity rows on Gamma (coupled and rings) and on every fluid section (normal_stress,
+   * total_pressure or flow_rate boundaries of the registry) */
   int n = 0;
   int64_t *gid;
   int *lid;
-  const unsigned sections = FSI_REGISTRY_COND(CONFIG_COND_NORMAL_STRESS) | FSI_REGISTRY_COND(CONFIG_COND_TOTAL_PRESSURE);
+  const unsigned sections = FSI_REGISTRY_COND(CONFIG_COND_NORMAL_STRESS) | FSI_REGISTRY_COND(CONFIG_COND_TOTAL_PRESSURE) |
+                            FSI_REGISTRY_COND(CONFIG_COND_FLOW_RATE);
   UTIL_ALLOC(gid, fd->nowned + 1);
   UTIL_ALLOC(lid, fd->nowned + 1);
   for (int i = 0; i < fd->nowned_nodes; i++) {

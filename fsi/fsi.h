@@ -11,7 +11,8 @@
  *   lam [ C1     .      C2      .       .   ]   C1 = +1, C2 = -a0/dt
  *   d_f [ .      .      C3      .       G   ]   C3 = -1 on coupled Gamma rows
  * Residual rows (docs/architecture.md "Block system"):
- *   R_u = fluid(u, p, d_f) + C1t lambda + inlet/outlet Neumann loads      (ring rows: R = u)
+ *   R_u = fluid(u, p, d_f) + C1t lambda + inlet/outlet Neumann loads      (ring rows: R = u;
+ *                                                  flow_rate section rows: R = u - Q(t) g, fsi/profile.h)
  *   R_p = -(q, div u) on the current configuration
  *   R_s = rho M (c_a d + a_hist) + K d + membrane + Robin - lambda          (clamped rows: R = d_s)
  *   R_lambda = u - (c_v d_s + v_hist) on coupled nodes
@@ -25,6 +26,7 @@
 
 #include "dof/dof.h"
 #include "membrane.h"
+#include "profile.h"
 #include "stent.h"
 #include "registry.h"
 #include "timeint.h"
@@ -86,6 +88,7 @@ typedef struct fsi_problem {
   int n_dir_u, n_dir_s;
   int64_t *dir_u_gid, *dir_s_gid;
   int *dir_u_lid, *dir_s_lid;
+  fsi_profile_rows inflow;             /* the flow_rate rows among dir_u: u = Q(t) g (fsi/profile.h) */
 } fsi_problem;
 
 /* Per-quadrature-point membrane materials of local Gamma triangle e (membrane.h *_pts kernels). */

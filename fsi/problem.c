@@ -117,6 +117,7 @@ int fsi_problem_create(const config *c, fsi_problem *P) {
   UTIL_CHECK(util_agree(fsi_registry_build(c, P->dm.region, P->dm.nregion, P->dm.boundary, P->dm.nboundary, &P->reg)));
   if (util_rank() == 0) fsi_registry_log(&P->reg);
   UTIL_CHECK(problem_dirichlet(P, FSI_U, PROBLEM_RING, &P->n_dir_u, &P->dir_u_gid, &P->dir_u_lid));
+  UTIL_CHECK(fsi_profile_setup(P)); /* flow_rate sections: their u rows join the Dirichlet set (fsi/profile.h) */
   UTIL_CHECK(problem_dirichlet(P, FSI_DS, PROBLEM_CLAMPED, &P->n_dir_s, &P->dir_s_gid, &P->dir_s_lid));
   UTIL_CHECK(problem_blocks(P));
   UTIL_CHECK(fsi_assemble_geometry(P));
@@ -158,7 +159,7 @@ int fsi_problem_update_history(fsi_problem *P, const fsi_state *S) {
 
 double fsi_problem_inlet_pressure(const fsi_problem *P, double t) {
   const fsi_registry_boundary_info *b = fsi_registry_boundary(&P->reg, MESH_FACE_INLET);
-  return b && fsi_registry_condition_is_fluid(b->condition) ? fsi_registry_pressure(b, t) : 0.0;
+  return b && fsi_registry_condition_is_pressure(b->condition) ? fsi_registry_pressure(b, t) : 0.0;
 }
 
 double fsi_problem_inlet_load(const fsi_problem *P) {
@@ -183,6 +184,7 @@ void fsi_problem_free(fsi_problem *P) {
     if (P->tmp[i]) la_vec_destroy(&P->tmp[i]);
   }
   free(P->dir_u_gid), free(P->dir_u_lid), free(P->dir_s_gid), free(P->dir_s_lid);
+  fsi_profile_free(&P->inflow);
   free(P->membrane_tri);
   fsi_stent_problem_free(P);
   fsi_scratch_free(&P->ws);

@@ -40,15 +40,21 @@ static void reg_list_boundaries(const mesh_boundary *b, int n, char *buf, size_t
 
 static const char *reg_kind_faces(int kind) { return kind == MESH_KIND_FLUID ? "fluid faces" : "solid faces"; }
 
-static const char *const REG_CONDITIONS[] = {"normal_stress", "total_pressure", "clamped", "free", "robin"};
+static const char *const REG_CONDITIONS[] = {"normal_stress", "total_pressure", "clamped", "free", "robin", "flow_rate"};
+#define REG_NCONDITIONS ((int)(sizeof REG_CONDITIONS / sizeof REG_CONDITIONS[0]))
+static const char *const REG_PROFILES[] = {"auto", "parabolic", "poisson", "plug"}; /* CONFIG_PROFILE_* */
 static const char *const REG_WAVEFORMS[] = {"constant", "pulse", "csv", "sine2"};
 static const char *reg_wave_name(int w) { return w >= 0 && w <= CONFIG_WAVE_SINE2 ? REG_WAVEFORMS[w] : "?"; }
 
 const char *fsi_registry_condition_name(int condition) {
-  return condition >= 0 && condition <= CONFIG_COND_ROBIN ? REG_CONDITIONS[condition] : "?";
+  return condition >= 0 && condition < REG_NCONDITIONS ? REG_CONDITIONS[condition] : "?";
 }
 
 int fsi_registry_condition_is_fluid(int condition) {
+  return fsi_registry_condition_is_pressure(condition) || condition == CONFIG_COND_FLOW_RATE;
+}
+
+int fsi_registry_condition_is_pressure(int condition) {
   return condition == CONFIG_COND_NORMAL_STRESS || condition == CONFIG_COND_TOTAL_PRESSURE;
 }
 
@@ -201,6 +207,8 @@ typedef struct {
   int auto_robin;     /* outer_wall default: robin if a Robin coefficient is > 0, else free */
   int waveform;
   double pressure, amplitude, duration, ks, cs, ramp, backflow;
+  double flow, circle_tolerance; /* flow_rate: constant Q, circularity tolerance */
+  int profile;                   /* flow_rate: CONFIG_PROFILE_* */
   int periodic;
   char file[CONFIG_PATH_MAX];
   char file_origin[2 * CONFIG_PATH_MAX + 256]; /* the key that gave `file` (messages) */
@@ -210,7 +218,7 @@ typedef struct {
 /* The default of a face group by name (registry.h); has_default = 0 for other names. */
 static void reg_boundary_default(const config *c, const char *name, reg_bnd *e) {
   memset(e, 0, sizeof *e);
-  e->condition = -1, e->waveform = CONFIG_WAVE_CONSTANT, e->has_default = 1;
+  e->condition = -1, e->waveform = CONFIG_WAVE_CONSTANT, e->has_default = 1, e->circle_tolerance = 0.02;
   if (!strcmp(name, "inlet")) {
     static const int wave_of_type[3] = {CONFIG_WAVE_PULSE, CONFIG_WAVE_CSV, CONFIG_WAVE_SINE2}; /* CONFIG_INLET_* */
     e->condition = c->inlet.kind;
@@ -231,9 +239,19 @@ static void reg_boundary_default(const config *c, const char *name, reg_bnd *e) 
   }
 }
 
+/* A section that turns a pressure default (the inlet's [inlet] p(t)) into flow_rate: the default's
+ * waveform keys describe p(t), not Q(t), so Q(t) takes only the section's keys (docs/registry.md
+ * "Flow-rate sections"). */
+static void reg_boundary_flow_reset(reg_bnd *e) {
+  e->waveform = CONFIG_WAVE_CONSTANT, e->pressure = e->amplitude = e->duration = e->ramp = e->backflow = 0;
+  e->periodic = 0, e->file[0] = '\0', e->file_origin[0] = '\0';
+}
+
 /* The section's given keys on top of the default. */
 static void reg_boundary_apply(const config *c, const config_boundary *s, reg_bnd *e) {
   unsigned set = s->set;
+  if ((set & CONFIG_BOUNDARY_CONDITION) && s->condition == CONFIG_COND_FLOW_RATE && e->condition != CONFIG_COND_FLOW_RATE)
+    reg_boundary_flow_reset(e);
   if (set & CONFIG_BOUNDARY_CONDITION) e->condition = s->condition, e->auto_robin = 0;
   if (set & CONFIG_BOUNDARY_PRESSURE) e->pressure = s->pressure;
   if (set & CONFIG_BOUNDARY_WAVEFORM) e->waveform = s->waveform;
@@ -244,6 +262,9 @@ static void reg_boundary_apply(const config *c, const config_boundary *s, reg_bn
   if (set & CONFIG_BOUNDARY_ROBIN_STIFFNESS) e->ks = s->robin_stiffness;
   if (set & CONFIG_BOUNDARY_ROBIN_DAMPING) e->cs = s->robin_damping;
   if (set & CONFIG_BOUNDARY_BACKFLOW) e->backflow = s->backflow;
+  if (set & CONFIG_BOUNDARY_FLOW) e->flow = s->flow;
+  if (set & CONFIG_BOUNDARY_PROFILE) e->profile = s->profile;
+  if (set & CONFIG_BOUNDARY_CIRCLE_TOLERANCE) e->circle_tolerance = s->circle_tolerance;
   if (set & CONFIG_BOUNDARY_FILE) {
     char where[CONFIG_PATH_MAX + 32];
     reg_where(c, s->line, where, sizeof where);
@@ -258,8 +279,10 @@ static unsigned reg_keys_applying(int condition, int waveform) {
   unsigned a = CONFIG_BOUNDARY_CONDITION;
   if (condition == CONFIG_COND_ROBIN) a |= CONFIG_BOUNDARY_ROBIN_STIFFNESS | CONFIG_BOUNDARY_ROBIN_DAMPING;
   if (!fsi_registry_condition_is_fluid(condition)) return a;
-  a |= CONFIG_BOUNDARY_WAVEFORM | CONFIG_BOUNDARY_RAMP | CONFIG_BOUNDARY_BACKFLOW;
-  if (waveform == CONFIG_WAVE_CONSTANT) a |= CONFIG_BOUNDARY_PRESSURE;
+  a |= CONFIG_BOUNDARY_WAVEFORM | CONFIG_BOUNDARY_RAMP;
+  int flow = condition == CONFIG_COND_FLOW_RATE; /* Q(t) and its profile; backflow acts on no Dirichlet row */
+  a |= flow ? CONFIG_BOUNDARY_PROFILE | CONFIG_BOUNDARY_CIRCLE_TOLERANCE : CONFIG_BOUNDARY_BACKFLOW;
+  if (waveform == CONFIG_WAVE_CONSTANT) a |= flow ? CONFIG_BOUNDARY_FLOW : CONFIG_BOUNDARY_PRESSURE;
   if (waveform == CONFIG_WAVE_PULSE || waveform == CONFIG_WAVE_SINE2) a |= CONFIG_BOUNDARY_AMPLITUDE | CONFIG_BOUNDARY_DURATION;
   if (waveform == CONFIG_WAVE_CSV) a |= CONFIG_BOUNDARY_FILE | CONFIG_BOUNDARY_PERIODIC;
   return a;
@@ -270,15 +293,18 @@ static const struct {
   const char *key, *use;
 } REG_BKEYS[] = {
     {CONFIG_BOUNDARY_PRESSURE, "pressure", "condition normal_stress or total_pressure with waveform = constant"},
-    {CONFIG_BOUNDARY_WAVEFORM, "waveform", "condition normal_stress or total_pressure"},
-    {CONFIG_BOUNDARY_AMPLITUDE, "amplitude", "condition normal_stress or total_pressure with waveform = pulse or sine2"},
-    {CONFIG_BOUNDARY_DURATION, "duration", "condition normal_stress or total_pressure with waveform = pulse or sine2"},
-    {CONFIG_BOUNDARY_FILE, "file", "condition normal_stress or total_pressure with waveform = csv"},
-    {CONFIG_BOUNDARY_PERIODIC, "periodic", "condition normal_stress or total_pressure with waveform = csv"},
-    {CONFIG_BOUNDARY_RAMP, "ramp", "condition normal_stress or total_pressure"},
+    {CONFIG_BOUNDARY_WAVEFORM, "waveform", "condition normal_stress, total_pressure or flow_rate"},
+    {CONFIG_BOUNDARY_AMPLITUDE, "amplitude", "condition normal_stress, total_pressure or flow_rate with waveform = pulse or sine2"},
+    {CONFIG_BOUNDARY_DURATION, "duration", "condition normal_stress, total_pressure or flow_rate with waveform = pulse or sine2"},
+    {CONFIG_BOUNDARY_FILE, "file", "condition normal_stress, total_pressure or flow_rate with waveform = csv"},
+    {CONFIG_BOUNDARY_PERIODIC, "periodic", "condition normal_stress, total_pressure or flow_rate with waveform = csv"},
+    {CONFIG_BOUNDARY_RAMP, "ramp", "condition normal_stress, total_pressure or flow_rate"},
     {CONFIG_BOUNDARY_ROBIN_STIFFNESS, "robin_stiffness", "condition = robin"},
     {CONFIG_BOUNDARY_ROBIN_DAMPING, "robin_damping", "condition = robin"},
     {CONFIG_BOUNDARY_BACKFLOW, "backflow", "condition normal_stress or total_pressure"},
+    {CONFIG_BOUNDARY_FLOW, "flow", "condition = flow_rate with waveform = constant"},
+    {CONFIG_BOUNDARY_PROFILE, "profile", "condition = flow_rate"},
+    {CONFIG_BOUNDARY_CIRCLE_TOLERANCE, "circle_tolerance", "condition = flow_rate"},
 };
 
 /* A given key that the effective condition/waveform does not use is an error (a likely typo). */
@@ -313,7 +339,7 @@ static int reg_boundary_condition(const config *c, const mesh_boundary *b, const
                       "outer_wall", b->name, b->tag, reg_kind_faces(b->kind), b->name);
   int want_fluid = b->kind == MESH_KIND_FLUID;
   if (fsi_registry_condition_is_fluid(e->condition) == want_fluid) return UTIL_OK;
-  const char *allowed = want_fluid ? "normal_stress, total_pressure" : "clamped, free, robin";
+  const char *allowed = want_fluid ? "normal_stress, total_pressure, flow_rate" : "clamped, free, robin";
   if (s && (s->set & CONFIG_BOUNDARY_CONDITION)) {
     reg_where(c, s->line, where, sizeof where);
     return UTIL_ERROR(UTIL_ERR_INPUT, "[boundary %s] %s: condition = %s is a %s-face condition but '%s' is a group "
@@ -327,17 +353,19 @@ static int reg_boundary_condition(const config *c, const mesh_boundary *b, const
                     allowed);
 }
 
-/* p(t) of a fluid face group; a csv file that cannot be read is an input error naming the key. */
+/* p(t) of a fluid face group, Q(t) of a flow_rate one; a csv file that cannot be read is an input error
+ * naming the key. */
 static int reg_boundary_waveform(const mesh_boundary *b, const reg_bnd *e, fsi_registry_boundary_info *out) {
   if (!fsi_registry_condition_is_fluid(e->condition)) return UTIL_OK;
+  int flow = e->condition == CONFIG_COND_FLOW_RATE;
   if (e->waveform == CONFIG_WAVE_CSV && !e->file[0])
     return UTIL_ERROR(UTIL_ERR_INPUT, "face group '%s': waveform = csv but no file is given; allowed: file = <csv "
-                      "with columns time,pressure> in [boundary %s]%s", b->name, b->name,
-                      !strcmp(b->name, "inlet") ? " or [inlet]" : "");
-  fsi_waveform_params p = {.type = e->waveform, .value = e->pressure, .amplitude = e->amplitude,
+                      "with columns %s> in [boundary %s]%s", b->name, flow ? "time,flow (cm^3/s)" : "time,pressure",
+                      b->name, !strcmp(b->name, "inlet") && !flow ? " or [inlet]" : "");
+  fsi_waveform_params p = {.type = e->waveform, .value = flow ? e->flow : e->pressure, .amplitude = e->amplitude,
                            .duration = e->duration, .file = e->file, .periodic = e->periodic,
-                           .ramp = e->ramp, .origin = e->file_origin};
-  int st = fsi_waveform_init(&p, &out->pressure);
+                           .ramp = e->ramp, .origin = e->file_origin, .quantity = flow ? "flow" : NULL};
+  int st = fsi_waveform_init(&p, flow ? &out->flow : &out->pressure);
   if (st == UTIL_ERR_IO) { /* a data-file setting naming a missing file: an input error */
     char *msg = strdup(util_error_message());
     st = UTIL_ERROR(UTIL_ERR_INPUT, "face group '%s': %s", b->name, msg ? msg : "cannot read the waveform file");
@@ -364,7 +392,8 @@ static int reg_boundary(const config *c, const mesh_boundary *b, fsi_registry_bo
   if (s) UTIL_CHECK(reg_boundary_keys(c, s, &e));
   out->condition = e.condition;
   if (e.condition == CONFIG_COND_ROBIN) out->robin_stiffness = e.ks, out->robin_damping = e.cs;
-  if (fsi_registry_condition_is_fluid(e.condition)) out->backflow = e.backflow;
+  if (fsi_registry_condition_is_pressure(e.condition)) out->backflow = e.backflow;
+  if (e.condition == CONFIG_COND_FLOW_RATE) out->profile = e.profile, out->circle_tolerance = e.circle_tolerance;
   UTIL_CHECK(reg_boundary_waveform(b, &e, out));
   return UTIL_OK;
 }
@@ -412,7 +441,8 @@ int fsi_registry_build(const config *c, const mesh_region *regions, int nregions
 
 void fsi_registry_free(fsi_registry *r) {
   if (!r) return;
-  for (int i = 0; r->boundary && i < r->nboundary; i++) fsi_waveform_free(&r->boundary[i].pressure);
+  for (int i = 0; r->boundary && i < r->nboundary; i++)
+    fsi_waveform_free(&r->boundary[i].pressure), fsi_waveform_free(&r->boundary[i].flow);
   free(r->region), free(r->boundary), free(r->region_of_tag), free(r->boundary_of_tag);
   memset(r, 0, sizeof *r);
 }
@@ -442,11 +472,15 @@ int fsi_registry_wall_material(const fsi_registry *r, int tag, wall_material *m)
 }
 
 double fsi_registry_pressure(const fsi_registry_boundary_info *b, double t) {
-  return fsi_registry_condition_is_fluid(b->condition) ? fsi_waveform_eval(&b->pressure, t) : 0.0;
+  return fsi_registry_condition_is_pressure(b->condition) ? fsi_waveform_eval(&b->pressure, t) : 0.0;
 }
 
 double fsi_registry_pressure_step(const fsi_registry_boundary_info *b, double t0, double t1) {
-  return fsi_registry_condition_is_fluid(b->condition) ? fsi_waveform_step(&b->pressure, t0, t1) : 0.0;
+  return fsi_registry_condition_is_pressure(b->condition) ? fsi_waveform_step(&b->pressure, t0, t1) : 0.0;
+}
+
+double fsi_registry_flow(const fsi_registry_boundary_info *b, double t) {
+  return b->condition == CONFIG_COND_FLOW_RATE ? fsi_waveform_eval(&b->flow, t) : 0.0;
 }
 
 int fsi_registry_tags_match(const fsi_registry *r, const int *tags, int ntags, unsigned cond_mask) {
@@ -472,6 +506,13 @@ static void reg_log_boundary(const fsi_registry_boundary_info *b) {
   else if (!fsi_registry_condition_is_fluid(b->condition))
     util_log(UTIL_LOG_INFO, "  boundary %-12s (tag %2d, %s): %s (%s)", b->name, b->tag, reg_kind_faces(b->kind),
              fsi_registry_condition_name(b->condition), reg_from(b->from));
+  else if (b->condition == CONFIG_COND_FLOW_RATE)
+    util_log(UTIL_LOG_INFO, "  boundary %-12s (tag %2d, %s): flow_rate, waveform %s (Q %g cm^3/s, amplitude %g, "
+             "duration %g, %d csv rows%s, ramp %g s), profile %s, circle_tolerance %g (%s)", b->name, b->tag,
+             reg_kind_faces(b->kind), reg_wave_name(b->flow.type), b->flow.value, b->flow.amplitude, b->flow.duration,
+             b->flow.n, b->flow.periodic ? ", periodic" : "", b->flow.ramp,
+             b->profile >= 0 && b->profile <= CONFIG_PROFILE_PLUG ? REG_PROFILES[b->profile] : "?",
+             b->circle_tolerance, reg_from(b->from));
   else
     util_log(UTIL_LOG_INFO, "  boundary %-12s (tag %2d, %s): %s, waveform %s (p %g, amplitude %g, duration %g, "
              "%d csv rows%s, ramp %g s), backflow %g (%s)", b->name, b->tag, reg_kind_faces(b->kind),

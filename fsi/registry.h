@@ -15,13 +15,15 @@
  *               outlet      -> [outlet] (condition from kind, constant pressure, backflow)
  *               wall_inlet, wall_outlet -> clamped
  *               outer_wall  -> robin with [wall] robin_stiffness/robin_damping, free when both are 0
+ *               (a section that sets condition = flow_rate on a group whose default is a pressure condition
+ *               inherits none of the default's p(t) keys: Q(t) comes from the section alone)
  *               any other group needs [boundary NAME] (condition defaults to normal_stress on a fluid
  *               face group; a solid face group must give it).
  * fsi_registry_build rejects, with UTIL_ERR_INPUT and a message naming the section and its file:line:
  * a section naming something the mesh lacks (listing what it has), two sections for one entry
  * ([region wall] and [region wall0]), a fluid region with material keys, a solid region without a
  * material, a face group without condition and default, a fluid-face condition (normal_stress,
- * total_pressure) on a solid face group or a solid-face one (clamped, free, robin) on a fluid group,
+ * total_pressure, flow_rate) on a solid face group or a solid-face one (clamped, free, robin) on a fluid group,
  * a key that does not apply to the effective condition or waveform (e.g. robin_stiffness with
  * normal_stress, amplitude with waveform constant), a csv waveform without file, and a csv file that
  * cannot be read (naming the key, the path and the errno text).
@@ -50,8 +52,11 @@ typedef struct fsi_registry_region_info {
 typedef struct fsi_registry_boundary_info {
   int tag, kind;                  /* face tag; MESH_KIND_FLUID (fluid faces) | MESH_KIND_SOLID (solid faces) */
   char name[MESH_NAME_MAX];
-  int condition;                  /* CONFIG_COND_NORMAL_STRESS | TOTAL_PRESSURE (fluid), CLAMPED | FREE | ROBIN (solid) */
+  int condition;                  /* CONFIG_COND_NORMAL_STRESS | TOTAL_PRESSURE | FLOW_RATE (fluid), CLAMPED | FREE | ROBIN (solid) */
   fsi_waveform pressure;          /* normal_stress, total_pressure: p(t) (fsi_registry_pressure); else zero */
+  fsi_waveform flow;              /* flow_rate: Q(t) [cm^3/s], > 0 into the domain (fsi_registry_flow); else zero */
+  int profile;                    /* flow_rate: CONFIG_PROFILE_* (fsi/profile.h) */
+  double circle_tolerance;        /* flow_rate: circularity tolerance of the section */
   double robin_stiffness;         /* robin: traction = -k_s d - c_s v  [dyne/cm^3] */
   double robin_damping;           /*                                   [dyne s/cm^3] */
   double backflow;                /* fluid faces: backflow stabilisation beta >= 0 (fsi/backflow.h); else 0 */
@@ -80,13 +85,17 @@ int fsi_registry_nboundary(const fsi_registry *r);
 /* The wall material of solid region `tag` copied to *m (the drop-in for fsi_case_wall_material);
  * UTIL_ERR_INPUT for an unknown tag or a fluid region. */
 int fsi_registry_wall_material(const fsi_registry *r, int tag, wall_material *m) __attribute__((warn_unused_result));
-/* p(t) of a fluid face group (0 for solid conditions). */
+/* p(t) of a normal_stress or total_pressure face group (0 for the other conditions, flow_rate included). */
 double fsi_registry_pressure(const fsi_registry_boundary_info *b, double t);
 /* The load of the time step [t0, t1] of a fluid face group (fsi_waveform_step: the step average of a
  * pulse, else p(t1)); 0 for solid conditions. */
 double fsi_registry_pressure_step(const fsi_registry_boundary_info *b, double t0, double t1);
-/* Conditions: 1 if fluid-face (normal_stress, total_pressure), 0 if solid-face; and a name. */
+/* Q(t) of a flow_rate face group, > 0 into the domain (0 for the other conditions). */
+double fsi_registry_flow(const fsi_registry_boundary_info *b, double t);
+/* Conditions: 1 if fluid-face (normal_stress, total_pressure, flow_rate), 0 if solid-face; and a name. */
 int fsi_registry_condition_is_fluid(int condition);
+/* 1 for the conditions that load a pressure p(t) on the momentum rows (normal_stress, total_pressure). */
+int fsi_registry_condition_is_pressure(int condition);
 const char *fsi_registry_condition_name(int condition);
 /* Bit of condition c in a condition mask. */
 #define FSI_REGISTRY_COND(c) (1u << (c))

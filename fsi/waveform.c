@@ -42,24 +42,25 @@ static int waveform_value(const char *path, int lineno, const char *line, const 
                           double v, double limit) {
   int col = (int)(field - line) + 1;
   while (*field == ' ' || *field == '\t') field++, col++;
+  int flow = !strcmp(what, "flow");
   if (!isfinite(v) || fabs(v) > limit)
     return UTIL_ERROR(UTIL_ERR_INPUT, "%s:%d:%d: %s = %g; allowed: a finite number%s", path, lineno, col, what, v,
-                      limit < DBL_MAX ? " with |pressure| <= 1e9 dyne/cm^2" : "");
+                      limit >= DBL_MAX ? "" : flow ? " with |flow| <= 1e9 cm^3/s" : " with |pressure| <= 1e9 dyne/cm^2");
   return UTIL_OK;
 }
 
 /* One line of the table: a header on line 1 and blank or '#' lines are skipped; else "time,pressure"
  * with a time above the previous one, both finite and in range. A first line whose two fields read as
  * numbers (even nan) is a row, so a bad first value is reported where it is. */
-static int waveform_line(fsi_waveform *w, int *cap, const char *path, int lineno, const char *line) {
+static int waveform_line(fsi_waveform *w, int *cap, const char *path, const char *what, int lineno, const char *line) {
   double t, p;
   if (lineno == 1 && sscanf(line, "%lf,%lf", &t, &p) != 2) return UTIL_OK; /* header */
   if (line[0] == '\n' || line[0] == '\r' || line[0] == '#') return UTIL_OK;
   if (sscanf(line, "%lf , %lf", &t, &p) != 2)
-    return UTIL_ERROR(UTIL_ERR_INPUT, "%s:%d: expected 'time,pressure', got '%.60s'", path, lineno, line);
+    return UTIL_ERROR(UTIL_ERR_INPUT, "%s:%d: expected 'time,%s', got '%.60s'", path, lineno, what, line);
   const char *comma = strchr(line, ',');
   UTIL_CHECK(waveform_value(path, lineno, line, line, "time", t, DBL_MAX));
-  UTIL_CHECK(waveform_value(path, lineno, line, comma ? comma + 1 : line, "pressure", p, WAVEFORM_MAX_ABS_PRESSURE));
+  UTIL_CHECK(waveform_value(path, lineno, line, comma ? comma + 1 : line, what, p, WAVEFORM_MAX_ABS_PRESSURE));
   if (w->n > 0 && !(t > w->t[w->n - 1]))
     return UTIL_ERROR(UTIL_ERR_INPUT, "%s:%d: time %g does not increase (previous %g)", path, lineno, t,
                       w->t[w->n - 1]);
@@ -67,13 +68,13 @@ static int waveform_line(fsi_waveform *w, int *cap, const char *path, int lineno
 }
 
 /* CSV waveform: a header line, then "time,pressure" rows with increasing time; >= 2 rows. */
-static int waveform_read_csv(const char *path, const char *origin, fsi_waveform *w) {
+static int waveform_read_csv(const char *path, const char *origin, const char *what, fsi_waveform *w) {
   FILE *f; /* regular, <= 256 MiB, no NUL byte (docs/running.md "Input limits") */
   if (util_open_text(path, UTIL_LIMIT_CSV_FILE, "waveform file", &f, NULL))
     return UTIL_ERROR(UTIL_ERR_IO, "%s: %s", origin ? origin : "waveform file", util_error_cause());
   char line[512];
   int cap = 0, lineno = 0, st = UTIL_OK;
-  while (!st && fgets(line, sizeof line, f)) st = waveform_line(w, &cap, path, ++lineno, line);
+  while (!st && fgets(line, sizeof line, f)) st = waveform_line(w, &cap, path, what, ++lineno, line);
   fclose(f);
   if (st) return st;
   if (w->n < 2) return UTIL_ERROR(UTIL_ERR_INPUT, "waveform file '%s' has %d rows; need >= 2", path, w->n);
@@ -93,9 +94,9 @@ int fsi_waveform_init(const fsi_waveform_params *p, fsi_waveform *w) {
   w->ramp = p->ramp > 0 ? p->ramp : 0.0;
   if (w->type != CONFIG_WAVE_CSV) return UTIL_OK;
   if (!p->file || !*p->file)
-    return UTIL_ERROR(UTIL_ERR_INPUT, "%s: waveform csv needs a file (columns time,pressure)",
-                      p->origin ? p->origin : "waveform");
-  int st = waveform_read_csv(p->file, p->origin, w);
+    return UTIL_ERROR(UTIL_ERR_INPUT, "%s: waveform csv needs a file (columns time,%s)",
+                      p->origin ? p->origin : "waveform", p->quantity ? p->quantity : "pressure");
+  int st = waveform_read_csv(p->file, p->origin, p->quantity ? p->quantity : "pressure", w);
   if (st) fsi_waveform_free(w);
   return st;
 }

@@ -33,6 +33,8 @@ typedef struct fsi_waveform_params {
   double ramp;               /* start-up ramp T [s] (>= 0; 0 = none) */
   const char *origin;        /* names the setting in error messages, e.g. "[boundary inlet] file = x.csv
                                 (case.ini:14)"; NULL: "waveform file" */
+  const char *quantity;      /* the second csv column in messages: "flow" (cm^3/s) for a flow rate Q(t);
+                                NULL: "pressure" (both share the range check |value| <= 1e9) */
 } fsi_waveform_params;
 
 /* Set up w from p (reading the CSV file for type csv). UTIL_ERR_IO naming origin, the path and the

@@ -439,7 +439,8 @@ static const key_entry KEYS[] = {
  * CONFIG_BOUNDARY_* bit recorded when the key is given. A key not given keeps the table default in
  * the struct; the registry falls back to the defaults of the name instead (docs/registry.md). */
 static const char *const BOUNDARY_CONDITIONS[] = {"normal_stress", "total_pressure", "clamped", "free", "robin",
-                                                  NULL};
+                                                  "flow_rate", NULL};
+static const char *const FLOW_PROFILES[] = {"auto", "parabolic", "poisson", "plug", NULL}; /* CONFIG_PROFILE_* */
 static const char *const WAVEFORMS[] = {"constant", "pulse", "csv", "sine2", NULL};
 _Static_assert((int)CONFIG_COND_NORMAL_STRESS == (int)CONFIG_BC_NORMAL_STRESS &&
                    (int)CONFIG_COND_TOTAL_PRESSURE == (int)CONFIG_BC_TOTAL_PRESSURE,
@@ -464,7 +465,8 @@ static const key_entry REGION_KEYS[] = {
 static const key_entry BOUNDARY_KEYS[] = {
     {.section = "boundary", .key = "condition", .type = K_ENUM, .unit = "", .def = "normal_stress",
      .choices = BOUNDARY_CONDITIONS, .offset = BOFF(condition), .setbit = CONFIG_BOUNDARY_CONDITION,
-     .doc = "Fluid faces: `normal_stress` (sigma n = -p(t) n) or `total_pressure` (eq. 24 with p(t)); solid "
+     .doc = "Fluid faces: `normal_stress` (sigma n = -p(t) n), `total_pressure` (eq. 24 with p(t)) or "
+            "`flow_rate` (u = Q(t) g, keys flow, profile, circle_tolerance); solid "
             "faces: `clamped` (d_s = 0), `free` (no traction) or `robin` (spring and dashpot). Not given: the "
             "group's default (inlet, outlet, wall_inlet, wall_outlet, outer_wall), else normal_stress on a "
             "fluid face; a solid face without default must give it."},
@@ -499,6 +501,19 @@ static const key_entry BOUNDARY_KEYS[] = {
      .offset = BOFF(backflow), .setbit = CONFIG_BOUNDARY_BACKFLOW,
      .doc = "Fluid faces: backflow stabilisation beta (as [inlet] backflow). Not given: the group's default "
             "([inlet]/[outlet] backflow), else 0."},
+    {.section = "boundary", .key = "flow", .type = K_DOUBLE, .unit = "cm^3/s", .def = "0",
+     .offset = BOFF(flow), .setbit = CONFIG_BOUNDARY_FLOW,
+     .doc = "condition = flow_rate, waveform = constant: the flow rate Q (> 0 into the domain). With "
+            "flow_rate, amplitude (pulse, sine2) is in cm^3/s and a csv file has columns time,flow."},
+    {.section = "boundary", .key = "profile", .type = K_ENUM, .unit = "", .def = "auto", .choices = FLOW_PROFILES,
+     .offset = BOFF(profile), .setbit = CONFIG_BOUNDARY_PROFILE,
+     .doc = "condition = flow_rate: the velocity profile g (u = Q(t) g, int g.n dA = -1): `parabolic` "
+            "(Poiseuille, circular sections only), `poisson` (-Laplace phi = 1 on the face, any shape), `plug` "
+            "(uniform); `auto`: parabolic if the section is circular within circle_tolerance, else poisson."},
+    {.section = "boundary", .key = "circle_tolerance", .type = K_DOUBLE, .unit = "", .def = "0.02", .flags = GT | LT,
+     .min = 0, .max = 1, .offset = BOFF(circle_tolerance), .setbit = CONFIG_BOUNDARY_CIRCLE_TOLERANCE,
+     .doc = "condition = flow_rate: a section is circular when every rim vertex lies within this fraction of "
+            "the mean rim radius from the centroid (parabolic profile)."},
 };
 
 /* A family of named sections: [word NAME] entries stored in an array of config. */
@@ -523,7 +538,7 @@ static const family_entry FAMILIES[] = {
      sizeof(config_boundary), BOFF(name), BOFF(line), BOFF(set)},
 };
 #define NFAMILIES NITEMS_OF(FAMILIES)
-#define FAMILY_KEYS_MAX 16 /* keys per named-section table (bits of `set`) */
+#define FAMILY_KEYS_MAX 32 /* keys per named-section table (bits of `set`) */
 #define FAMILY_MAX 64      /* entries per family */
 _Static_assert(CONFIG_MAX_REGIONS <= FAMILY_MAX && CONFIG_MAX_BOUNDARIES <= FAMILY_MAX, "FAMILY_MAX too small");
 _Static_assert(sizeof BOUNDARY_KEYS / sizeof BOUNDARY_KEYS[0] <= FAMILY_KEYS_MAX, "FAMILY_KEYS_MAX too small");

@@ -52,10 +52,12 @@ enum { CONFIG_ML_SA = 0, CONFIG_ML_NSSA = 1 };
 enum { CONFIG_SMOOTHER_SGS = 0, CONFIG_SMOOTHER_GS = 1, CONFIG_SMOOTHER_JACOBI = 2, CONFIG_SMOOTHER_CHEBYSHEV = 3,
        CONFIG_SMOOTHER_ILU = 4 };
 enum { CONFIG_AGGREGATION_UNCOUPLED = 0, CONFIG_AGGREGATION_MIS = 1, CONFIG_AGGREGATION_UNCOUPLED_MIS = 2 };
-/* [boundary NAME] condition (normal_stress/total_pressure: fluid faces; clamped/free/robin: solid faces;
+/* [boundary NAME] condition (normal_stress/total_pressure/flow_rate: fluid faces; clamped/free/robin: solid faces;
  * the first two equal CONFIG_BC_*) and waveform of its pressure p(t) (docs/registry.md). */
 enum { CONFIG_COND_NORMAL_STRESS = 0, CONFIG_COND_TOTAL_PRESSURE = 1, CONFIG_COND_CLAMPED = 2, CONFIG_COND_FREE = 3,
-       CONFIG_COND_ROBIN = 4 };
+       CONFIG_COND_ROBIN = 4, CONFIG_COND_FLOW_RATE = 5 /* fluid faces: prescribed Q(t), fsi/profile.h */ };
+/* [boundary NAME] profile of condition = flow_rate (fsi/profile.h, docs/formulation-fluid.md). */
+enum { CONFIG_PROFILE_AUTO = 0, CONFIG_PROFILE_PARABOLIC = 1, CONFIG_PROFILE_POISSON = 2, CONFIG_PROFILE_PLUG = 3 };
 enum { CONFIG_WAVE_CONSTANT = 0, CONFIG_WAVE_PULSE = 1, CONFIG_WAVE_CSV = 2, CONFIG_WAVE_SINE2 = 3 };
 /* Bits of config_region.set / config_boundary.set: the keys the section gave (the others fall back to
  * the defaults of that name, docs/registry.md). */
@@ -67,6 +69,8 @@ enum {
   CONFIG_BOUNDARY_BACKFLOW = 1u << 9
 };
 enum { CONFIG_BOUNDARY_RAMP = 1u << 10 }; /* [boundary NAME] ramp (docs/registry.md "Waveforms") */
+/* [boundary NAME] keys of condition = flow_rate (docs/registry.md "Flow-rate sections") */
+enum { CONFIG_BOUNDARY_FLOW = 1u << 20, CONFIG_BOUNDARY_PROFILE = 1u << 21, CONFIG_BOUNDARY_CIRCLE_TOLERANCE = 1u << 22 };
 #define CONFIG_MAX_PROBES 16      /* maximum entries of probe.angles */
 /* output.log_level stores UTIL_LOG_ERROR/WARN/INFO/DEBUG (0..3) from util/util.h. */
 
@@ -271,6 +275,9 @@ typedef struct config_boundary {
   double robin_damping;            /* robin [dyne s/cm^3] */
   double ramp;                     /* start-up ramp T [s] of p(t) (as [inlet] ramp); 0 = none */
   double backflow;                 /* fluid faces: backflow stabilisation beta >= 0 */
+  double flow;                     /* flow_rate, waveform constant: Q [cm^3/s], > 0 into the domain */
+  int profile;                     /* flow_rate: CONFIG_PROFILE_* */
+  double circle_tolerance;         /* flow_rate: relative rim-radius spread of a circular section */
 } config_boundary;
 
 typedef struct config {
