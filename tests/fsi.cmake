@@ -15,6 +15,17 @@ if(TARGET lamina_fsi AND EXISTS ${CMAKE_SOURCE_DIR}/fsi/fsi.h)
   # whole monolithic Jacobian with backflow on the inlet ([inlet] key) and on the outlet ([boundary outlet] key)
   lamina_test(NAME fsi_backflow_kernel EXE test_backflow SOURCES fsi/test_backflow.c LIBS lamina_fsi LABELS serial)
   lamina_test(NAME fsi_jacobian_fd_backflow EXE test_fsi RANKS 1 ARGS fd inlet.backflow=20 boundary.outlet.backflow=20)
+  # flow-rate sections (fsi/profile.h): the profiles on built face sets (flux -1, poisson vs parabolic and vs the
+  # elliptic exact solution, parabolic refused on an ellipse), the measured inlet flux against a sine2 Q(t) on 1
+  # and 2 ranks, poisson vs parabolic on the tube section under refinement, the Jacobian with a flow_rate inlet
+  lamina_test(NAME fsi_flowrate_unit EXE test_flowrate SOURCES fsi/test_flowrate.c LIBS lamina_solver RANKS 1 ARGS unit)
+  lamina_test(NAME fsi_flowrate_flux EXE test_flowrate RANKS 1 ARGS flux)
+  lamina_test(NAME fsi_flowrate_flux_2ranks EXE test_flowrate RANKS 2 ARGS flux)
+  lamina_test(NAME fsi_flowrate_tube EXE test_flowrate RANKS 2 ARGS tube)
+  lamina_test(NAME fsi_jacobian_fd_flowrate EXE test_fsi RANKS 1 ARGS fd boundary.inlet.condition=flow_rate
+              boundary.inlet.flow=3)
+  lamina_test(NAME fsi_jacobian_fd_flowrate_2ranks EXE test_fsi RANKS 2 ARGS fd boundary.inlet.condition=flow_rate
+              boundary.inlet.profile=poisson)
   set_tests_properties(fsi_norms_1 fsi_norms_2 PROPERTIES FIXTURES_SETUP fsi_norms)
   set_tests_properties(fsi_ranks_compare PROPERTIES FIXTURES_REQUIRED fsi_norms)
 endif()
