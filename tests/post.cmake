@@ -19,4 +19,11 @@ if(TARGET lamina)
   set_tests_properties(post_wss_solve_np2 PROPERTIES ENVIRONMENT
     "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1"
     WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR} PROCESSORS 2 TIMEOUT 1500)
+  # the same tube with a flow-rate inlet (condition = flow_rate, the default parabolic profile, fsi/profile.h):
+  # measured Q = prescribed Q = 0.04 cm^3/s to 1e-6 and the WSS within 1 % of 4 mu Q / (pi R^3) at 40 facets
+  add_test(NAME post_wss_solve_flowrate_np2 COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/post/check_wss_solve.py
+           $<TARGET_FILE:lamina> ${CMAKE_SOURCE_DIR}/data/tube.ini 2 16 40 --flow=0.04)
+  set_tests_properties(post_wss_solve_flowrate_np2 PROPERTIES ENVIRONMENT
+    "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1"
+    WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR} PROCESSORS 2 TIMEOUT 1500)
 endif()

@@ -2,7 +2,7 @@
 """WSS of a SOLVED Poiseuille flow (tests/post.cmake, issue 9 "Tests": Poiseuille flow in a rigid tube gives
 4 mu Q / (pi R^3) on Gamma within 1 % at the finest level, converging), with h5py and numpy.
 
-usage: check_wss_solve.py LAMINA DATAFILE RANKS N_CIRC [N_CIRC ...]
+usage: check_wss_solve.py LAMINA DATAFILE RANKS N_CIRC [N_CIRC ...] [--flow=Q]
 
 For every N_CIRC (mesh.n_circ at refinement 1: P2 holds the Poiseuille profile, a quadratic in x and y,
 exactly on any mesh, so the only errors are the polygonal section with N_CIRC facets and the ends)
@@ -15,7 +15,11 @@ Then on the interface triangles of the middle section (centroid 0.75 <= z <= 1.2
 both ends, where the traction conditions perturb the profile) the mean of the cell field wss_magnitude
 is compared with the Poiseuille value 4 mu Q / (pi R^3), Q = -Q_inlet of the last step of steps.csv.
 Asserted: the relative error at the largest N_CIRC <= 1 %, the errors decrease with N_CIRC, and the
-shear points along +z (the flow) on every middle triangle."""
+shear points along +z (the flow) on every middle triangle.
+
+With --flow=Q the inlet is a flow-rate section instead ([boundary inlet] condition = flow_rate, flow = Q,
+the default parabolic profile, fsi/profile.h): the measured -Q_inlet must equal Q to 1e-6 relative and the
+WSS is compared with 4 mu Q / (pi R^3) for the PRESCRIBED Q."""
 import csv
 import math
 import os
@@ -26,7 +30,10 @@ import sys
 import h5py
 import numpy as np
 
-lamina, data, ranks, levels = sys.argv[1], sys.argv[2], int(sys.argv[3]), [int(x) for x in sys.argv[4:]]
+FLOW = [float(a.split("=", 1)[1]) for a in sys.argv[4:] if a.startswith("--flow=")]
+FLOW = FLOW[0] if FLOW else None
+lamina, data, ranks = sys.argv[1], sys.argv[2], int(sys.argv[3])
+levels = [int(x) for x in sys.argv[4:] if not x.startswith("--")]
 MU, R, DP, STEPS, DT = 0.03, 0.5, 0.1, 8, 5.0
 fails = []
 
@@ -38,12 +45,14 @@ def expect(cond, what):
 
 
 def run(level):
-    out = "wss_solve_n%d_np%d" % (level, ranks)
+    out = "wss_solve_n%d_np%d%s" % (level, ranks, "_flow" if FLOW else "")
     sets = ["mesh.radius=%g" % R, "mesh.length=2", "mesh.n_axial=4", "mesh.n_circ=%d" % level, "mesh.refinement=1",
             "fluid.viscosity=%g" % MU, "wall.young=1e12", "membrane.thickness=0", "inlet.type=pulse",
             "inlet.amplitude=%g" % DP, "inlet.duration=1e9", "outlet.pressure=0", "time.scheme=bdf1",
             "time.dt=%g" % DT, "time.end=%g" % (STEPS * DT), "output.every=%d" % STEPS, "output.wss=true",
             "output.strain=false", "output.log_level=warn", "output.directory=" + out, "mesh.memory_check=false"]
+    if FLOW:
+        sets += ["boundary.inlet.condition=flow_rate", "boundary.inlet.flow=%g" % FLOW]
     cmd = ["mpiexec", "--oversubscribe", "-n", str(ranks), lamina, "run", data]
     for s in sets:
         cmd += ["-s", s]
@@ -76,6 +85,11 @@ for lev in levels:
     if not out:
         continue
     q, q_out, mag, vec = measure(out)
+    if FLOW:
+        expect(abs(q - FLOW) <= 1e-6 * FLOW, "n_circ %d: measured Q %.9e != prescribed %.9e" % (lev, q, FLOW))
+        print("n_circ %d: prescribed Q %.9e, measured -Q_inlet %.9e, relative error %.3e" % (lev, FLOW, q,
+                                                                                          abs(q - FLOW) / FLOW))
+        q = FLOW
     exact = 4 * MU * q / (math.pi * R ** 3)
     err = abs(mag.mean() - exact) / exact
     errs.append(err)
