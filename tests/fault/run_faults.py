@@ -134,6 +134,19 @@ CASES = [
     # --- boundaries and waveforms ---
     C("unknown_boundary", 1, TINY + "[boundary nosuch]\npressure = 0\n",
       regex=r"\[boundary nosuch\].*the mesh has no boundary group 'nosuch'"),
+    # flow-rate sections (fsi/profile.h, docs/registry.md "Flow-rate sections"): on a solid face group, a
+    # parabolic profile on a non-circular section (the small Gmsh mesh's two-triangle inlet), csv without file
+    C("flow_rate_on_solid", 1, TINY + "[boundary outer_wall]\ncondition = flow_rate\n",
+      regex=r"\[boundary outer_wall\].*condition = flow_rate is a fluid-face condition but 'outer_wall' is a group "
+            r"of solid faces; allowed on solid faces: clamped, free, robin"),
+    C("flow_rate_parabolic_not_circular_2ranks", 2,
+      gmsh_ini(SMALL_MSH) + "[boundary inlet]\ncondition = flow_rate\nprofile = parabolic\nflow = 1\n",
+      regex=r"\[boundary inlet\] profile = parabolic needs a circular section.*allowed: profile = poisson"),
+    C("flow_rate_csv_without_file", 1, TINY + "[boundary inlet]\ncondition = flow_rate\nwaveform = csv\n",
+      regex=r"face group 'inlet': waveform = csv but no file is given; allowed: file = <csv with columns time,flow"),
+    C("flow_rate_pressure_key", 1, TINY + "[boundary inlet]\ncondition = flow_rate\npressure = 100\n",
+      regex=r"\[boundary inlet\].*pressure does not apply to condition = flow_rate.*allowed: pressure only with "
+            r"condition normal_stress or total_pressure"),
     # non-finite and out-of-range values of a CSV waveform: refused at file:line:column (exit 2)
     C("csv_nan", 1, TINY + "[inlet]\ntype = csv\nfile = w.csv\n", files={"w.csv": WAVEFORM + "0.003,nan\n"},
       regex=r"w\.csv:5:7: pressure = nan; allowed: a finite number with \|pressure\| <= 1e9"),
