@@ -312,6 +312,13 @@ static const bad_registry BAD[] = {
     {"backflow on a solid group", BASE_ALL, "[boundary wall_inlet]\nbackflow = 1\n",
      {"[boundary wall_inlet] (registry_bad.ini:", "backflow does not apply to condition = clamped",
       "allowed: backflow only with condition normal_stress or total_pressure"}},
+    {"flow_rate with backflow", BASE_ALL, "[boundary outlet_b]\ncondition = flow_rate\nbackflow = 1\n",
+     {"[boundary outlet_b] (registry_bad.ini:", "backflow does not apply to condition = flow_rate",
+      "allowed: backflow only with condition normal_stress or total_pressure"}},
+    {"profile without flow_rate", BASE_ALL, "[boundary outlet_b]\nprofile = poisson\n",
+     {"profile does not apply to condition = normal_stress", "allowed: profile only with condition = flow_rate"}},
+    {"flow_rate on a solid group", BASE_ALL, "[boundary outer_wall]\ncondition = flow_rate\n",
+     {"condition = flow_rate is a fluid-face condition", "allowed on solid faces: clamped, free, robin"}},
     {"material of a fluid region", BASE_ALL, "[region fluid]\nyoung = 1e6\n",
      {"[region fluid] (registry_bad.ini:", "'fluid' is a fluid region"}},
 };
@@ -478,6 +485,28 @@ static void test_defaults(void) {
   EXPECT_OK(config_set(&c, "boundary.outlet.backflow=2")); /* the section overrides the [outlet] default */
   EXPECT_OK(fsi_registry_build(&c, m.region, m.nregion, m.boundary, m.nboundary, &r));
   EXPECT_TRUE(fsi_registry_boundary(&r, MESH_FACE_OUTLET)->backflow == 2 && fsi_registry_boundary(&r, MESH_FACE_INLET)->backflow == 1.5);
+  fsi_registry_free(&r);
+  mesh_free(&m);
+  /* condition = flow_rate on the inlet: Q(t) takes none of the [inlet] p(t) keys (pulse 1.33e4, ramp) */
+  const char *flow[] = {"inlet.ramp=0.01", "boundary.inlet.condition=flow_rate", "boundary.inlet.flow=2.5"};
+  EXPECT_OK(build_tube(flow, 3, &c, &m, &r));
+  in = fsi_registry_boundary(&r, MESH_FACE_INLET);
+  EXPECT_TRUE(in && in->condition == CONFIG_COND_FLOW_RATE && in->flow.type == CONFIG_WAVE_CONSTANT &&
+              in->flow.ramp == 0 && fsi_registry_flow(in, 1e-3) == 2.5 && fsi_registry_pressure(in, 1e-3) == 0 &&
+              fsi_registry_pressure_step(in, 0, 1e-3) == 0 && in->profile == CONFIG_PROFILE_AUTO &&
+              in->circle_tolerance == 0.02 && in->backflow == 0 && fsi_registry_condition_is_fluid(in->condition) &&
+              !fsi_registry_condition_is_pressure(in->condition));
+  EXPECT_TRUE(fsi_registry_flow(fsi_registry_boundary(&r, MESH_FACE_OUTLET), 1e-3) == 0);
+  fsi_registry_free(&r);
+  mesh_free(&m);
+  const char *flow2[] = {"boundary.inlet.condition=flow_rate", "boundary.inlet.waveform=pulse",
+                         "boundary.inlet.amplitude=4", "boundary.inlet.duration=0.01", "boundary.inlet.ramp=0.002",
+                         "boundary.inlet.profile=plug", "boundary.inlet.circle_tolerance=0.1"};
+  EXPECT_OK(build_tube(flow2, 7, &c, &m, &r));
+  in = fsi_registry_boundary(&r, MESH_FACE_INLET);
+  EXPECT_TRUE(in && fabs(fsi_registry_flow(in, 0.001) - 4 * fsi_waveform_ramp(0.002, 0.001)) < 1e-12 &&
+              fsi_registry_flow(in, 0.005) == 4 && fsi_registry_flow(in, 0.02) == 0 && in->profile == CONFIG_PROFILE_PLUG &&
+              in->circle_tolerance == 0.1);
   fsi_registry_free(&r);
   mesh_free(&m);
   /* [inlet] csv whose file is missing: the message names [inlet] file */
