@@ -144,6 +144,9 @@ CASES = [
       regex=r"\[boundary inlet\] profile = parabolic needs a circular section.*allowed: profile = poisson"),
     C("flow_rate_csv_without_file", 1, TINY + "[boundary inlet]\ncondition = flow_rate\nwaveform = csv\n",
       regex=r"face group 'inlet': waveform = csv but no file is given; allowed: file = <csv with columns time,flow"),
+    C("flow_rate_csv_nan", 1, TINY + "[boundary inlet]\ncondition = flow_rate\nwaveform = csv\nfile = q.csv\n",
+      files={"q.csv": "time,flow\n0,0\n0.001,2\n0.002,nan\n"},
+      regex=r"q\.csv:4:7: flow = nan; allowed: a finite number with \|flow\| <= 1e9 cm\^3/s"),
     C("flow_rate_pressure_key", 1, TINY + "[boundary inlet]\ncondition = flow_rate\npressure = 100\n",
       regex=r"\[boundary inlet\].*pressure does not apply to condition = flow_rate.*allowed: pressure only with "
             r"condition normal_stress or total_pressure"),
