@@ -11,7 +11,8 @@
  *   lam [ C1     .      C2      .       .   ]   C1 = +1, C2 = -a0/dt
  *   d_f [ .      .      C3      .       G   ]   C3 = -1 on coupled Gamma rows
  * Residual rows (docs/architecture.md "Block system"):
- *   R_u = fluid(u, p, d_f) + C1t lambda + inlet/outlet Neumann loads      (ring rows: R = u)
+ *   R_u = fluid(u, p, d_f) + C1t lambda + inlet/outlet Neumann loads      (ring rows: R = u;
+ *                                                  flow_rate section rows: R = u - Q(t) g, fsi/profile.h)
  *   R_p = -(q, div u) on the current configuration
  *   R_s = rho M (c_a d + a_hist) + K d + membrane + Robin - lambda          (clamped rows: R = d_s)
  *         [+ f0 + K_geo d with [wall] prestress_pressure, fsi/prestress.h]
@@ -27,6 +28,7 @@
 #include "dof/dof.h"
 #include "membrane.h"
 #include "outlets.h"
+#include "profile.h"
 #include "stent.h"
 #include "registry.h"
 #include "timeint.h"
@@ -93,6 +95,7 @@ typedef struct fsi_problem {
   int64_t *dir_u_gid, *dir_s_gid;
   int *dir_u_lid, *dir_s_lid;
   fsi_outlets zd;                      /* the 0D outlets (outlets.h; n = 0 without) */
+  fsi_profile_rows inflow;             /* the flow_rate rows among dir_u: u = Q(t) g (fsi/profile.h) */
 } fsi_problem;
 
 /* Per-quadrature-point membrane materials of local Gamma triangle e (membrane.h *_pts kernels). */

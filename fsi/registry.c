@@ -41,8 +41,9 @@ static void reg_list_boundaries(const mesh_boundary *b, int n, char *buf, size_t
 static const char *reg_kind_faces(int kind) { return kind == MESH_KIND_FLUID ? "fluid faces" : "solid faces"; }
 
 static const char *const REG_CONDITIONS[] = {"normal_stress", "total_pressure", "clamped", "free", "robin",
-                                             "resistance", "rcr", "coronary"};
+                                             "resistance", "rcr", "coronary", "flow_rate"};
 #define REG_NCONDITIONS ((int)(sizeof REG_CONDITIONS / sizeof REG_CONDITIONS[0]))
+static const char *const REG_PROFILES[] = {"auto", "parabolic", "poisson", "plug"}; /* CONFIG_PROFILE_* */
 static const char *const REG_WAVEFORMS[] = {"constant", "pulse", "csv", "sine2"};
 static const char *reg_wave_name(int w) { return w >= 0 && w <= CONFIG_WAVE_SINE2 ? REG_WAVEFORMS[w] : "?"; }
 
@@ -51,8 +52,12 @@ const char *fsi_registry_condition_name(int condition) {
 }
 
 int fsi_registry_condition_is_fluid(int condition) {
-  return condition == CONFIG_COND_NORMAL_STRESS || condition == CONFIG_COND_TOTAL_PRESSURE ||
-         fsi_registry_condition_is_zerod(condition);
+  return fsi_registry_condition_is_pressure(condition) || fsi_registry_condition_is_zerod(condition) ||
+         condition == CONFIG_COND_FLOW_RATE;
+}
+
+int fsi_registry_condition_is_pressure(int condition) {
+  return condition == CONFIG_COND_NORMAL_STRESS || condition == CONFIG_COND_TOTAL_PRESSURE;
 }
 
 int fsi_registry_condition_is_zerod(int condition) { return fsi_zerod_kind_of_condition(condition) != NULL; }
@@ -206,6 +211,8 @@ typedef struct {
   int auto_robin;     /* outer_wall default: robin if a Robin coefficient is > 0, else free */
   int waveform;
   double pressure, amplitude, duration, ks, cs, ramp, backflow;
+  double flow, circle_tolerance; /* flow_rate: constant Q, circularity tolerance */
+  int profile;                   /* flow_rate: CONFIG_PROFILE_* */
   int periodic;
   fsi_zerod_params zd; /* 0D outlets: the section's values (zd.given: their CONFIG_BOUNDARY_* bits) */
   int robin_components; /* CONFIG_ROBIN_ALL (memset default) | CONFIG_ROBIN_NORMAL */
@@ -217,7 +224,7 @@ typedef struct {
 /* The default of a face group by name (registry.h); has_default = 0 for other names. */
 static void reg_boundary_default(const config *c, const char *name, reg_bnd *e) {
   memset(e, 0, sizeof *e);
-  e->condition = -1, e->waveform = CONFIG_WAVE_CONSTANT, e->has_default = 1;
+  e->condition = -1, e->waveform = CONFIG_WAVE_CONSTANT, e->has_default = 1, e->circle_tolerance = 0.02;
   if (!strcmp(name, "inlet")) {
     static const int wave_of_type[3] = {CONFIG_WAVE_PULSE, CONFIG_WAVE_CSV, CONFIG_WAVE_SINE2}; /* CONFIG_INLET_* */
     e->condition = c->inlet.kind;
@@ -238,9 +245,19 @@ static void reg_boundary_default(const config *c, const char *name, reg_bnd *e) 
   }
 }
 
+/* A section that turns a pressure default (the inlet's [inlet] p(t)) into flow_rate: the default's
+ * waveform keys describe p(t), not Q(t), so Q(t) takes only the section's keys (docs/registry.md
+ * "Flow-rate sections"). */
+static void reg_boundary_flow_reset(reg_bnd *e) {
+  e->waveform = CONFIG_WAVE_CONSTANT, e->pressure = e->amplitude = e->duration = e->ramp = e->backflow = 0;
+  e->periodic = 0, e->file[0] = '\0', e->file_origin[0] = '\0';
+}
+
 /* The section's given keys on top of the default. */
 static void reg_boundary_apply(const config *c, const config_boundary *s, reg_bnd *e) {
   uint64_t set = s->set;
+  if ((set & CONFIG_BOUNDARY_CONDITION) && s->condition == CONFIG_COND_FLOW_RATE && e->condition != CONFIG_COND_FLOW_RATE)
+    reg_boundary_flow_reset(e);
   if (set & CONFIG_BOUNDARY_CONDITION) e->condition = s->condition, e->auto_robin = 0;
   if (set & CONFIG_BOUNDARY_PRESSURE) e->pressure = s->pressure;
   if (set & CONFIG_BOUNDARY_WAVEFORM) e->waveform = s->waveform;
@@ -253,6 +270,9 @@ static void reg_boundary_apply(const config *c, const config_boundary *s, reg_bn
   if (set & CONFIG_BOUNDARY_BACKFLOW) e->backflow = s->backflow;
   fsi_zerod_params_from_section(s, &e->zd);
   if (set & CONFIG_BOUNDARY_ROBIN_COMPONENTS) e->robin_components = s->robin_components;
+  if (set & CONFIG_BOUNDARY_FLOW) e->flow = s->flow;
+  if (set & CONFIG_BOUNDARY_PROFILE) e->profile = s->profile;
+  if (set & CONFIG_BOUNDARY_CIRCLE_TOLERANCE) e->circle_tolerance = s->circle_tolerance;
   if (set & CONFIG_BOUNDARY_FILE) {
     char where[CONFIG_PATH_MAX + 32];
     reg_where(c, s->line, where, sizeof where);
@@ -268,12 +288,14 @@ static uint64_t reg_keys_applying(int condition, int waveform) {
   if (condition == CONFIG_COND_ROBIN)
     a |= CONFIG_BOUNDARY_ROBIN_STIFFNESS | CONFIG_BOUNDARY_ROBIN_DAMPING | CONFIG_BOUNDARY_ROBIN_COMPONENTS;
   if (!fsi_registry_condition_is_fluid(condition)) return a;
-  a |= CONFIG_BOUNDARY_BACKFLOW;
+  int flow = condition == CONFIG_COND_FLOW_RATE; /* Q(t) and its profile; backflow acts on no Dirichlet row */
+  if (!flow) a |= CONFIG_BOUNDARY_BACKFLOW;
   const fsi_zerod_kind *zk = fsi_zerod_kind_of_condition(condition);
   if (zk) a |= zk->keys;
   if (zk && !zk->uses_waveform) return a; /* resistance, rcr: no p(t) */
   a |= CONFIG_BOUNDARY_WAVEFORM | CONFIG_BOUNDARY_RAMP;
-  if (waveform == CONFIG_WAVE_CONSTANT) a |= CONFIG_BOUNDARY_PRESSURE;
+  if (flow) a |= CONFIG_BOUNDARY_PROFILE | CONFIG_BOUNDARY_CIRCLE_TOLERANCE;
+  if (waveform == CONFIG_WAVE_CONSTANT) a |= flow ? CONFIG_BOUNDARY_FLOW : CONFIG_BOUNDARY_PRESSURE;
   if (waveform == CONFIG_WAVE_PULSE || waveform == CONFIG_WAVE_SINE2) a |= CONFIG_BOUNDARY_AMPLITUDE | CONFIG_BOUNDARY_DURATION;
   if (waveform == CONFIG_WAVE_CSV) a |= CONFIG_BOUNDARY_FILE | CONFIG_BOUNDARY_PERIODIC;
   return a;
@@ -284,15 +306,15 @@ static const struct {
   const char *key, *use;
 } REG_BKEYS[] = {
     {CONFIG_BOUNDARY_PRESSURE, "pressure", "condition normal_stress, total_pressure or coronary (its Pim) with waveform = constant"},
-    {CONFIG_BOUNDARY_WAVEFORM, "waveform", "condition normal_stress, total_pressure or coronary"},
-    {CONFIG_BOUNDARY_AMPLITUDE, "amplitude", "condition normal_stress, total_pressure or coronary with waveform = pulse or sine2"},
-    {CONFIG_BOUNDARY_DURATION, "duration", "condition normal_stress, total_pressure or coronary with waveform = pulse or sine2"},
-    {CONFIG_BOUNDARY_FILE, "file", "condition normal_stress, total_pressure or coronary with waveform = csv"},
-    {CONFIG_BOUNDARY_PERIODIC, "periodic", "condition normal_stress, total_pressure or coronary with waveform = csv"},
-    {CONFIG_BOUNDARY_RAMP, "ramp", "condition normal_stress, total_pressure or coronary"},
+    {CONFIG_BOUNDARY_WAVEFORM, "waveform", "condition normal_stress, total_pressure, coronary or flow_rate"},
+    {CONFIG_BOUNDARY_AMPLITUDE, "amplitude", "condition normal_stress, total_pressure coronary or flow_rate with waveform = pulse or sine2"},
+    {CONFIG_BOUNDARY_DURATION, "duration", "condition normal_stress, total_pressure coronary or flow_rate with waveform = pulse or sine2"},
+    {CONFIG_BOUNDARY_FILE, "file", "condition normal_stress, total_pressure coronary or flow_rate with waveform = csv"},
+    {CONFIG_BOUNDARY_PERIODIC, "periodic", "condition normal_stress, total_pressure coronary or flow_rate with waveform = csv"},
+    {CONFIG_BOUNDARY_RAMP, "ramp", "condition normal_stress, total_pressure, coronary or flow_rate"},
     {CONFIG_BOUNDARY_ROBIN_STIFFNESS, "robin_stiffness", "condition = robin"},
     {CONFIG_BOUNDARY_ROBIN_DAMPING, "robin_damping", "condition = robin"},
-    {CONFIG_BOUNDARY_BACKFLOW, "backflow", "a fluid-face condition"},
+    {CONFIG_BOUNDARY_BACKFLOW, "backflow", "condition normal_stress, total_pressure, resistance, rcr or coronary"},
     {CONFIG_BOUNDARY_R, "r", "condition = resistance"},
     {CONFIG_BOUNDARY_PD, "pd", "condition = resistance or rcr"},
     {CONFIG_BOUNDARY_RP, "rp", "condition = rcr"},
@@ -306,6 +328,9 @@ static const struct {
     {CONFIG_BOUNDARY_CIM, "cim", "condition = coronary"},
     {CONFIG_BOUNDARY_PV, "pv", "condition = coronary"},
     {CONFIG_BOUNDARY_ROBIN_COMPONENTS, "robin_components", "condition = robin"},
+    {CONFIG_BOUNDARY_FLOW, "flow", "condition = flow_rate with waveform = constant"},
+    {CONFIG_BOUNDARY_PROFILE, "profile", "condition = flow_rate"},
+    {CONFIG_BOUNDARY_CIRCLE_TOLERANCE, "circle_tolerance", "condition = flow_rate"},
 };
 
 /* A given key that the effective condition/waveform does not use is an error (a likely typo). */
@@ -341,7 +366,8 @@ static int reg_boundary_condition(const config *c, const mesh_boundary *b, const
                       "outer_wall", b->name, b->tag, reg_kind_faces(b->kind), b->name);
   int want_fluid = b->kind == MESH_KIND_FLUID;
   if (fsi_registry_condition_is_fluid(e->condition) == want_fluid) return UTIL_OK;
-  const char *allowed = want_fluid ? "normal_stress, total_pressure, resistance, rcr, coronary" : "clamped, free, robin";
+  const char *allowed = want_fluid ? "normal_stress, total_pressure, resistance, rcr, coronary, flow_rate"
+                                   : "clamped, free, robin";
   if (s && (s->set & CONFIG_BOUNDARY_CONDITION)) {
     reg_where(c, s->line, where, sizeof where);
     return UTIL_ERROR(UTIL_ERR_INPUT, "[boundary %s] %s: condition = %s is a %s-face condition but '%s' is a group "
@@ -355,17 +381,19 @@ static int reg_boundary_condition(const config *c, const mesh_boundary *b, const
                     allowed);
 }
 
-/* p(t) of a fluid face group; a csv file that cannot be read is an input error naming the key. */
+/* p(t) of a fluid face group, Q(t) of a flow_rate one; a csv file that cannot be read is an input error
+ * naming the key. */
 static int reg_boundary_waveform(const mesh_boundary *b, const reg_bnd *e, fsi_registry_boundary_info *out) {
   if (!fsi_registry_condition_is_fluid(e->condition)) return UTIL_OK;
+  int flow = e->condition == CONFIG_COND_FLOW_RATE;
   if (e->waveform == CONFIG_WAVE_CSV && !e->file[0])
     return UTIL_ERROR(UTIL_ERR_INPUT, "face group '%s': waveform = csv but no file is given; allowed: file = <csv "
-                      "with columns time,pressure> in [boundary %s]%s", b->name, b->name,
-                      !strcmp(b->name, "inlet") ? " or [inlet]" : "");
-  fsi_waveform_params p = {.type = e->waveform, .value = e->pressure, .amplitude = e->amplitude,
+                      "with columns %s> in [boundary %s]%s", b->name, flow ? "time,flow (cm^3/s)" : "time,pressure",
+                      b->name, !strcmp(b->name, "inlet") && !flow ? " or [inlet]" : "");
+  fsi_waveform_params p = {.type = e->waveform, .value = flow ? e->flow : e->pressure, .amplitude = e->amplitude,
                            .duration = e->duration, .file = e->file, .periodic = e->periodic,
-                           .ramp = e->ramp, .origin = e->file_origin};
-  int st = fsi_waveform_init(&p, &out->pressure);
+                           .ramp = e->ramp, .origin = e->file_origin, .quantity = flow ? "flow" : NULL};
+  int st = fsi_waveform_init(&p, flow ? &out->flow : &out->pressure);
   if (st == UTIL_ERR_IO) { /* a data-file setting naming a missing file: an input error */
     char *msg = strdup(util_error_message());
     st = UTIL_ERROR(UTIL_ERR_INPUT, "face group '%s': %s", b->name, msg ? msg : "cannot read the waveform file");
@@ -393,13 +421,14 @@ static int reg_boundary(const config *c, const mesh_boundary *b, fsi_registry_bo
   out->condition = e.condition;
   if (e.condition == CONFIG_COND_ROBIN)
     out->robin_stiffness = e.ks, out->robin_damping = e.cs, out->robin_components = e.robin_components;
-  if (fsi_registry_condition_is_fluid(e.condition)) out->backflow = e.backflow;
+  if (fsi_registry_condition_is_fluid(e.condition) && e.condition != CONFIG_COND_FLOW_RATE) out->backflow = e.backflow;
   if (fsi_registry_condition_is_zerod(e.condition)) {
     char where[CONFIG_PATH_MAX + 32];
     reg_where(c, s ? s->line : 0, where, sizeof where);
     UTIL_CHECK(fsi_zerod_params_check(fsi_zerod_kind_of_condition(e.condition), b->name, where, &e.zd));
     out->zerod = e.zd;
   }
+  if (e.condition == CONFIG_COND_FLOW_RATE) out->profile = e.profile, out->circle_tolerance = e.circle_tolerance;
   UTIL_CHECK(reg_boundary_waveform(b, &e, out));
   return UTIL_OK;
 }
@@ -447,7 +476,8 @@ int fsi_registry_build(const config *c, const mesh_region *regions, int nregions
 
 void fsi_registry_free(fsi_registry *r) {
   if (!r) return;
-  for (int i = 0; r->boundary && i < r->nboundary; i++) fsi_waveform_free(&r->boundary[i].pressure);
+  for (int i = 0; r->boundary && i < r->nboundary; i++)
+    fsi_waveform_free(&r->boundary[i].pressure), fsi_waveform_free(&r->boundary[i].flow);
   free(r->region), free(r->boundary), free(r->region_of_tag), free(r->boundary_of_tag);
   memset(r, 0, sizeof *r);
 }
@@ -477,17 +507,17 @@ int fsi_registry_wall_material(const fsi_registry *r, int tag, wall_material *m)
 }
 
 /* A prescribed section pressure: normal_stress and total_pressure only (a 0D outlet's pressure follows from
- * its flow, fsi/zerod.h; the coronary's waveform is its Pim(t)). */
-static int reg_prescribed(int condition) {
-  return condition == CONFIG_COND_NORMAL_STRESS || condition == CONFIG_COND_TOTAL_PRESSURE;
-}
-
+ * its flow, fsi/zerod.h, the coronary's waveform is its Pim(t); a flow_rate section's is Q(t)). */
 double fsi_registry_pressure(const fsi_registry_boundary_info *b, double t) {
-  return reg_prescribed(b->condition) ? fsi_waveform_eval(&b->pressure, t) : 0.0;
+  return fsi_registry_condition_is_pressure(b->condition) ? fsi_waveform_eval(&b->pressure, t) : 0.0;
 }
 
 double fsi_registry_pressure_step(const fsi_registry_boundary_info *b, double t0, double t1) {
-  return reg_prescribed(b->condition) ? fsi_waveform_step(&b->pressure, t0, t1) : 0.0;
+  return fsi_registry_condition_is_pressure(b->condition) ? fsi_waveform_step(&b->pressure, t0, t1) : 0.0;
+}
+
+double fsi_registry_flow(const fsi_registry_boundary_info *b, double t) {
+  return b->condition == CONFIG_COND_FLOW_RATE ? fsi_waveform_eval(&b->flow, t) : 0.0;
 }
 
 int fsi_registry_tags_match(const fsi_registry *r, const int *tags, int ntags, unsigned cond_mask) {
@@ -521,6 +551,13 @@ static void reg_log_boundary(const fsi_registry_boundary_info *b) {
   else if (!fsi_registry_condition_is_fluid(b->condition))
     util_log(UTIL_LOG_INFO, "  boundary %-12s (tag %2d, %s): %s (%s)", b->name, b->tag, reg_kind_faces(b->kind),
              fsi_registry_condition_name(b->condition), reg_from(b->from));
+  else if (b->condition == CONFIG_COND_FLOW_RATE)
+    util_log(UTIL_LOG_INFO, "  boundary %-12s (tag %2d, %s): flow_rate, waveform %s (Q %g cm^3/s, amplitude %g, "
+             "duration %g, %d csv rows%s, ramp %g s), profile %s, circle_tolerance %g (%s)", b->name, b->tag,
+             reg_kind_faces(b->kind), reg_wave_name(b->flow.type), b->flow.value, b->flow.amplitude, b->flow.duration,
+             b->flow.n, b->flow.periodic ? ", periodic" : "", b->flow.ramp,
+             b->profile >= 0 && b->profile <= CONFIG_PROFILE_PLUG ? REG_PROFILES[b->profile] : "?",
+             b->circle_tolerance, reg_from(b->from));
   else
     util_log(UTIL_LOG_INFO, "  boundary %-12s (tag %2d, %s): %s, waveform %s (p %g, amplitude %g, duration %g, "
              "%d csv rows%s, ramp %g s), backflow %g (%s)", b->name, b->tag, reg_kind_faces(b->kind),

@@ -36,6 +36,17 @@ if(TARGET lamina_fsi AND EXISTS ${CMAKE_SOURCE_DIR}/fsi/fsi.h)
   lamina_test(NAME fsi_prestress_2ranks EXE test_prestress RANKS 2)
   lamina_test(NAME fsi_jacobian_fd_prestress EXE test_fsi RANKS 1 ARGS fd wall.prestress_pressure=1e5
               wall.prestress_geometric=true)
+  # flow-rate sections (fsi/profile.h): the profiles on built face sets (flux -1, poisson vs parabolic and vs the
+  # elliptic exact solution, parabolic refused on an ellipse), the measured inlet flux against a sine2 Q(t) on 1
+  # and 2 ranks, poisson vs parabolic on the tube section under refinement, the Jacobian with a flow_rate inlet
+  lamina_test(NAME fsi_flowrate_unit EXE test_flowrate SOURCES fsi/test_flowrate.c LIBS lamina_solver RANKS 1 ARGS unit)
+  lamina_test(NAME fsi_flowrate_flux EXE test_flowrate RANKS 1 ARGS flux)
+  lamina_test(NAME fsi_flowrate_flux_2ranks EXE test_flowrate RANKS 2 ARGS flux)
+  lamina_test(NAME fsi_flowrate_tube EXE test_flowrate RANKS 2 ARGS tube)
+  lamina_test(NAME fsi_jacobian_fd_flowrate EXE test_fsi RANKS 1 ARGS fd boundary.inlet.condition=flow_rate
+              boundary.inlet.flow=3)
+  lamina_test(NAME fsi_jacobian_fd_flowrate_2ranks EXE test_fsi RANKS 2 ARGS fd boundary.inlet.condition=flow_rate
+              boundary.inlet.profile=poisson)
   set_tests_properties(fsi_norms_1 fsi_norms_2 PROPERTIES FIXTURES_SETUP fsi_norms)
   set_tests_properties(fsi_ranks_compare PROPERTIES FIXTURES_REQUIRED fsi_norms)
 endif()

@@ -455,7 +455,8 @@ static const key_entry KEYS[] = {
  * CONFIG_BOUNDARY_* bit recorded when the key is given. A key not given keeps the table default in
  * the struct; the registry falls back to the defaults of the name instead (docs/registry.md). */
 static const char *const BOUNDARY_CONDITIONS[] = {"normal_stress", "total_pressure", "clamped", "free", "robin",
-                                                  "resistance", "rcr", "coronary", NULL};
+                                                  "resistance", "rcr", "coronary", "flow_rate", NULL};
+static const char *const FLOW_PROFILES[] = {"auto", "parabolic", "poisson", "plug", NULL}; /* CONFIG_PROFILE_* */
 static const char *const WAVEFORMS[] = {"constant", "pulse", "csv", "sine2", NULL};
 static const char *const ROBIN_COMPONENTS[] = {"all", "normal", NULL}; /* = CONFIG_ROBIN_* */
 _Static_assert((int)CONFIG_COND_NORMAL_STRESS == (int)CONFIG_BC_NORMAL_STRESS &&
@@ -489,9 +490,10 @@ static const key_entry REGION_KEYS[] = {
 static const key_entry BOUNDARY_KEYS[] = {
     {.section = "boundary", .key = "condition", .type = K_ENUM, .unit = "", .def = "normal_stress",
      .choices = BOUNDARY_CONDITIONS, .offset = BOFF(condition), .setbit = CONFIG_BOUNDARY_CONDITION,
-     .doc = "Fluid faces: `normal_stress` (sigma n = -p(t) n), `total_pressure` (eq. 24 with p(t)) or a 0D "
+     .doc = "Fluid faces: `normal_stress` (sigma n = -p(t) n), `total_pressure` (eq. 24 with p(t)), a 0D "
             "outlet, `resistance`, `rcr` or `coronary` (sigma n = -P n with P from the outlet's flow, docs/registry.md "
-            "\"0D outlets\"); solid faces: `clamped` (d_s = 0), `free` (no traction) or `robin` (spring and dashpot). Not given: the "
+            "\"0D outlets\"), or `flow_rate` (u = Q(t) g, keys flow, profile, circle_tolerance); solid faces: "
+            "`clamped` (d_s = 0), `free` (no traction) or `robin` (spring and dashpot). Not given: the "
             "group's default (inlet, outlet, wall_inlet, wall_outlet, outer_wall), else normal_stress on a "
             "fluid face; a solid face without default must give it."},
     {.section = "boundary", .key = "pressure", .type = K_DOUBLE, .unit = "dyne/cm^2", .def = "0",
@@ -548,6 +550,19 @@ static const key_entry BOUNDARY_KEYS[] = {
      .doc = "condition = robin: `all` (traction = -k_s d - c_s v, every component) or `normal` (traction = "
             "-(k_s d.n + c_s v.n) n: the wall slides freely along the surface; docs/formulation-structure.md "
             "\"Robin support\")."},
+    {.section = "boundary", .key = "flow", .type = K_DOUBLE, .unit = "cm^3/s", .def = "0",
+     .offset = BOFF(flow), .setbit = CONFIG_BOUNDARY_FLOW,
+     .doc = "condition = flow_rate, waveform = constant: the flow rate Q (> 0 into the domain). With "
+            "flow_rate, amplitude (pulse, sine2) is in cm^3/s and a csv file has columns time,flow."},
+    {.section = "boundary", .key = "profile", .type = K_ENUM, .unit = "", .def = "auto", .choices = FLOW_PROFILES,
+     .offset = BOFF(profile), .setbit = CONFIG_BOUNDARY_PROFILE,
+     .doc = "condition = flow_rate: the velocity profile g (u = Q(t) g, int g.n dA = -1): `parabolic` "
+            "(Poiseuille, circular sections only), `poisson` (-Laplace phi = 1 on the face, any shape), `plug` "
+            "(uniform); `auto`: parabolic if the section is circular within circle_tolerance, else poisson."},
+    {.section = "boundary", .key = "circle_tolerance", .type = K_DOUBLE, .unit = "", .def = "0.02", .flags = GT | LT,
+     .min = 0, .max = 1, .offset = BOFF(circle_tolerance), .setbit = CONFIG_BOUNDARY_CIRCLE_TOLERANCE,
+     .doc = "condition = flow_rate: a section is circular when every rim vertex lies within this fraction of "
+            "the mean rim radius from the centroid (parabolic profile)."},
 };
 
 /* A family of named sections: [word NAME] entries stored in an array of config. */
