@@ -10,7 +10,9 @@ The Gmsh tube with two outlets (tests/registry/tube3.msh) with outlet_a an RCR a
     matrices): rcr  C dPc/dt = Q - (Pc - Pd)/Rd;  coronary  Ca dP1/dt = Q - (P1 - P2)/Ram,
     Cim d(P2 - Pim)/dt = (P1 - P2)/Ram - (P2 - Pv)/Rv; to 1e-9 relative (the flows are written with 17 digits);
   * the written outlet pressures are P0d = Pc + Rp Q and P1 + Ra Q (1e-9);
-  * the two outlets differ (the coronary's Pim drives a backflow-free but different flow): |Q_a - Q_b| > 1e-3 |Q_a|."""
+  * the two outlets differ (the coronary's Pim drives a backflow-free but different flow): |Q_a - Q_b| > 1e-3 |Q_a|;
+then a run with outlet_a a resistance and outlet_b a pressure outlet: P0d_outlet_a = R Q_outlet_a + Pd (1e-12).
+The steady-state and step-by-step kernels are tested alone in tests/fsi/test_zerod.c."""
 import csv
 import math
 import os
@@ -118,5 +120,22 @@ if rows:
           "difference to the independent BDF recurrences %.2e" % (ranks, min(Qa), max(Qa), min(Qb), max(Qb), min(pc), max(pc),
                                                                   min(c[0] for c in cor), max(c[0] for c in cor), worst))
     expect(abs(Qa[-1] - Qb[-1]) > 1e-3 * abs(Qa[-1]), "the outlets' flows agree: %g vs %g" % (Qa[-1], Qb[-1]))
+# a resistance outlet_a (with a pressure outlet_b): P0d = R Q + Pd of the written flow, to 1e-12
+out2 = "zerod_run_resistance_np%d" % ranks
+shutil.rmtree(out2, ignore_errors=True)
+R, PD = 3000.0, 40.0
+cmd = ["mpiexec", "--oversubscribe", "-n", str(ranks), lamina, "run", ini, "-s", "output.directory=" + out2,
+       "-s", "boundary.outlet_a.condition=resistance", "-s", "boundary.outlet_a.r=%r" % R, "-s",
+       "boundary.outlet_a.pd=%r" % PD, "-s", "boundary.outlet_b.pressure=100", "-s", "time.end=%r" % (4 * DT)]
+pr = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
+expect(pr.returncode == 0, "resistance run: exit %d: %s" % (pr.returncode, (pr.stdout + pr.stderr)[-2000:]))
+rows2 = list(csv.DictReader(open(os.path.join(out2, "steps.csv")))) if pr.returncode == 0 else []
+expect(len(rows2) == 4 and "P0d_outlet_b" not in (rows2[0] if rows2 else {}), "resistance run: %d rows" % len(rows2))
+worst = 0.0
+for r in rows2:
+    got, want = float(r["P0d_outlet_a"]), R * float(r["Q_outlet_a"]) + PD
+    worst = max(worst, rel(got, want))
+    expect(rel(got, want) <= 1e-12, "step %s: P0d_outlet_a %.15g, R Q + Pd %.15g" % (r["step"], got, want))
+print("resistance outlet: largest relative difference of P0d to R Q + Pd %.2e over %d steps" % (worst, len(rows2)))
 print("check_zerod_run: %s" % ("FAILED (%d)" % len(fails) if fails else "passed"))
 sys.exit(1 if fails else 0)
