@@ -1,6 +1,7 @@
 /* Independent verification of the wall kernels (fsi/wall.h): the thick-walled cylinder under internal
  * pressure (Lame, plane strain), solved with this program's own assembly loop on the solid region of the
- * tube mesh (docs/verification-physics.md).
+ * tube mesh (docs/verification-physics.md); the set-up, load, constraints, solve and error integrals are
+ * shared with test_wall_lame_robin.c in lame_common.h.
  *
  *   test_wall_lame OUT
  *
@@ -36,6 +37,7 @@
 #include "post_kernel.h"
 #include "wall.h"
 #include "test_must.h"
+#include "lame_common.h"
 
 static const double wl_R = 0.5, wl_H = 0.2, wl_L = 1.0, wl_E = 3.0, wl_nu = 0.3, wl_P = 0.01;
 static const int FIRST = 2;
@@ -60,134 +62,25 @@ typedef struct {
 } wl_result;
 
 static int wl_level(int level, wl_result *res) {
-  mesh m;
-  memset(&m, 0, sizeof m);
-  int st = 0;
-  if (util_rank() == 0) {
-    mesh_tube_params p;
-    mesh_tube_params_default(&p);
-    p.radius = wl_R, p.length = wl_L, p.nlayers = 1, p.thickness[0] = wl_H;
-    p.n_circ = 8, p.n_axial = 1, p.n_radial_lumen = 1, p.n_radial_layer = 1, p.refinement = level;
-    st = mesh_tube_create(&p, &m);
-  }
-  UTIL_CHECK(util_agree(st));
-  dof_mesh dm;
-  UTIL_CHECK(dof_mesh_build(util_rank() == 0 ? &m : NULL, "metis", 1.05, &dm));
-  mesh_free(&m);
-  dof_field f;
-  UTIL_CHECK(dof_field_create(&dm, "d", 2, 3, DOF_KIND_SOLID, &f));
-  la_graph G;
-  la_mat A;
-  la_vec b, x, xo;
-  UTIL_CHECK(dof_graph_tets(&dm, &f, &f, DOF_KIND_SOLID, &G));
-  UTIL_CHECK(la_mat_create(G, &A));
-  UTIL_CHECK(la_vec_create(f.owned, &b));
-  UTIL_CHECK(la_vec_create(f.owned, &x));
-  UTIL_CHECK(la_vec_create(f.overlap, &xo));
-  wall_material mat;
-  UTIL_CHECK(wall_material_init(wl_E, wl_nu, 1.0, &mat));
-  fe_quad q, qf, qe;
-  UTIL_CHECK(wall_quadrature(&q));
-  UTIL_CHECK(fe_quad_tri(4, &qf));
-  UTIL_CHECK(fe_quad_tet(6, &qe));
-  static fe_tet_p2_table T;
-  static fe_tri_p2_table S;
-  static double K[WALL_NDOF][WALL_NDOF];
-  int64_t g[30];
-  /* stiffness (wall kernel) */
-  for (int t = 0; t < dm.ntet; t++) {
-    if (dm.tet_kind[t] != MESH_KIND_SOLID) continue;
-    double xv[4][3];
-    for (int a = 0; a < 4; a++)
-      for (int c = 0; c < 3; c++) xv[a][c] = dm.node_xyz[3 * dm.tet_lnode[10 * t + a] + c];
-    UTIL_CHECK(fe_tet_p2_eval(xv, &q, &T));
-    wall_stiffness(&T, &mat, K);
-    dof_field_tet_gids(&f, &dm, t, g);
-    UTIL_CHECK(la_mat_sum_block(A, 30, g, 30, g, &K[0][0]));
-  }
-  /* pressure load on Gamma: +P n_iface */
-  double nmin = 1.0;
-  for (int e = 0; e < dm.niface; e++) {
-    double xv[3][3], F[18];
-    for (int a = 0; a < 3; a++)
-      for (int c = 0; c < 3; c++) xv[a][c] = dm.node_xyz[3 * dm.iface_lnode[6 * e + a] + c];
-    UTIL_CHECK(fe_tri_p2_eval(xv, &qf, &S));
-    memset(F, 0, sizeof F);
-    for (int k = 0; k < S.npts; k++) {
-      double r = hypot(S.x[k][0], S.x[k][1]);
-      double nr = (S.geom.n[0] * S.x[k][0] + S.geom.n[1] * S.x[k][1]) / r;
-      if (nr < nmin) nmin = nr;
-      for (int a = 0; a < 6; a++)
-        for (int c = 0; c < 3; c++) F[3 * a + c] += S.wda[k] * wl_P * S.geom.n[c] * S.phi2[k][a];
-    }
-    for (int a = 0; a < 6; a++)
-      for (int c = 0; c < 3; c++) g[3 * a + c] = dof_field_gid(&f, dm.iface_lnode[6 * e + a], c);
-    UTIL_CHECK(la_vec_sum_values(b, 18, g, F));
-  }
-  double nm[1] = {-nmin};
-  UTIL_CHECK(util_allreduce_max_double(nm, 1));
-  res->min_normal = -nm[0];
-  UTIL_CHECK(la_mat_assemble(A));
-  UTIL_CHECK(la_vec_assemble(b));
-  /* constraints: u_z = 0 on the end annuli, u_x = 0 on x = 0, u_y = 0 on y = 0 (all exact for Lame) */
-  int64_t *rows;
-  UTIL_CALLOC(rows, (size_t)f.nowned + 1);
-  int nrows = 0;
-  double *bv = la_vec_data(b), tol = 1e-9;
-  for (int i = 0; i < f.nowned_nodes; i++) {
-    int l = f.owned_lnode[i], fl = dm.node_flags[l];
-    const double *xn = &dm.node_xyz[3 * l];
-    int fix[3] = {fabs(xn[0]) < tol, fabs(xn[1]) < tol,
-                  (fl & (DOF_NODE_FACE(MESH_FACE_WALL_INLET) | DOF_NODE_FACE(MESH_FACE_WALL_OUTLET))) != 0};
-    for (int c = 0; c < 3; c++)
-      if (fix[c]) {
-        rows[nrows++] = dof_field_gid(&f, l, c);
-        bv[3 * i + c] = 0.0;
-      }
-  }
-  UTIL_CHECK(la_mat_set_rows_identity(A, nrows, rows));
-  free(rows);
-  /* GMRES + ML (SA, 3 equations, rigid-body modes) */
-  la_ml_params mp;
-  la_ml_params_default(&mp);
-  mp.pde_equations = 3;
-  la_prec M = NULL;
-  UTIL_CHECK(la_prec_ml_create(A, &mp, dof_field_owned_xyz(&f), &M));
-  la_gmres_params gp;
-  la_gmres_params_default(&gp);
-  gp.rtol = 1e-11;
-  gp.max_iters = 1000;
-  la_gmres_result gr;
-  UTIL_CHECK(la_vec_set(x, 0.0));
-  UTIL_CHECK(la_gmres_solve(A, NULL, NULL, f.owned, M, NULL, NULL, b, x, &gp, &gr));
-  la_prec_destroy(&M);
-  if (!gr.converged)
-    return UTIL_ERROR(UTIL_ERR_SOLVER, "Lame: GMRES did not converge (%d iterations, residual %g)", gr.iterations,
-                      gr.residual);
-  res->iters = gr.iterations;
-  UTIL_CHECK(la_vec_import(xo, x, f.import));
+  lame_system sys;
+  UTIL_CHECK(lame_system_create(level, wl_R, wl_H, wl_L, &sys));
+  const dof_mesh *dm = &sys.dm;
+  const dof_field *f = &sys.f;
+  UTIL_CHECK(lame_stiffness(dm, f, wl_E, wl_nu, sys.A));
+  UTIL_CHECK(lame_pressure_load(dm, f, wl_P, sys.b, &res->min_normal));
+  UTIL_CHECK(la_mat_assemble(sys.A));
+  UTIL_CHECK(la_vec_assemble(sys.b));
+  UTIL_CHECK(lame_constraints(dm, f, sys.A, sys.b));
+  UTIL_CHECK(lame_solve(&sys, "Lame", &res->iters));
   /* errors: s = { int (u_r,h - u_r)^2, int u_r^2, int u_theta,h^2, int u_z,h^2 } over the wall */
-  const double *xv_o = la_vec_data(xo);
-  double s[4] = {0, 0, 0, 0};
-  for (int t = 0; t < dm.ntet; t++) {
-    if (dm.tet_kind[t] != MESH_KIND_SOLID) continue;
+  const double *xv_o = la_vec_data(sys.xo);
+  double s[4];
+  UTIL_CHECK(lame_error_sums(dm, f, xv_o, lame_ur, NULL, s));
+  /* centroid strain (fsi/post_kernel.h) against the Lame strains */
+  for (int t = 0; t < dm->ntet; t++) {
+    if (dm->tet_kind[t] != MESH_KIND_SOLID) continue;
     double xv[4][3], d[10][3];
-    for (int a = 0; a < 4; a++)
-      for (int c = 0; c < 3; c++) xv[a][c] = dm.node_xyz[3 * dm.tet_lnode[10 * t + a] + c];
-    for (int a = 0; a < 10; a++)
-      for (int c = 0; c < 3; c++) d[a][c] = xv_o[dof_field_lid(&f, dm.tet_lnode[10 * t + a], c)];
-    UTIL_CHECK(fe_tet_p2_eval(xv, &qe, &T));
-    for (int k = 0; k < T.npts; k++) {
-      double u[3] = {0, 0, 0};
-      for (int a = 0; a < 10; a++)
-        for (int c = 0; c < 3; c++) u[c] += T.phi2[k][a] * d[a][c];
-      double r = hypot(T.x[k][0], T.x[k][1]), er[2] = {T.x[k][0] / r, T.x[k][1] / r};
-      double ur = u[0] * er[0] + u[1] * er[1], ut = -u[0] * er[1] + u[1] * er[0], ue = lame_ur(r);
-      s[0] += T.wdx[k] * (ur - ue) * (ur - ue);
-      s[1] += T.wdx[k] * ue * ue;
-      s[2] += T.wdx[k] * ut * ut;
-      s[3] += T.wdx[k] * u[2] * u[2];
-    }
+    lame_tet_gather(dm, f, xv_o, t, xv, d);
     double eps[3][3], xc[3] = {0, 0, 0}, A, B, v[3];
     UTIL_CHECK(fsi_post_strain_tet(xv, d, eps));
     lame_ab(&A, &B);
@@ -203,16 +96,11 @@ static int wl_level(int level, wl_result *res) {
     res->err_strain = fmax(res->err_strain, e / (A + B / (wl_R * wl_R)));
   }
   UTIL_CHECK(util_allreduce_max_double(&res->err_strain, 1));
-  UTIL_CHECK(util_allreduce_sum_double(s, 4));
   res->err_r = sqrt(s[0] / s[1]);
   res->rel_theta = sqrt(s[2] / s[1]);
   res->rel_z = sqrt(s[3] / s[1]);
-  res->ndof = f.nglobal;
-  la_vec_destroy(&b), la_vec_destroy(&x), la_vec_destroy(&xo);
-  la_mat_destroy(&A);
-  la_graph_destroy(&G);
-  dof_field_free(&f);
-  dof_mesh_free(&dm);
+  res->ndof = f->nglobal;
+  lame_system_free(&sys);
   return 0;
 }
 

@@ -1,7 +1,8 @@
 /* Independent verification of the Robin (tissue support) kernels of fsi/wall.h: the thick-walled cylinder
  * under internal pressure on a spring foundation (Lame with a Robin outer boundary, plane strain), solved with
  * this program's own assembly loop on the solid region of the tube mesh, as tests/verify/test_wall_lame.c
- * (docs/verification-physics.md "Lame with tissue support").
+ * (docs/verification-physics.md "Lame with tissue support"); the set-up, stiffness, load, constraints, solve
+ * and error integrals are shared with it in lame_common.h.
  *
  *   test_wall_lame_robin all|normal OUT
  *
@@ -32,6 +33,7 @@
 #include "lamina_test.h"
 #include "wall.h"
 #include "test_must.h"
+#include "lame_common.h"
 
 static const double wr_R = 0.5, wr_H = 0.2, wr_L = 1.0, wr_E = 3.0, wr_nu = 0.3, wr_P = 0.01, wr_K = 1.0;
 static const double ORDER_MIN = 1.9;
@@ -59,27 +61,15 @@ typedef struct {
   int iters;
 } lr_result;
 
-/* Element stiffness over the solid tets and the Robin faces of the outer wall (the kernel under test). */
+/* Element stiffness over the solid tets (lame_stiffness) and the Robin faces of the outer wall (the kernel
+ * under test). */
 static int lr_assemble(const dof_mesh *dm, const dof_field *f, int normal, la_mat A) {
-  wall_material mat;
-  UTIL_CHECK(wall_material_init(wr_E, wr_nu, 1.0, &mat));
-  fe_quad q, qf;
-  UTIL_CHECK(wall_quadrature(&q));
+  UTIL_CHECK(lame_stiffness(dm, f, wr_E, wr_nu, A));
+  fe_quad qf;
   UTIL_CHECK(fe_quad_tri(4, &qf));
-  static fe_tet_p2_table T;
   static fe_tri_p2_table S;
-  static double K[WALL_NDOF][WALL_NDOF], Kf[WALL_FACE_NDOF][WALL_FACE_NDOF];
-  int64_t g[30];
-  for (int t = 0; t < dm->ntet; t++) {
-    if (dm->tet_kind[t] != MESH_KIND_SOLID) continue;
-    double xv[4][3];
-    for (int a = 0; a < 4; a++)
-      for (int c = 0; c < 3; c++) xv[a][c] = dm->node_xyz[3 * dm->tet_lnode[10 * t + a] + c];
-    UTIL_CHECK(fe_tet_p2_eval(xv, &q, &T));
-    wall_stiffness(&T, &mat, K);
-    dof_field_tet_gids(f, dm, t, g);
-    UTIL_CHECK(la_mat_sum_block(A, 30, g, 30, g, &K[0][0]));
-  }
+  static double Kf[WALL_FACE_NDOF][WALL_FACE_NDOF];
+  int64_t g[18];
   for (int e = 0; e < dm->nface; e++) {
     if (dm->face_tag[e] != MESH_FACE_OUTER) continue;
     const int *ln = &dm->face_lnode[6 * e];
@@ -96,137 +86,26 @@ static int lr_assemble(const dof_mesh *dm, const dof_field *f, int normal, la_ma
   return UTIL_OK;
 }
 
-/* Pressure load +P n_iface on Gamma (n_iface: fluid -> solid, radially outward). */
-static int lr_load(const dof_mesh *dm, const dof_field *f, la_vec b) {
-  fe_quad qf;
-  UTIL_CHECK(fe_quad_tri(4, &qf));
-  static fe_tri_p2_table S;
-  int64_t g[18];
-  for (int e = 0; e < dm->niface; e++) {
-    double xv[3][3], F[18];
-    for (int a = 0; a < 3; a++)
-      for (int c = 0; c < 3; c++) xv[a][c] = dm->node_xyz[3 * dm->iface_lnode[6 * e + a] + c];
-    UTIL_CHECK(fe_tri_p2_eval(xv, &qf, &S));
-    memset(F, 0, sizeof F);
-    for (int k = 0; k < S.npts; k++)
-      for (int a = 0; a < 6; a++)
-        for (int c = 0; c < 3; c++) F[3 * a + c] += S.wda[k] * wr_P * S.geom.n[c] * S.phi2[k][a];
-    for (int a = 0; a < 6; a++)
-      for (int c = 0; c < 3; c++) g[3 * a + c] = dof_field_gid(f, dm->iface_lnode[6 * e + a], c);
-    UTIL_CHECK(la_vec_sum_values(b, 18, g, F));
-  }
-  return UTIL_OK;
-}
-
-/* u_z = 0 on the end annuli, u_x = 0 on x = 0, u_y = 0 on y = 0 (identity rows, zero load). */
-static int lr_constraints(const dof_mesh *dm, const dof_field *f, la_mat A, la_vec b) {
-  int64_t *rows;
-  UTIL_CALLOC(rows, (size_t)f->nowned + 1);
-  int nrows = 0;
-  double *bv = la_vec_data(b), tol = 1e-9;
-  for (int i = 0; i < f->nowned_nodes; i++) {
-    int l = f->owned_lnode[i], fl = dm->node_flags[l];
-    const double *xn = &dm->node_xyz[3 * l];
-    int fix[3] = {fabs(xn[0]) < tol, fabs(xn[1]) < tol,
-                  (fl & (DOF_NODE_FACE(MESH_FACE_WALL_INLET) | DOF_NODE_FACE(MESH_FACE_WALL_OUTLET))) != 0};
-    for (int c = 0; c < 3; c++)
-      if (fix[c]) rows[nrows++] = dof_field_gid(f, l, c), bv[3 * i + c] = 0.0;
-  }
-  int st = la_mat_set_rows_identity(A, nrows, rows);
-  free(rows);
-  UTIL_CHECK(st);
-  return UTIL_OK;
-}
-
-/* Errors of the solution x (overlap) against the exact field: relative L2 of u_r, u_theta, u_z. */
-static int lr_errors(const dof_mesh *dm, const dof_field *f, const double *xo, lr_result *res) {
-  fe_quad qe;
-  UTIL_CHECK(fe_quad_tet(6, &qe));
-  static fe_tet_p2_table T;
-  double s[5] = {0, 0, 0, 0, 0};
-  for (int t = 0; t < dm->ntet; t++) {
-    if (dm->tet_kind[t] != MESH_KIND_SOLID) continue;
-    double xv[4][3], d[10][3];
-    for (int a = 0; a < 4; a++)
-      for (int c = 0; c < 3; c++) xv[a][c] = dm->node_xyz[3 * dm->tet_lnode[10 * t + a] + c];
-    for (int a = 0; a < 10; a++)
-      for (int c = 0; c < 3; c++) d[a][c] = xo[dof_field_lid(f, dm->tet_lnode[10 * t + a], c)];
-    UTIL_CHECK(fe_tet_p2_eval(xv, &qe, &T));
-    for (int k = 0; k < T.npts; k++) {
-      double u[3] = {0, 0, 0};
-      for (int a = 0; a < 10; a++)
-        for (int c = 0; c < 3; c++) u[c] += T.phi2[k][a] * d[a][c];
-      double r = hypot(T.x[k][0], T.x[k][1]), er[2] = {T.x[k][0] / r, T.x[k][1] / r};
-      double ur = u[0] * er[0] + u[1] * er[1], ut = -u[0] * er[1] + u[1] * er[0], ue = lr_ur(wr_K, r);
-      double u0 = lr_ur(0.0, r);
-      s[0] += T.wdx[k] * (ur - ue) * (ur - ue);
-      s[1] += T.wdx[k] * ue * ue;
-      s[2] += T.wdx[k] * ut * ut;
-      s[3] += T.wdx[k] * u[2] * u[2];
-      s[4] += T.wdx[k] * (u0 - ue) * (u0 - ue);
-    }
-  }
-  UTIL_CHECK(util_allreduce_sum_double(s, 5));
-  res->err_r = sqrt(s[0] / s[1]), res->rel_theta = sqrt(s[2] / s[1]), res->rel_z = sqrt(s[3] / s[1]);
-  res->err_free = sqrt(s[4] / s[1]);
-  return UTIL_OK;
-}
+/* Exact u_r with the spring and without it (lame_error_sums: the spring's effect). */
+static double lr_ur_spring(double r) { return lr_ur(wr_K, r); }
+static double lr_ur_free(double r) { return lr_ur(0.0, r); }
 
 static int lr_level(int level, int normal, lr_result *res) {
-  mesh m;
-  memset(&m, 0, sizeof m);
-  int st = 0;
-  if (util_rank() == 0) {
-    mesh_tube_params p;
-    mesh_tube_params_default(&p);
-    p.radius = wr_R, p.length = wr_L, p.nlayers = 1, p.thickness[0] = wr_H;
-    p.n_circ = 8, p.n_axial = 1, p.n_radial_lumen = 1, p.n_radial_layer = 1, p.refinement = level;
-    st = mesh_tube_create(&p, &m);
-  }
-  UTIL_CHECK(util_agree(st));
-  dof_mesh dm;
-  UTIL_CHECK(dof_mesh_build(util_rank() == 0 ? &m : NULL, "metis", 1.05, &dm));
-  mesh_free(&m);
-  dof_field f;
-  UTIL_CHECK(dof_field_create(&dm, "d", 2, 3, DOF_KIND_SOLID, &f));
-  la_graph G;
-  la_mat A;
-  la_vec b, x, xo;
-  UTIL_CHECK(dof_graph_tets(&dm, &f, &f, DOF_KIND_SOLID, &G));
-  UTIL_CHECK(la_mat_create(G, &A));
-  UTIL_CHECK(la_vec_create(f.owned, &b));
-  UTIL_CHECK(la_vec_create(f.owned, &x));
-  UTIL_CHECK(la_vec_create(f.overlap, &xo));
-  UTIL_CHECK(lr_assemble(&dm, &f, normal, A));
-  UTIL_CHECK(lr_load(&dm, &f, b));
-  UTIL_CHECK(la_mat_assemble(A));
-  UTIL_CHECK(la_vec_assemble(b));
-  UTIL_CHECK(lr_constraints(&dm, &f, A, b));
-  la_ml_params mp;
-  la_ml_params_default(&mp);
-  mp.pde_equations = 3;
-  la_prec M = NULL;
-  UTIL_CHECK(la_prec_ml_create(A, &mp, dof_field_owned_xyz(&f), &M));
-  la_gmres_params gp;
-  la_gmres_params_default(&gp);
-  gp.rtol = 1e-11;
-  gp.max_iters = 1000;
-  la_gmres_result gr;
-  UTIL_CHECK(la_vec_set(x, 0.0));
-  UTIL_CHECK(la_gmres_solve(A, NULL, NULL, f.owned, M, NULL, NULL, b, x, &gp, &gr));
-  la_prec_destroy(&M);
-  if (!gr.converged)
-    return UTIL_ERROR(UTIL_ERR_SOLVER, "Lame-Robin: GMRES did not converge (%d iterations, residual %g)",
-                      gr.iterations, gr.residual);
-  res->iters = gr.iterations;
-  UTIL_CHECK(la_vec_import(xo, x, f.import));
-  UTIL_CHECK(lr_errors(&dm, &f, la_vec_data(xo), res));
-  res->ndof = f.nglobal;
-  la_vec_destroy(&b), la_vec_destroy(&x), la_vec_destroy(&xo);
-  la_mat_destroy(&A);
-  la_graph_destroy(&G);
-  dof_field_free(&f);
-  dof_mesh_free(&dm);
+  lame_system sys;
+  UTIL_CHECK(lame_system_create(level, wr_R, wr_H, wr_L, &sys));
+  UTIL_CHECK(lr_assemble(&sys.dm, &sys.f, normal, sys.A));
+  UTIL_CHECK(lame_pressure_load(&sys.dm, &sys.f, wr_P, sys.b, NULL));
+  UTIL_CHECK(la_mat_assemble(sys.A));
+  UTIL_CHECK(la_vec_assemble(sys.b));
+  UTIL_CHECK(lame_constraints(&sys.dm, &sys.f, sys.A, sys.b));
+  UTIL_CHECK(lame_solve(&sys, "Lame-Robin", &res->iters));
+  /* relative L2 errors of u_r, u_theta, u_z and the spring's effect */
+  double s[5];
+  UTIL_CHECK(lame_error_sums(&sys.dm, &sys.f, la_vec_data(sys.xo), lr_ur_spring, lr_ur_free, s));
+  res->err_r = sqrt(s[0] / s[1]), res->rel_theta = sqrt(s[2] / s[1]), res->rel_z = sqrt(s[3] / s[1]);
+  res->err_free = sqrt(s[4] / s[1]);
+  res->ndof = sys.f.nglobal;
+  lame_system_free(&sys);
   return 0;
 }
 
