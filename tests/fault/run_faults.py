@@ -149,7 +149,7 @@ CASES = [
       regex=r"q\.csv:4:7: flow = nan; allowed: a finite number with \|flow\| <= 1e9 cm\^3/s"),
     C("flow_rate_pressure_key", 1, TINY + "[boundary inlet]\ncondition = flow_rate\npressure = 100\n",
       regex=r"\[boundary inlet\].*pressure does not apply to condition = flow_rate.*allowed: pressure only with "
-            r"condition normal_stress or total_pressure"),
+            r"condition normal_stress, total_pressure or coronary"),
     # non-finite and out-of-range values of a CSV waveform: refused at file:line:column (exit 2)
     C("csv_nan", 1, TINY + "[inlet]\ntype = csv\nfile = w.csv\n", files={"w.csv": WAVEFORM + "0.003,nan\n"},
       regex=r"w\.csv:5:7: pressure = nan; allowed: a finite number with \|pressure\| <= 1e9"),
