@@ -201,11 +201,11 @@ static void gc_add_sg(gc_passes *t, const gc_case *g, int which, const char *con
                which ? &g->prm.geometry : &g->prm.structure, context, fragment);
 }
 
-/* Steps 5-7 (facsi.c fluid_lambda). */
+/* Steps 5-7 (facsi.c fluid_lambda_base; fluid_lambda adds the 0D outlets' Woodbury correction, not counted). */
 static void gc_fluid_passes(gc_passes *t, const gc_case *g) {
   facsi_parts q;
   facsi_get_parts(g->fc, &q);
-  const char *fl = "static int fluid_lambda(";
+  const char *fl = "static int fluid_lambda_base(";
   if (g->prm.fluid == FACSI_FLUID_EXACT) {
     gc_pass *p = gc_add(t, "[F^ B^t; B 0]^-1", la_mat_num_global_nonzeros(q.Aup), la_map_num_global(la_mat_row_map(q.Aup)),
                         0, "precond/facsi.c", fl, "UTIL_CHECK(up_solve(fc));");
