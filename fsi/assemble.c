@@ -142,14 +142,19 @@ static int assemble_fluid(fsi_problem *P, int jac) {
 }
 
 /* Backflow stabilisation of one section face (backflow.h, docs/formulation-fluid.md "Backflow
- * stabilisation"): R_u += -(beta rho/2) int min(u.n, 0) u.v added to Rf, its exact Jacobian to F. The face
- * table W->tri is evaluated; d_f = 0 on the sections, so no shape derivative. */
-static int assemble_backflow(fsi_problem *P, double beta, const int *ln, const int64_t g[18], double Rf[18], int jac) {
+ * stabilisation"): R_u += -(beta rho/2) int min(u.n, 0) (P u).v of the boundary's beta and form added to Rf,
+ * its exact Jacobian to F. The face table W->tri is evaluated; d_f = 0 on the sections, so no shape
+ * derivative. */
+_Static_assert((int)CONFIG_BACKFLOW_INERTIAL == (int)FSI_BACKFLOW_INERTIAL &&
+                   (int)CONFIG_BACKFLOW_TANGENTIAL == (int)FSI_BACKFLOW_TANGENTIAL,
+               "[boundary NAME] backflow_form stores the kernel's form");
+static int assemble_backflow(fsi_problem *P, const fsi_registry_boundary_info *b, const int *ln, const int64_t g[18],
+                             double Rf[18], int jac) {
   fsi_scratch *W = P->ws;
   double ue[6][3];
   gather(&P->field[FSI_U], ln, 6, la_vec_data(P->ovl[FSI_U]), &ue[0][0]);
   if (jac) memset(W->a18, 0, sizeof W->a18);
-  fsi_backflow_face(&W->tri, beta, P->cfg.fluid.density, ue, Rf, jac ? W->a18 : NULL);
+  fsi_backflow_face(&W->tri, b->backflow_form, b->backflow, P->cfg.fluid.density, ue, Rf, jac ? W->a18 : NULL);
   if (jac) UTIL_CHECK(la_mat_sum_block(P->blk[FSI_BLK_F].mat, 18, g, 18, g, &W->a18[0][0]));
   return UTIL_OK;
 }
@@ -199,7 +204,7 @@ static int assemble_sections(fsi_problem *P, int jac) {
       }
       if (jac) UTIL_CHECK(la_mat_sum_block(P->blk[FSI_BLK_F].mat, 18, g, 18, g, &A[0][0]));
     }
-    if (b->backflow > 0) UTIL_CHECK(assemble_backflow(P, b->backflow, ln, g, Rf, jac));
+    if (b->backflow > 0) UTIL_CHECK(assemble_backflow(P, b, ln, g, Rf, jac));
     UTIL_CHECK(la_vec_sum_values(P->res[FSI_U], 18, g, Rf));
   }
   return UTIL_OK;

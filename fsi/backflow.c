@@ -2,44 +2,49 @@
  * "Backflow stabilisation"). */
 #include "backflow.h"
 
-/* u at quadrature point q and u·n. */
-static double backflow_u(const fe_tri_p2_table *tri, int q, const double ue[6][3], double u[3]) {
-  u[0] = u[1] = u[2] = 0.0;
+/* u at quadrature point q, its projection pu = P u of the form (backflow.h) and u·n. */
+static double backflow_u(const fe_tri_p2_table *tri, int form, int q, const double ue[6][3], double pu[3]) {
+  double u[3] = {0.0, 0.0, 0.0};
   for (int b = 0; b < 6; b++)
     for (int j = 0; j < 3; j++) u[j] += tri->phi2[q][b] * ue[b][j];
   const double *n = tri->geom.n;
-  return u[0] * n[0] + u[1] * n[1] + u[2] * n[2];
+  const double un = u[0] * n[0] + u[1] * n[1] + u[2] * n[2], t = form == FSI_BACKFLOW_TANGENTIAL ? un : 0.0;
+  for (int j = 0; j < 3; j++) pu[j] = u[j] - t * n[j];
+  return un;
 }
 
-/* R[3a+c] += −(β ρ/2) Σ_q w_q min(u·n, 0) u_c φ_a;
- * A[3a+c][3b+j] += −(β ρ/2) Σ_q w_q H(−u·n) (n_j u_c + (u·n) δ_cj) φ_b φ_a. */
-void fsi_backflow_face(const fe_tri_p2_table *tri, double beta, double rho, const double ue[6][3], double Rf[18],
-                       double (*A)[18]) {
-  const double *n = tri->geom.n;
+/* R[3a+c] += −(β ρ/2) Σ_q w_q min(u·n, 0) (P u)_c φ_a;
+ * A[3a+c][3b+j] += −(β ρ/2) Σ_q w_q H(−u·n) (n_j (P u)_c + (u·n) P_cj) φ_b φ_a,
+ * with P_cj = δ_cj (inertial) or δ_cj − n_c n_j (tangential). */
+void fsi_backflow_face(const fe_tri_p2_table *tri, int form, double beta, double rho, const double ue[6][3],
+                       double Rf[18], double (*A)[18]) {
+  const double *n = tri->geom.n, tn = form == FSI_BACKFLOW_TANGENTIAL ? 1.0 : 0.0;
   for (int q = 0; q < tri->npts; q++) {
-    double u[3];
-    double un = backflow_u(tri, q, ue, u);
+    double pu[3];
+    double un = backflow_u(tri, form, q, ue, pu);
     if (!(un < 0.0)) continue; /* outflow: min(u·n, 0) = 0 and H(−u·n) = 0 */
     const double w = 0.5 * beta * rho * tri->wda[q];
     for (int a = 0; a < 6; a++) {
       const double wa = w * tri->phi2[q][a];
       for (int c = 0; c < 3; c++) {
-        Rf[3 * a + c] -= wa * un * u[c];
+        Rf[3 * a + c] -= wa * un * pu[c];
         for (int b = 0; A && b < 6; b++) {
           const double wab = wa * tri->phi2[q][b];
-          for (int j = 0; j < 3; j++) A[3 * a + c][3 * b + j] -= wab * (n[j] * u[c] + (c == j ? un : 0.0));
+          for (int j = 0; j < 3; j++)
+            A[3 * a + c][3 * b + j] -= wab * (n[j] * pu[c] + un * ((c == j ? 1.0 : 0.0) - tn * n[c] * n[j]));
         }
       }
     }
   }
 }
 
-double fsi_backflow_dissipation(const fe_tri_p2_table *tri, double beta, double rho, const double ue[6][3]) {
+double fsi_backflow_dissipation(const fe_tri_p2_table *tri, int form, double beta, double rho,
+                                const double ue[6][3]) {
   double d = 0.0;
   for (int q = 0; q < tri->npts; q++) {
-    double u[3];
-    double un = backflow_u(tri, q, ue, u);
-    if (un < 0.0) d -= 0.5 * beta * rho * tri->wda[q] * un * (u[0] * u[0] + u[1] * u[1] + u[2] * u[2]);
+    double pu[3];
+    double un = backflow_u(tri, form, q, ue, pu);
+    if (un < 0.0) d -= 0.5 * beta * rho * tri->wda[q] * un * (pu[0] * pu[0] + pu[1] * pu[1] + pu[2] * pu[2]);
   }
   return d;
 }

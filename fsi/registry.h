@@ -55,6 +55,7 @@ typedef struct fsi_registry_boundary_info {
   double robin_stiffness;         /* robin: traction = -k_s d - c_s v  [dyne/cm^3] */
   double robin_damping;           /*                                   [dyne s/cm^3] */
   double backflow;                /* fluid faces: backflow stabilisation beta >= 0 (fsi/backflow.h); else 0 */
+  int backflow_form;              /* fluid faces: its form, CONFIG_BACKFLOW_* = FSI_BACKFLOW_* */
   int from;                       /* FSI_REGISTRY_FROM_* bits */
 } fsi_registry_boundary_info;
 

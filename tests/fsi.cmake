@@ -15,6 +15,9 @@ if(TARGET lamina_fsi AND EXISTS ${CMAKE_SOURCE_DIR}/fsi/fsi.h)
   # whole monolithic Jacobian with backflow on the inlet ([inlet] key) and on the outlet ([boundary outlet] key)
   lamina_test(NAME fsi_backflow_kernel EXE test_backflow SOURCES fsi/test_backflow.c LIBS lamina_fsi LABELS serial)
   lamina_test(NAME fsi_jacobian_fd_backflow EXE test_fsi RANKS 1 ARGS fd inlet.backflow=20 boundary.outlet.backflow=20)
+  # the tangential form (boundary.NAME.backflow_form = tangential) in the monolithic Jacobian
+  lamina_test(NAME fsi_jacobian_fd_backflow_tangential EXE test_fsi RANKS 1 ARGS fd inlet.backflow=20
+              boundary.outlet.backflow=20 boundary.inlet.backflow_form=tangential boundary.outlet.backflow_form=tangential)
   set_tests_properties(fsi_norms_1 fsi_norms_2 PROPERTIES FIXTURES_SETUP fsi_norms)
   set_tests_properties(fsi_ranks_compare PROPERTIES FIXTURES_REQUIRED fsi_norms)
 endif()

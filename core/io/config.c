@@ -441,6 +441,7 @@ static const key_entry KEYS[] = {
 static const char *const BOUNDARY_CONDITIONS[] = {"normal_stress", "total_pressure", "clamped", "free", "robin",
                                                   NULL};
 static const char *const WAVEFORMS[] = {"constant", "pulse", "csv", "sine2", NULL};
+static const char *const BACKFLOW_FORMS[] = {"inertial", "tangential", NULL}; /* CONFIG_BACKFLOW_* */
 _Static_assert((int)CONFIG_COND_NORMAL_STRESS == (int)CONFIG_BC_NORMAL_STRESS &&
                    (int)CONFIG_COND_TOTAL_PRESSURE == (int)CONFIG_BC_TOTAL_PRESSURE,
                "boundary conditions extend the [inlet]/[outlet] kinds");
@@ -499,6 +500,11 @@ static const key_entry BOUNDARY_KEYS[] = {
      .offset = BOFF(backflow), .setbit = CONFIG_BOUNDARY_BACKFLOW,
      .doc = "Fluid faces: backflow stabilisation beta (as [inlet] backflow). Not given: the group's default "
             "([inlet]/[outlet] backflow), else 0."},
+    {.section = "boundary", .key = "backflow_form", .type = K_ENUM, .unit = "", .def = "inertial",
+     .choices = BACKFLOW_FORMS, .offset = BOFF(backflow_form), .setbit = CONFIG_BOUNDARY_BACKFLOW_FORM,
+     .doc = "Fluid faces: the backflow term -(beta rho/2) int min(u.n, 0) (P u).v with P = I (`inertial`, the "
+            "whole inflow velocity) or P = I - n n^T (`tangential`, its tangential part only); "
+            "docs/formulation-fluid.md \"Backflow stabilisation\"."},
 };
 
 /* A family of named sections: [word NAME] entries stored in an array of config. */
@@ -523,7 +529,7 @@ static const family_entry FAMILIES[] = {
      sizeof(config_boundary), BOFF(name), BOFF(line), BOFF(set)},
 };
 #define NFAMILIES NITEMS_OF(FAMILIES)
-#define FAMILY_KEYS_MAX 16 /* keys per named-section table (bits of `set`) */
+#define FAMILY_KEYS_MAX 32 /* keys per named-section table (bits of `set`) */
 #define FAMILY_MAX 64      /* entries per family */
 _Static_assert(CONFIG_MAX_REGIONS <= FAMILY_MAX && CONFIG_MAX_BOUNDARIES <= FAMILY_MAX, "FAMILY_MAX too small");
 _Static_assert(sizeof BOUNDARY_KEYS / sizeof BOUNDARY_KEYS[0] <= FAMILY_KEYS_MAX, "FAMILY_KEYS_MAX too small");

@@ -67,6 +67,10 @@ enum {
   CONFIG_BOUNDARY_BACKFLOW = 1u << 9
 };
 enum { CONFIG_BOUNDARY_RAMP = 1u << 10 }; /* [boundary NAME] ramp (docs/registry.md "Waveforms") */
+/* [boundary NAME] backflow_form (docs/formulation-fluid.md "Backflow stabilisation"); bits 28.. are this
+ * branch's, below them other keys. The forms equal FSI_BACKFLOW_* of fsi/backflow.h. */
+enum { CONFIG_BOUNDARY_BACKFLOW_FORM = 1u << 28 };
+enum { CONFIG_BACKFLOW_INERTIAL = 0, CONFIG_BACKFLOW_TANGENTIAL = 1 };
 #define CONFIG_MAX_PROBES 16      /* maximum entries of probe.angles */
 /* output.log_level stores UTIL_LOG_ERROR/WARN/INFO/DEBUG (0..3) from util/util.h. */
 
@@ -271,6 +275,7 @@ typedef struct config_boundary {
   double robin_damping;            /* robin [dyne s/cm^3] */
   double ramp;                     /* start-up ramp T [s] of p(t) (as [inlet] ramp); 0 = none */
   double backflow;                 /* fluid faces: backflow stabilisation beta >= 0 */
+  int backflow_form;               /* fluid faces: CONFIG_BACKFLOW_* */
 } config_boundary;
 
 typedef struct config {

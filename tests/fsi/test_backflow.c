@@ -1,13 +1,16 @@
 /* Backflow stabilisation kernel (fsi/backflow.h, docs/formulation-fluid.md "Backflow stabilisation") on a
- * tilted P2 triangle with the section quadrature (degree 4):
+ * tilted P2 triangle with the section quadrature (degree 4), for each form (P = I inertial, P = I - n n^T
+ * tangential):
  *   1. finite differences: the Jacobian A of the term vs central differences of Rf, for random nodal
  *      velocities whose u.n changes sign on the face (inflow and outflow quadrature points), relative
  *      error <= 1e-7 (eps 1e-6: truncation ~1e-12, cancellation ~1e-10; points closer to the kink
  *      u.n = 0 than the perturbation are excluded);
- *   2. energy: sum_a Rf . u_a = -(beta rho/2) int min(u.n, 0) |u|^2 = fsi_backflow_dissipation >= 0 to 1e-12
- *      relative for every random field, and > 0 when there is inflow;
- *   3. analytic: a constant inflow u (u.n < 0) gives sum_a Rf[a] = -(beta rho/2)(u.n) u area and the
- *      dissipation -(beta rho/2)(u.n)|u|^2 area (quadrature exact), to 1e-13 relative;
+ *   2. energy: sum_a Rf . u_a = -(beta rho/2) int min(u.n, 0) |P u|^2 = fsi_backflow_dissipation >= 0 to
+ *      1e-12 relative for every random field, and > 0 when there is inflow;
+ *   3. analytic: a constant inflow u (u.n < 0) gives sum_a Rf[a] = -(beta rho/2)(u.n) P u area and the
+ *      dissipation -(beta rho/2)(u.n)|P u|^2 area (quadrature exact), to 1e-13 relative; for the tangential
+ *      form the load is orthogonal to n (|sum Rf . n| <= 1e-13 |sum Rf|), and a normal inflow u = -2 n
+ *      gives exactly 0;
  *   4. pure outflow (u.n > 0 at every point) and beta = 0: Rf and A stay exactly 0. */
 #include <math.h>
 #include <stdio.h>
@@ -20,6 +23,8 @@
 #include "util/util.h"
 
 static const double BETA = 1.3, RHO = 1.06;
+static int FORM; /* the form under test, FSI_BACKFLOW_* */
+static const char *const FORM_NAME[] = {"inertial", "tangential"};
 
 static double urand(void) { return 2.0 * rand() / RAND_MAX - 1.0; }
 
@@ -46,7 +51,7 @@ static double kink_distance(const fe_tri_p2_table *tri, const double ue[6][3], i
 
 static void residual(const fe_tri_p2_table *tri, const double ue[6][3], double R[18]) {
   memset(R, 0, 18 * sizeof R[0]);
-  fsi_backflow_face(tri, BETA, RHO, ue, R, NULL);
+  fsi_backflow_face(tri, FORM, BETA, RHO, ue, R, NULL);
 }
 
 /* 1 and 2 on one random field; returns 1 if it was used (mixed signs, not near the kink). */
@@ -59,7 +64,7 @@ static int check_random(const fe_tri_p2_table *tri, double *worst_fd, double *wo
   if (kink_distance(tri, ue, &inflow) < 1e-3 || inflow == 0 || inflow == tri->npts) return 0;
   memset(R, 0, sizeof R);
   memset(A, 0, sizeof A);
-  fsi_backflow_face(tri, BETA, RHO, ue, R, A);
+  fsi_backflow_face(tri, FORM, BETA, RHO, ue, R, A);
   double num = 0, den = 0;
   for (int col = 0; col < 18; col++) {
     double up[6][3], um[6][3], Rp[18], Rm[18];
@@ -75,7 +80,7 @@ static int check_random(const fe_tri_p2_table *tri, double *worst_fd, double *wo
   if (rel > *worst_fd) *worst_fd = rel;
   double power = 0;
   for (int k = 0; k < 18; k++) power += R[k] * ue[k / 3][k % 3];
-  double d = fsi_backflow_dissipation(tri, BETA, RHO, ue);
+  double d = fsi_backflow_dissipation(tri, FORM, BETA, RHO, ue);
   double e = fabs(power - d) / fabs(d);
   if (e > *worst_energy) *worst_energy = e;
   EXPECT(d > 0, "dissipation %.3e of a field with %d inflow points is not > 0", d, inflow);
@@ -85,51 +90,66 @@ static int check_random(const fe_tri_p2_table *tri, double *worst_fd, double *wo
 static void test_analytic(const fe_tri_p2_table *tri) {
   const double *n = tri->geom.n;
   double u[3] = {0.4 - 2 * n[0], -0.7 - 2 * n[1], 0.2 - 2 * n[2]}, ue[6][3], R[18] = {0};
-  double un = u[0] * n[0] + u[1] * n[1] + u[2] * n[2], u2 = u[0] * u[0] + u[1] * u[1] + u[2] * u[2];
+  double un = u[0] * n[0] + u[1] * n[1] + u[2] * n[2], pu[3], t = FORM == FSI_BACKFLOW_TANGENTIAL ? un : 0.0;
+  for (int c = 0; c < 3; c++) pu[c] = u[c] - t * n[c]; /* P u */
+  double pu2 = pu[0] * pu[0] + pu[1] * pu[1] + pu[2] * pu[2];
   for (int a = 0; a < 6; a++) memcpy(ue[a], u, sizeof u);
-  fsi_backflow_face(tri, BETA, RHO, ue, R, NULL);
-  double worst = 0;
+  fsi_backflow_face(tri, FORM, BETA, RHO, ue, R, NULL);
+  double worst = 0, sum[3] = {0, 0, 0};
   for (int c = 0; c < 3; c++) {
-    double sum = 0, exact = -0.5 * BETA * RHO * un * u[c] * tri->area;
-    for (int a = 0; a < 6; a++) sum += R[3 * a + c];
-    worst = fmax(worst, fabs(sum - exact) / fabs(exact));
+    double exact = -0.5 * BETA * RHO * un * pu[c] * tri->area;
+    for (int a = 0; a < 6; a++) sum[c] += R[3 * a + c];
+    worst = fmax(worst, fabs(sum[c] - exact) / fabs(exact));
   }
-  double d = fsi_backflow_dissipation(tri, BETA, RHO, ue), dx = -0.5 * BETA * RHO * un * u2 * tri->area;
-  printf("constant inflow u.n = %.4f: load error %.3e, dissipation %.6e (exact %.6e)\n", un, worst, d, dx);
+  double d = fsi_backflow_dissipation(tri, FORM, BETA, RHO, ue), dx = -0.5 * BETA * RHO * un * pu2 * tri->area;
+  double sn = sum[0] * n[0] + sum[1] * n[1] + sum[2] * n[2], smag = sqrt(sum[0] * sum[0] + sum[1] * sum[1] + sum[2] * sum[2]);
+  printf("%s: constant inflow u.n = %.4f: load error %.3e, normal part of the load %.3e, dissipation %.6e (exact %.6e)\n",
+         FORM_NAME[FORM], un, worst, sn, d, dx);
   EXPECT(un < 0 && worst <= 1e-13, "constant inflow: relative load error %.3e", worst);
   EXPECT(fabs(d - dx) <= 1e-13 * dx, "dissipation %.16e vs exact %.16e", d, dx);
+  if (FORM != FSI_BACKFLOW_TANGENTIAL) return;
+  EXPECT(fabs(sn) <= 1e-13 * smag, "tangential form: load has a normal part %.3e of %.3e", sn, smag);
+  double R0[18] = {0};
+  for (int a = 0; a < 6; a++)
+    for (int c = 0; c < 3; c++) ue[a][c] = -2.0 * n[c];
+  fsi_backflow_face(tri, FORM, BETA, RHO, ue, R0, NULL);
+  double r0 = 0;
+  for (int i = 0; i < 18; i++) r0 = fmax(r0, fabs(R0[i]));
+  EXPECT(r0 <= 1e-15, "tangential form: a normal inflow gives a load %.3e, expected 0", r0);
 }
 
 static void test_zero(const fe_tri_p2_table *tri) {
   double ue[6][3], R[18] = {0}, A[18][18] = {{0}}, amax = 0, rmax = 0;
   for (int a = 0; a < 6; a++)
     for (int c = 0; c < 3; c++) ue[a][c] = 0.3 * urand() + 2.0 * tri->geom.n[c]; /* u.n >= 2 - 0.3 sqrt 3 > 0 */
-  fsi_backflow_face(tri, BETA, RHO, ue, R, A);
+  fsi_backflow_face(tri, FORM, BETA, RHO, ue, R, A);
   for (int a = 0; a < 6; a++) ue[a][0] -= 4.0 * tri->geom.n[0], ue[a][1] -= 4.0 * tri->geom.n[1], ue[a][2] -= 4.0 * tri->geom.n[2];
-  fsi_backflow_face(tri, 0.0, RHO, ue, R, A); /* inflow with beta = 0 */
+  fsi_backflow_face(tri, FORM, 0.0, RHO, ue, R, A); /* inflow with beta = 0 */
   for (int i = 0; i < 18; i++) {
     rmax = fmax(rmax, fabs(R[i]));
     for (int j = 0; j < 18; j++) amax = fmax(amax, fabs(A[i][j]));
   }
   EXPECT(rmax == 0 && amax == 0, "outflow / beta = 0: |Rf| %.3e |A| %.3e, expected exactly 0", rmax, amax);
-  EXPECT(fsi_backflow_dissipation(tri, BETA, RHO, ue) > 0, "inflow field has no dissipation");
+  EXPECT(fsi_backflow_dissipation(tri, FORM, BETA, RHO, ue) > 0, "inflow field has no dissipation");
 }
 
 int main(int argc, char **argv) {
   TEST_MUST(util_init(&argc, &argv));
   fe_tri_p2_table tri;
   face(&tri);
-  srand(4242);
-  double worst_fd = 0, worst_energy = 0;
-  int used = 0;
-  for (int trial = 0; trial < 200 && used < 40; trial++) used += check_random(&tri, &worst_fd, &worst_energy);
-  printf("%d random fields with inflow and outflow points: worst FD Jacobian error %.3e, worst energy identity "
-         "error %.3e\n", used, worst_fd, worst_energy);
-  EXPECT(used >= 20, "only %d usable random fields", used);
-  EXPECT(worst_fd <= 1e-7, "FD Jacobian error %.3e", worst_fd);
-  EXPECT(worst_energy <= 1e-12, "energy identity error %.3e", worst_energy);
-  test_analytic(&tri);
-  test_zero(&tri);
+  for (FORM = FSI_BACKFLOW_INERTIAL; FORM <= FSI_BACKFLOW_TANGENTIAL; FORM++) {
+    srand(4242);
+    double worst_fd = 0, worst_energy = 0;
+    int used = 0;
+    for (int trial = 0; trial < 200 && used < 40; trial++) used += check_random(&tri, &worst_fd, &worst_energy);
+    printf("%s: %d random fields with inflow and outflow points: worst FD Jacobian error %.3e, worst energy "
+           "identity error %.3e\n", FORM_NAME[FORM], used, worst_fd, worst_energy);
+    EXPECT(used >= 20, "only %d usable random fields", used);
+    EXPECT(worst_fd <= 1e-7, "FD Jacobian error %.3e", worst_fd);
+    EXPECT(worst_energy <= 1e-12, "energy identity error %.3e", worst_energy);
+    test_analytic(&tri);
+    test_zero(&tri);
+  }
   util_finalize();
   printf("test_backflow: %s\n", fails ? "FAILED" : "passed");
   return fails ? 1 : 0;

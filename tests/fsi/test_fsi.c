@@ -21,7 +21,7 @@
 static const char *FIELD[FSI_NFIELDS] = {"u", "p", "d_s", "lambda", "d_f"};
 
 /* Extra settings from the command line (e.g. geometry.extension=elastic), applied to every config. */
-static const char *EXTRA = NULL, *EXTRA2 = NULL;
+static const char *EXTRA = NULL, *EXTRA2 = NULL, *EXTRA3 = NULL, *EXTRA4 = NULL;
 
 /* Small tube: L = 1, 8 x 4 cells, one radial cell per region; 1 and 2 ranks. */
 static void small_config3(config *c, const char *extra0, const char *extra1, const char *extra2) {
@@ -29,8 +29,9 @@ static void small_config3(config *c, const char *extra0, const char *extra1, con
                         "mesh.n_radial_layer=1", "output.directory=out_fsi", "output.log_level=warn",
                         extra0 ? extra0 : "time.dt=5e-4", extra1 ? extra1 : "time.dt=5e-4",
                         extra2 ? extra2 : "time.dt=5e-4",
-                        EXTRA ? EXTRA : "time.dt=5e-4", EXTRA2 ? EXTRA2 : "time.dt=5e-4"};
-  CHECK(config_init(NULL, 12, sets, c));
+                        EXTRA ? EXTRA : "time.dt=5e-4", EXTRA2 ? EXTRA2 : "time.dt=5e-4",
+                        EXTRA3 ? EXTRA3 : "time.dt=5e-4", EXTRA4 ? EXTRA4 : "time.dt=5e-4"};
+  CHECK(config_init(NULL, 14, sets, c));
 }
 static void small_config(config *c, const char *extra0, const char *extra1) { small_config3(c, extra0, extra1, NULL); }
 
@@ -254,6 +255,8 @@ int main(int argc, char **argv) {
   const char *mode = argc > 1 ? argv[1] : "fd";
   if ((!strcmp(mode, "fd") || !strcmp(mode, "newton")) && argc > 2) EXTRA = argv[2]; /* e.g. geometry.extension=elastic */
   if ((!strcmp(mode, "fd") || !strcmp(mode, "newton")) && argc > 3) EXTRA2 = argv[3];
+  if ((!strcmp(mode, "fd") || !strcmp(mode, "newton")) && argc > 4) EXTRA3 = argv[4];
+  if ((!strcmp(mode, "fd") || !strcmp(mode, "newton")) && argc > 5) EXTRA4 = argv[5];
   if (!strcmp(mode, "fd")) test_fd();
   else if (!strcmp(mode, "newton")) test_newton();
   else if (!strcmp(mode, "norms") && argc > 2) test_norms(argv[2]);
