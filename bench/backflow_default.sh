@@ -9,7 +9,9 @@
 #       against the reference, in % of that column's peak |value|; Newton and GMRES iterations.
 # The reference is the former default, no stabilisation: [inlet]/[outlet] backflow = 0 (given explicitly,
 # so the reference does not move with the default). A candidate is a name and its -s overrides; the name
-# `default` has none (whatever the build's default is).
+# `default` has none (whatever the build's default is). CYL_INI: the Gmsh tube's data file; it must not set
+# the backflow keys itself for `default` to mean the defaults (tests/robust/cylinder.ini sets backflow = 1
+# on both sections: the -s overrides of the other candidates replace them).
 #
 #   bash bench/backflow_default.sh                        # all candidates below, RANKS="2 1"
 #   CANDIDATES="default" RANKS=2 bash bench/backflow_default.sh
@@ -32,9 +34,11 @@ declare -A CAND=(
   [inertial_b0.2]="-s inlet.backflow=0.2 -s outlet.backflow=0.2 -s boundary.inlet.backflow_form=inertial -s boundary.outlet.backflow_form=inertial"
   [inertial_outlet_b1]="-s inlet.backflow=0 -s outlet.backflow=1 -s boundary.outlet.backflow_form=inertial"
   [total_pressure]="-s inlet.backflow=0 -s outlet.backflow=0 -s inlet.kind=total_pressure -s outlet.kind=total_pressure"
+  [inertial_b0.1]="-s inlet.backflow=0.1 -s outlet.backflow=0.1 -s boundary.inlet.backflow_form=inertial -s boundary.outlet.backflow_form=inertial"
   [tangential_b1]="-s inlet.backflow=1 -s outlet.backflow=1 -s boundary.inlet.backflow_form=tangential -s boundary.outlet.backflow_form=tangential"
+  [reversed_b1]="-s inlet.backflow=1 -s outlet.backflow=1 -s boundary.inlet.backflow_form=reversed -s boundary.outlet.backflow_form=reversed"
 )
-candidates="${CANDIDATES:-off inertial_b1 inertial_b0.2 inertial_outlet_b1 total_pressure tangential_b1 default}"
+candidates="${CANDIDATES:-off inertial_b1 inertial_b0.2 inertial_b0.1 inertial_outlet_b1 total_pressure tangential_b1 reversed_b1}"
 
 # the three meshings
 for h in $sizes; do

@@ -16,6 +16,8 @@ struct fsi_scratch {
   fe_tri_p2_table tri;
   fluid_elem_jac fjac;
   double a30[30][30], a18[18][18];
+  double *section_q; /* [registry boundary]: flow rate of the `reversed` backflow sections (assemble_section_flow) */
+  int nsection_q;
 };
 
 int fsi_scratch_create(fsi_scratch **out) {
@@ -25,6 +27,7 @@ int fsi_scratch_create(fsi_scratch **out) {
   return UTIL_OK;
 }
 void fsi_scratch_free(fsi_scratch **s) {
+  if (*s) free((*s)->section_q);
   free(*s);
   *s = NULL;
 }
@@ -146,7 +149,8 @@ static int assemble_fluid(fsi_problem *P, int jac) {
  * its exact Jacobian to F. The face table W->tri is evaluated; d_f = 0 on the sections, so no shape
  * derivative. */
 _Static_assert((int)CONFIG_BACKFLOW_INERTIAL == (int)FSI_BACKFLOW_INERTIAL &&
-                   (int)CONFIG_BACKFLOW_TANGENTIAL == (int)FSI_BACKFLOW_TANGENTIAL,
+                   (int)CONFIG_BACKFLOW_TANGENTIAL == (int)FSI_BACKFLOW_TANGENTIAL &&
+                   (int)CONFIG_BACKFLOW_REVERSED == (int)FSI_BACKFLOW_REVERSED,
                "[boundary NAME] backflow_form stores the kernel's form");
 static int assemble_backflow(fsi_problem *P, const fsi_registry_boundary_info *b, const int *ln, const int64_t g[18],
                              double Rf[18], int jac) {
@@ -154,9 +158,57 @@ static int assemble_backflow(fsi_problem *P, const fsi_registry_boundary_info *b
   double ue[6][3];
   gather(&P->field[FSI_U], ln, 6, la_vec_data(P->ovl[FSI_U]), &ue[0][0]);
   if (jac) memset(W->a18, 0, sizeof W->a18);
-  fsi_backflow_face(&W->tri, b->backflow_form, b->backflow, P->cfg.fluid.density, ue, Rf, jac ? W->a18 : NULL);
+  int i = (int)(b - P->reg.boundary);
+  int form = fsi_backflow_section_form(b->backflow_form, i < W->nsection_q ? W->section_q[i] : 0.0);
+  fsi_backflow_face(&W->tri, form, b->backflow, P->cfg.fluid.density, ue, Rf, jac ? W->a18 : NULL);
   if (jac) UTIL_CHECK(la_mat_sum_block(P->blk[FSI_BLK_F].mat, 18, g, 18, g, &W->a18[0][0]));
   return UTIL_OK;
+}
+
+/* A boundary whose backflow term needs its flow rate (backflow_form = reversed). */
+static int section_needs_flow(const fsi_registry_boundary_info *b) {
+  return b && fsi_registry_condition_is_fluid(b->condition) && b->backflow > 0 &&
+         b->backflow_form == CONFIG_BACKFLOW_REVERSED;
+}
+
+/* This rank's part of W->section_q[i] = int u.n over registry boundary i (`reversed` sections only). */
+static int section_flow_local(fsi_problem *P) {
+  const dof_mesh *dm = &P->dm;
+  fsi_scratch *W = P->ws;
+  fe_quad q2;
+  UTIL_CHECK(fe_quad_tri(4, &q2)); /* the rule of assemble_sections */
+  for (int f = 0; f < dm->nface; f++) {
+    const fsi_registry_boundary_info *b = fsi_registry_boundary(&P->reg, dm->face_tag[f]);
+    if (!section_needs_flow(b)) continue;
+    const int *ln = &dm->face_lnode[6 * f];
+    double xv[3][3], ue[6][3];
+    tri_xv(dm, ln, xv);
+    UTIL_CHECK(fe_tri_p2_eval(xv, &q2, &W->tri));
+    gather(&P->field[FSI_U], ln, 6, la_vec_data(P->ovl[FSI_U]), &ue[0][0]);
+    W->section_q[b - P->reg.boundary] += fsi_backflow_face_flow(&W->tri, ue);
+  }
+  return UTIL_OK;
+}
+
+/* The flow rates of the `reversed` backflow sections at the current iterate (backflow.h
+ * FSI_BACKFLOW_REVERSED; each face belongs to one rank, then one allreduce). Collective; nothing to do
+ * (and no communication) when no section uses the form (the registry is the same on every rank). */
+static int assemble_section_flow(fsi_problem *P) {
+  fsi_scratch *W = P->ws;
+  int nb = fsi_registry_nboundary(&P->reg), any = 0;
+  for (int i = 0; i < nb; i++) any |= section_needs_flow(&P->reg.boundary[i]);
+  if (!any) return UTIL_OK;
+  int st = UTIL_OK;
+  if (W->nsection_q < nb) {
+    free(W->section_q), W->nsection_q = 0;
+    W->section_q = util_calloc((size_t)nb, sizeof *W->section_q);
+    if (W->section_q) W->nsection_q = nb;
+    else st = UTIL_ERROR(UTIL_ERR_MEMORY, "assembly: no memory for %d section flow rates", nb);
+  }
+  if (!st) memset(W->section_q, 0, (size_t)nb * sizeof *W->section_q), st = section_flow_local(P);
+  st = util_agree(st);
+  if (!st) st = util_allreduce_sum_double(W->section_q, nb);
+  return st ? util_error_trace(st, __func__, __FILE__, __LINE__) : UTIL_OK;
 }
 
 /* Inlet/outlet loads on the fluid momentum rows (d_f = 0 on the sections: reference geometry):
@@ -303,6 +355,7 @@ int fsi_assemble(fsi_problem *P, la_vec X, la_vec R, int jac) {
   const int fluid_blocks[] = {FSI_BLK_F, FSI_BLK_BT, FSI_BLK_B, FSI_BLK_SDU, FSI_BLK_SDP};
   if (jac)
     for (int k = 0; k < 5; k++) UTIL_CHECK(la_mat_zero(P->blk[fluid_blocks[k]].mat));
+  UTIL_CHECK(assemble_section_flow(P)); /* collective, before the fluid loop (which may stop on one rank) */
   UTIL_CHECK(util_agree(assemble_fluid(P, jac)));
   UTIL_CHECK(assemble_wall(P));
   for (int f = 0; f < FSI_NFIELDS; f++) UTIL_CHECK(la_vec_assemble(P->res[f]));

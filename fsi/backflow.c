@@ -2,12 +2,18 @@
  * "Backflow stabilisation"). */
 #include "backflow.h"
 
-/* u at quadrature point q, its projection pu = P u of the form (backflow.h) and u·n. */
+/* The normal the form uses: n, or −n for FSI_BACKFLOW_INERTIAL_FLIPPED (backflow.h). */
+static void backflow_normal(const fe_tri_p2_table *tri, int form, double n[3]) {
+  const double s = form == FSI_BACKFLOW_INERTIAL_FLIPPED ? -1.0 : 1.0;
+  for (int j = 0; j < 3; j++) n[j] = s * tri->geom.n[j];
+}
+
+/* u at quadrature point q, its projection pu = P u of the form (backflow.h) and u·n (n of the form). */
 static double backflow_u(const fe_tri_p2_table *tri, int form, int q, const double ue[6][3], double pu[3]) {
-  double u[3] = {0.0, 0.0, 0.0};
+  double u[3] = {0.0, 0.0, 0.0}, n[3];
   for (int b = 0; b < 6; b++)
     for (int j = 0; j < 3; j++) u[j] += tri->phi2[q][b] * ue[b][j];
-  const double *n = tri->geom.n;
+  backflow_normal(tri, form, n);
   const double un = u[0] * n[0] + u[1] * n[1] + u[2] * n[2], t = form == FSI_BACKFLOW_TANGENTIAL ? un : 0.0;
   for (int j = 0; j < 3; j++) pu[j] = u[j] - t * n[j];
   return un;
@@ -15,10 +21,12 @@ static double backflow_u(const fe_tri_p2_table *tri, int form, int q, const doub
 
 /* R[3a+c] += −(β ρ/2) Σ_q w_q min(u·n, 0) (P u)_c φ_a;
  * A[3a+c][3b+j] += −(β ρ/2) Σ_q w_q H(−u·n) (n_j (P u)_c + (u·n) P_cj) φ_b φ_a,
- * with P_cj = δ_cj (inertial) or δ_cj − n_c n_j (tangential). */
+ * with P_cj = δ_cj (inertial) or δ_cj − n_c n_j (tangential), n → −n for the flipped form. */
 void fsi_backflow_face(const fe_tri_p2_table *tri, int form, double beta, double rho, const double ue[6][3],
                        double Rf[18], double (*A)[18]) {
-  const double *n = tri->geom.n, tn = form == FSI_BACKFLOW_TANGENTIAL ? 1.0 : 0.0;
+  const double tn = form == FSI_BACKFLOW_TANGENTIAL ? 1.0 : 0.0;
+  double n[3];
+  backflow_normal(tri, form, n);
   for (int q = 0; q < tri->npts; q++) {
     double pu[3];
     double un = backflow_u(tri, form, q, ue, pu);
@@ -36,6 +44,17 @@ void fsi_backflow_face(const fe_tri_p2_table *tri, int form, double beta, double
       }
     }
   }
+}
+
+int fsi_backflow_section_form(int form, double Q) {
+  if (form != FSI_BACKFLOW_REVERSED) return form;
+  return Q >= 0.0 ? FSI_BACKFLOW_INERTIAL : FSI_BACKFLOW_INERTIAL_FLIPPED;
+}
+
+double fsi_backflow_face_flow(const fe_tri_p2_table *tri, const double ue[6][3]) {
+  double Q = 0.0, pu[3];
+  for (int q = 0; q < tri->npts; q++) Q += tri->wda[q] * backflow_u(tri, FSI_BACKFLOW_INERTIAL, q, ue, pu);
+  return Q;
 }
 
 double fsi_backflow_dissipation(const fe_tri_p2_table *tri, int form, double beta, double rho,

@@ -18,8 +18,23 @@
 
 #include "fe/fe.h"
 
-/* The forms (= CONFIG_BACKFLOW_* of [boundary NAME] backflow_form). */
-enum { FSI_BACKFLOW_INERTIAL = 0, FSI_BACKFLOW_TANGENTIAL = 1 };
+/* The forms (= CONFIG_BACKFLOW_* of [boundary NAME] backflow_form). FSI_BACKFLOW_REVERSED acts only on
+ * flow reversed relative to the section's mean flow direction s = sign(Q), Q = ∫ u·n the flow rate
+ * (s = +1 for Q >= 0): it is the inertial form with n replaced by s n,
+ *     R_u(v) += −(β ρ/2) ∫_Γ min(s u·n, 0) u·v dΓ,   energy −(β ρ/2) ∫ min(s u·n, 0)|u|² ≥ 0,
+ * i.e. the inertial term on a section whose mean flow leaves (FSI_BACKFLOW_INERTIAL) and, on a section
+ * whose mean flow enters, a term on the points where the flow LEAVES through it (the kernel form
+ * FSI_BACKFLOW_INERTIAL_FLIPPED). fsi_backflow_section_form resolves it; Q is taken at the same iterate,
+ * its switch has no derivative (the Jacobian is exact for Q ≠ 0). */
+enum { FSI_BACKFLOW_INERTIAL = 0, FSI_BACKFLOW_TANGENTIAL = 1, FSI_BACKFLOW_REVERSED = 2,
+       FSI_BACKFLOW_INERTIAL_FLIPPED = 3 };
+
+/* The kernel form of a section with form `form` and flow rate Q (FSI_BACKFLOW_REVERSED -> inertial for
+ * Q >= 0, inertial with the flipped normal for Q < 0; the others unchanged). */
+int fsi_backflow_section_form(int form, double Q);
+
+/* ∫ u·n dΓ of the face (the flow rate contribution; same quadrature as fsi_backflow_face). */
+double fsi_backflow_face_flow(const fe_tri_p2_table *tri, const double ue[6][3]);
 
 /* ADD the term of form `form` (FSI_BACKFLOW_*) to Rf[3a+c] (triangle P2 node a, component c) and, when
  * A != NULL, its Jacobian to A[3a+c][3b+j] (unknown: u component j at node b), for the face table tri

@@ -479,7 +479,10 @@ static void reg_log_boundary(const fsi_registry_boundary_info *b) {
              "%d csv rows%s, ramp %g s), backflow %g %s (%s)", b->name, b->tag, reg_kind_faces(b->kind),
              fsi_registry_condition_name(b->condition), reg_wave_name(w->type), w->value, w->amplitude, w->duration,
              w->n, w->periodic ? ", periodic" : "", w->ramp, b->backflow,
-             b->backflow_form == CONFIG_BACKFLOW_TANGENTIAL ? "tangential" : "inertial", reg_from(b->from));
+             b->backflow_form == CONFIG_BACKFLOW_TANGENTIAL  ? "tangential"
+             : b->backflow_form == CONFIG_BACKFLOW_REVERSED  ? "reversed"
+                                                             : "inertial",
+             reg_from(b->from));
 }
 
 void fsi_registry_log(const fsi_registry *r) {

@@ -18,6 +18,9 @@ if(TARGET lamina_fsi AND EXISTS ${CMAKE_SOURCE_DIR}/fsi/fsi.h)
   # the tangential form (boundary.NAME.backflow_form = tangential) in the monolithic Jacobian
   lamina_test(NAME fsi_jacobian_fd_backflow_tangential EXE test_fsi RANKS 1 ARGS fd inlet.backflow=20
               boundary.outlet.backflow=20 boundary.inlet.backflow_form=tangential boundary.outlet.backflow_form=tangential)
+  # backflow_form = reversed (the sections' flow rates in the assembly; inertial or flipped by their sign)
+  lamina_test(NAME fsi_jacobian_fd_backflow_reversed EXE test_fsi RANKS 1 ARGS fd inlet.backflow=20
+              boundary.outlet.backflow=20 boundary.inlet.backflow_form=reversed boundary.outlet.backflow_form=reversed)
   set_tests_properties(fsi_norms_1 fsi_norms_2 PROPERTIES FIXTURES_SETUP fsi_norms)
   set_tests_properties(fsi_ranks_compare PROPERTIES FIXTURES_REQUIRED fsi_norms)
 endif()

@@ -441,7 +441,7 @@ static const key_entry KEYS[] = {
 static const char *const BOUNDARY_CONDITIONS[] = {"normal_stress", "total_pressure", "clamped", "free", "robin",
                                                   NULL};
 static const char *const WAVEFORMS[] = {"constant", "pulse", "csv", "sine2", NULL};
-static const char *const BACKFLOW_FORMS[] = {"inertial", "tangential", NULL}; /* CONFIG_BACKFLOW_* */
+static const char *const BACKFLOW_FORMS[] = {"inertial", "tangential", "reversed", NULL}; /* CONFIG_BACKFLOW_* */
 _Static_assert((int)CONFIG_COND_NORMAL_STRESS == (int)CONFIG_BC_NORMAL_STRESS &&
                    (int)CONFIG_COND_TOTAL_PRESSURE == (int)CONFIG_BC_TOTAL_PRESSURE,
                "boundary conditions extend the [inlet]/[outlet] kinds");
@@ -503,7 +503,8 @@ static const key_entry BOUNDARY_KEYS[] = {
     {.section = "boundary", .key = "backflow_form", .type = K_ENUM, .unit = "", .def = "inertial",
      .choices = BACKFLOW_FORMS, .offset = BOFF(backflow_form), .setbit = CONFIG_BOUNDARY_BACKFLOW_FORM,
      .doc = "Fluid faces: the backflow term -(beta rho/2) int min(u.n, 0) (P u).v with P = I (`inertial`, the "
-            "whole inflow velocity) or P = I - n n^T (`tangential`, its tangential part only); "
+            "whole inflow velocity), P = I - n n^T (`tangential`, its tangential part only) or `reversed` "
+            "(only flow reversed relative to the section's mean flow direction sign(Q)); "
             "docs/formulation-fluid.md \"Backflow stabilisation\"."},
 };
 

@@ -1,6 +1,7 @@
 /* Backflow stabilisation kernel (fsi/backflow.h, docs/formulation-fluid.md "Backflow stabilisation") on a
- * tilted P2 triangle with the section quadrature (degree 4), for each form (P = I inertial, P = I - n n^T
- * tangential):
+ * tilted P2 triangle with the section quadrature (degree 4), for each kernel form (P = I inertial, P = I - n n^T
+ * tangential, and the inertial form with the flipped normal -n that `reversed` uses on a section whose mean
+ * flow enters; "inflow" below is s u.n < 0 with s = -1 for that form, +1 otherwise):
  *   1. finite differences: the Jacobian A of the term vs central differences of Rf, for random nodal
  *      velocities whose u.n changes sign on the face (inflow and outflow quadrature points), relative
  *      error <= 1e-7 (eps 1e-6: truncation ~1e-12, cancellation ~1e-10; points closer to the kink
@@ -11,7 +12,9 @@
  *      dissipation -(beta rho/2)(u.n)|P u|^2 area (quadrature exact), to 1e-13 relative; for the tangential
  *      form the load is orthogonal to n (|sum Rf . n| <= 1e-13 |sum Rf|), and a normal inflow u = -2 n
  *      gives exactly 0;
- *   4. pure outflow (u.n > 0 at every point) and beta = 0: Rf and A stay exactly 0. */
+ *   4. pure outflow (u.n > 0 at every point) and beta = 0: Rf and A stay exactly 0;
+ *   5. `reversed`: fsi_backflow_section_form gives inertial for Q >= 0 and the flipped form for Q < 0 (the
+ *      others unchanged), and fsi_backflow_face_flow of a constant u is (u.n) area to 1e-14. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -24,7 +27,8 @@
 
 static const double BETA = 1.3, RHO = 1.06;
 static int FORM; /* the form under test, FSI_BACKFLOW_* */
-static const char *const FORM_NAME[] = {"inertial", "tangential"};
+static const char *const FORM_NAME[] = {"inertial", "tangential", "reversed", "inertial (flipped normal)"};
+static double SGN(void) { return FORM == FSI_BACKFLOW_INERTIAL_FLIPPED ? -1.0 : 1.0; } /* s of the form */
 
 static double urand(void) { return 2.0 * rand() / RAND_MAX - 1.0; }
 
@@ -44,7 +48,7 @@ static double kink_distance(const fe_tri_p2_table *tri, const double ue[6][3], i
     for (int b = 0; b < 6; b++)
       for (int j = 0; j < 3; j++) un += tri->phi2[q][b] * ue[b][j] * tri->geom.n[j];
     if (fabs(un) < m) m = fabs(un);
-    if (un < 0) (*inflow)++;
+    if (SGN() * un < 0) (*inflow)++;
   }
   return m;
 }
@@ -89,8 +93,9 @@ static int check_random(const fe_tri_p2_table *tri, double *worst_fd, double *wo
 
 static void test_analytic(const fe_tri_p2_table *tri) {
   const double *n = tri->geom.n;
-  double u[3] = {0.4 - 2 * n[0], -0.7 - 2 * n[1], 0.2 - 2 * n[2]}, ue[6][3], R[18] = {0};
-  double un = u[0] * n[0] + u[1] * n[1] + u[2] * n[2], pu[3], t = FORM == FSI_BACKFLOW_TANGENTIAL ? un : 0.0;
+  const double sg = SGN();
+  double u[3] = {0.4 - 2 * sg * n[0], -0.7 - 2 * sg * n[1], 0.2 - 2 * sg * n[2]}, ue[6][3], R[18] = {0};
+  double un = sg * (u[0] * n[0] + u[1] * n[1] + u[2] * n[2]), pu[3], t = FORM == FSI_BACKFLOW_TANGENTIAL ? un : 0.0;
   for (int c = 0; c < 3; c++) pu[c] = u[c] - t * n[c]; /* P u */
   double pu2 = pu[0] * pu[0] + pu[1] * pu[1] + pu[2] * pu[2];
   for (int a = 0; a < 6; a++) memcpy(ue[a], u, sizeof u);
@@ -121,9 +126,10 @@ static void test_analytic(const fe_tri_p2_table *tri) {
 static void test_zero(const fe_tri_p2_table *tri) {
   double ue[6][3], R[18] = {0}, A[18][18] = {{0}}, amax = 0, rmax = 0;
   for (int a = 0; a < 6; a++)
-    for (int c = 0; c < 3; c++) ue[a][c] = 0.3 * urand() + 2.0 * tri->geom.n[c]; /* u.n >= 2 - 0.3 sqrt 3 > 0 */
+    for (int c = 0; c < 3; c++) ue[a][c] = 0.3 * urand() + 2.0 * SGN() * tri->geom.n[c]; /* s u.n >= 2 - 0.3 sqrt 3 > 0 */
   fsi_backflow_face(tri, FORM, BETA, RHO, ue, R, A);
-  for (int a = 0; a < 6; a++) ue[a][0] -= 4.0 * tri->geom.n[0], ue[a][1] -= 4.0 * tri->geom.n[1], ue[a][2] -= 4.0 * tri->geom.n[2];
+  for (int a = 0; a < 6; a++)
+    for (int c = 0; c < 3; c++) ue[a][c] -= 4.0 * SGN() * tri->geom.n[c];
   fsi_backflow_face(tri, FORM, 0.0, RHO, ue, R, A); /* inflow with beta = 0 */
   for (int i = 0; i < 18; i++) {
     rmax = fmax(rmax, fabs(R[i]));
@@ -133,11 +139,28 @@ static void test_zero(const fe_tri_p2_table *tri) {
   EXPECT(fsi_backflow_dissipation(tri, FORM, BETA, RHO, ue) > 0, "inflow field has no dissipation");
 }
 
+static void test_reversed(const fe_tri_p2_table *tri) {
+  EXPECT(fsi_backflow_section_form(FSI_BACKFLOW_REVERSED, 0.0) == FSI_BACKFLOW_INERTIAL &&
+             fsi_backflow_section_form(FSI_BACKFLOW_REVERSED, 2.0) == FSI_BACKFLOW_INERTIAL &&
+             fsi_backflow_section_form(FSI_BACKFLOW_REVERSED, -1e-30) == FSI_BACKFLOW_INERTIAL_FLIPPED &&
+             fsi_backflow_section_form(FSI_BACKFLOW_TANGENTIAL, -1.0) == FSI_BACKFLOW_TANGENTIAL &&
+             fsi_backflow_section_form(FSI_BACKFLOW_INERTIAL, -1.0) == FSI_BACKFLOW_INERTIAL,
+         "fsi_backflow_section_form does not resolve `reversed` by the sign of Q");
+  const double *n = tri->geom.n, u[3] = {0.3, -1.1, 0.7};
+  double ue[6][3];
+  for (int a = 0; a < 6; a++) memcpy(ue[a], u, sizeof u);
+  double Q = fsi_backflow_face_flow(tri, ue), Qx = (u[0] * n[0] + u[1] * n[1] + u[2] * n[2]) * tri->area;
+  printf("face flow of a constant u: %.16e (exact %.16e)\n", Q, Qx);
+  EXPECT(fabs(Q - Qx) <= 1e-14 * fabs(Qx), "face flow %.16e vs exact %.16e", Q, Qx);
+}
+
 int main(int argc, char **argv) {
   TEST_MUST(util_init(&argc, &argv));
   fe_tri_p2_table tri;
   face(&tri);
-  for (FORM = FSI_BACKFLOW_INERTIAL; FORM <= FSI_BACKFLOW_TANGENTIAL; FORM++) {
+  const int forms[] = {FSI_BACKFLOW_INERTIAL, FSI_BACKFLOW_TANGENTIAL, FSI_BACKFLOW_INERTIAL_FLIPPED};
+  for (int k = 0; k < 3; k++) {
+    FORM = forms[k];
     srand(4242);
     double worst_fd = 0, worst_energy = 0;
     int used = 0;
@@ -150,6 +173,7 @@ int main(int argc, char **argv) {
     test_analytic(&tri);
     test_zero(&tri);
   }
+  test_reversed(&tri);
   util_finalize();
   printf("test_backflow: %s\n", fails ? "FAILED" : "passed");
   return fails ? 1 : 0;
