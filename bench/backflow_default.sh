@@ -38,6 +38,14 @@ declare -A CAND=(
   [tangential_b1]="-s inlet.backflow=1 -s outlet.backflow=1 -s boundary.inlet.backflow_form=tangential -s boundary.outlet.backflow_form=tangential"
   [reversed_b1]="-s inlet.backflow=1 -s outlet.backflow=1 -s boundary.inlet.backflow_form=reversed -s boundary.outlet.backflow_form=reversed"
 )
+# the surface-gradient regularisation [boundary NAME] backflow_gradient = c (fsi/backflow.h), alone
+# (gradient_cC) or with the inertial term beta (gradient_cC_bB): any C, B given in the candidate's name
+for c in ${CANDIDATES:-}; do
+  if [[ $c =~ ^gradient_c([0-9.e-]+)(_b([0-9.]+))?$ ]]; then
+    g="${BASH_REMATCH[1]}" beta="${BASH_REMATCH[3]:-0}"
+    CAND[$c]="-s inlet.backflow=$beta -s outlet.backflow=$beta -s boundary.inlet.backflow_form=inertial -s boundary.outlet.backflow_form=inertial -s boundary.inlet.backflow_gradient=$g -s boundary.outlet.backflow_gradient=$g"
+  fi
+done
 candidates="${CANDIDATES:-off inertial_b1 inertial_b0.2 inertial_b0.1 inertial_outlet_b1 total_pressure tangential_b1 reversed_b1}"
 
 # the three meshings

@@ -160,7 +160,10 @@ static int assemble_backflow(fsi_problem *P, const fsi_registry_boundary_info *b
   if (jac) memset(W->a18, 0, sizeof W->a18);
   int i = (int)(b - P->reg.boundary);
   int form = fsi_backflow_section_form(b->backflow_form, i < W->nsection_q ? W->section_q[i] : 0.0);
-  fsi_backflow_face(&W->tri, form, b->backflow, P->cfg.fluid.density, ue, Rf, jac ? W->a18 : NULL);
+  if (b->backflow > 0) fsi_backflow_face(&W->tri, form, b->backflow, P->cfg.fluid.density, ue, Rf, jac ? W->a18 : NULL);
+  /* the surface-gradient regularisation int c rho h^2 (-u.n)_+ grad_G u : grad_G v (backflow.h) */
+  if (b->backflow_gradient > 0)
+    fsi_backflow_gradient_face(&W->tri, b->backflow_gradient, P->cfg.fluid.density, ue, Rf, jac ? W->a18 : NULL);
   if (jac) UTIL_CHECK(la_mat_sum_block(P->blk[FSI_BLK_F].mat, 18, g, 18, g, &W->a18[0][0]));
   return UTIL_OK;
 }
@@ -229,7 +232,7 @@ static int assemble_sections(fsi_problem *P, int jac) {
     int total = b->condition == CONFIG_COND_TOTAL_PRESSURE;
     /* the load of the step [t^n, t^{n+1}] (docs/registry.md "Waveforms": a pulse's step average) */
     double pv = fsi_registry_pressure_step(b, P->time - P->bdf.dt, P->time), xv[3][3], Rf[18];
-    if (pv == 0.0 && !total && !(b->backflow > 0)) continue;
+    if (pv == 0.0 && !total && !(b->backflow > 0) && !(b->backflow_gradient > 0)) continue;
     const int *ln = &dm->face_lnode[6 * f];
     tri_xv(dm, ln, xv);
     UTIL_CHECK(fe_tri_p2_eval(xv, &q2, &W->tri));
@@ -256,7 +259,7 @@ static int assemble_sections(fsi_problem *P, int jac) {
       }
       if (jac) UTIL_CHECK(la_mat_sum_block(P->blk[FSI_BLK_F].mat, 18, g, 18, g, &A[0][0]));
     }
-    if (b->backflow > 0) UTIL_CHECK(assemble_backflow(P, b, ln, g, Rf, jac));
+    if (b->backflow > 0 || b->backflow_gradient > 0) UTIL_CHECK(assemble_backflow(P, b, ln, g, Rf, jac));
     UTIL_CHECK(la_vec_sum_values(P->res[FSI_U], 18, g, Rf));
   }
   return UTIL_OK;

@@ -2,6 +2,8 @@
  * "Backflow stabilisation"). */
 #include "backflow.h"
 
+#include <math.h>
+
 /* The normal the form uses: n, or −n for FSI_BACKFLOW_INERTIAL_FLIPPED (backflow.h). */
 static void backflow_normal(const fe_tri_p2_table *tri, int form, double n[3]) {
   const double s = form == FSI_BACKFLOW_INERTIAL_FLIPPED ? -1.0 : 1.0;
@@ -64,6 +66,58 @@ double fsi_backflow_dissipation(const fe_tri_p2_table *tri, int form, double bet
     double pu[3];
     double un = backflow_u(tri, form, q, ue, pu);
     if (un < 0.0) d -= 0.5 * beta * rho * tri->wda[q] * un * (pu[0] * pu[0] + pu[1] * pu[1] + pu[2] * pu[2]);
+  }
+  return d;
+}
+
+/* γ/(c ρ h²) = (−u·n)₊ at point q, the surface gradient G[c][k] = Σ_b ue[b][c] ∇_Γφ_b[k] and the face's h²
+ * (backflow.h fsi_backflow_gradient_face). */
+static double gradient_point(const fe_tri_p2_table *tri, int q, const double ue[6][3], double G[3][3]) {
+  double pu[3];
+  const double un = backflow_u(tri, FSI_BACKFLOW_INERTIAL, q, ue, pu);
+  for (int c = 0; c < 3; c++)
+    for (int k = 0; k < 3; k++) {
+      G[c][k] = 0.0;
+      for (int b = 0; b < 6; b++) G[c][k] += ue[b][c] * tri->dphi2[q][b][k];
+    }
+  return un < 0.0 ? -un : 0.0;
+}
+static double gradient_h2(const fe_tri_p2_table *tri) { return 4.0 * tri->area / sqrt(3.0); }
+
+/* R[3a+c] += Σ_q w_q γ_q G_c·∇φ_a;  A[3a+c][3b+j] += Σ_q w_q [γ_q δ_cj ∇φ_b·∇φ_a − c ρ h² H_q n_j φ_b G_c·∇φ_a]. */
+void fsi_backflow_gradient_face(const fe_tri_p2_table *tri, double c, double rho, const double ue[6][3],
+                                double Rf[18], double (*A)[18]) {
+  const double k0 = c * rho * gradient_h2(tri), *n = tri->geom.n;
+  for (int q = 0; q < tri->npts; q++) {
+    double G[3][3];
+    const double m = gradient_point(tri, q, ue, G);
+    if (!(m > 0.0)) continue; /* outflow: γ = 0 and dγ/du = 0 */
+    const double w = tri->wda[q] * k0, g = w * m;
+    for (int a = 0; a < 6; a++) {
+      const double *da = tri->dphi2[q][a];
+      for (int cc = 0; cc < 3; cc++) {
+        const double Gda = G[cc][0] * da[0] + G[cc][1] * da[1] + G[cc][2] * da[2];
+        Rf[3 * a + cc] += g * Gda;
+        for (int b = 0; A && b < 6; b++) {
+          const double *db = tri->dphi2[q][b], dd = db[0] * da[0] + db[1] * da[1] + db[2] * da[2];
+          const double wb = w * tri->phi2[q][b] * Gda;
+          A[3 * a + cc][3 * b + cc] += g * dd;
+          for (int j = 0; j < 3; j++) A[3 * a + cc][3 * b + j] -= wb * n[j];
+        }
+      }
+    }
+  }
+}
+
+double fsi_backflow_gradient_dissipation(const fe_tri_p2_table *tri, double c, double rho, const double ue[6][3]) {
+  const double k0 = c * rho * gradient_h2(tri);
+  double d = 0.0;
+  for (int q = 0; q < tri->npts; q++) {
+    double G[3][3], g2 = 0.0;
+    const double m = gradient_point(tri, q, ue, G);
+    for (int i = 0; i < 3; i++)
+      for (int k = 0; k < 3; k++) g2 += G[i][k] * G[i][k];
+    d += tri->wda[q] * k0 * m * g2;
   }
   return d;
 }

@@ -47,4 +47,22 @@ void fsi_backflow_face(const fe_tri_p2_table *tri, int form, double beta, double
 double fsi_backflow_dissipation(const fe_tri_p2_table *tri, int form, double beta, double rho,
                                 const double ue[6][3]);
 
+/* Surface-gradient (tangential) regularisation of an open section (docs/formulation-fluid.md "Backflow
+ * stabilisation", "Surface-gradient regularisation"; in the spirit of Bertoglio & Caiazzo 2014): with
+ * c = [boundary NAME] backflow_gradient >= 0 (dimensionless),
+ *     R_u(v) += ∫_Γ γ(u) ∇_Γu : ∇_Γv dΓ,   γ(u) = c ρ h² (−u·n)₊,   ∇_Γ = (I − n⊗n)∇,
+ * with h² = 4|F|/√3 (the squared side of the equilateral triangle of the face's area |F|); γ has the units
+ * of a viscosity times a length (ρ U h²), like the volume term μ∫∇u:∇v dx per unit area. It acts only where
+ * the flow enters (u·n < 0) and, tested with v = u, adds ∫ γ |∇_Γu|² ≥ 0 to the dissipation: it never adds
+ * energy. On a mode of the face scale it is of the size of the inertial backflow term c ρ|u·n||δu|² h²,
+ * on a profile varying over a length R only (h/R)² of it. Exact Jacobian (Gâteaux derivative in δu):
+ *     ∫ [γ ∇_Γδu : ∇_Γv − c ρ h² H(−u·n)(n·δu) ∇_Γu : ∇_Γv] dΓ.
+ * The table's P2 gradients are the surface gradients of the flat face (fe_tri_p2_table.dphi2); d_f = 0 on
+ * the sections, so no shape derivative. ADDS to Rf and, when A != NULL, to A (fsi_backflow_face's layout). */
+void fsi_backflow_gradient_face(const fe_tri_p2_table *tri, double c, double rho, const double ue[6][3],
+                                double Rf[18], double (*A)[18]);
+
+/* Its dissipation ∫ γ(u) |∇_Γu|² dΓ (= Σ Rf·ue of the face, >= 0). */
+double fsi_backflow_gradient_dissipation(const fe_tri_p2_table *tri, double c, double rho, const double ue[6][3]);
+
 #endif

@@ -202,6 +202,7 @@ typedef struct {
   int waveform;
   double pressure, amplitude, duration, ks, cs, ramp, backflow;
   int periodic, backflow_form;
+  double backflow_gradient;
   char file[CONFIG_PATH_MAX];
   char file_origin[2 * CONFIG_PATH_MAX + 256]; /* the key that gave `file` (messages) */
   int has_default;
@@ -245,6 +246,7 @@ static void reg_boundary_apply(const config *c, const config_boundary *s, reg_bn
   if (set & CONFIG_BOUNDARY_ROBIN_DAMPING) e->cs = s->robin_damping;
   if (set & CONFIG_BOUNDARY_BACKFLOW) e->backflow = s->backflow;
   if (set & CONFIG_BOUNDARY_BACKFLOW_FORM) e->backflow_form = s->backflow_form;
+  if (set & CONFIG_BOUNDARY_BACKFLOW_GRADIENT) e->backflow_gradient = s->backflow_gradient;
   if (set & CONFIG_BOUNDARY_FILE) {
     char where[CONFIG_PATH_MAX + 32];
     reg_where(c, s->line, where, sizeof where);
@@ -259,7 +261,8 @@ static unsigned reg_keys_applying(int condition, int waveform) {
   unsigned a = CONFIG_BOUNDARY_CONDITION;
   if (condition == CONFIG_COND_ROBIN) a |= CONFIG_BOUNDARY_ROBIN_STIFFNESS | CONFIG_BOUNDARY_ROBIN_DAMPING;
   if (!fsi_registry_condition_is_fluid(condition)) return a;
-  a |= CONFIG_BOUNDARY_WAVEFORM | CONFIG_BOUNDARY_RAMP | CONFIG_BOUNDARY_BACKFLOW | CONFIG_BOUNDARY_BACKFLOW_FORM;
+  a |= CONFIG_BOUNDARY_WAVEFORM | CONFIG_BOUNDARY_RAMP | CONFIG_BOUNDARY_BACKFLOW | CONFIG_BOUNDARY_BACKFLOW_FORM |
+       CONFIG_BOUNDARY_BACKFLOW_GRADIENT;
   if (waveform == CONFIG_WAVE_CONSTANT) a |= CONFIG_BOUNDARY_PRESSURE;
   if (waveform == CONFIG_WAVE_PULSE || waveform == CONFIG_WAVE_SINE2) a |= CONFIG_BOUNDARY_AMPLITUDE | CONFIG_BOUNDARY_DURATION;
   if (waveform == CONFIG_WAVE_CSV) a |= CONFIG_BOUNDARY_FILE | CONFIG_BOUNDARY_PERIODIC;
@@ -281,6 +284,7 @@ static const struct {
     {CONFIG_BOUNDARY_ROBIN_DAMPING, "robin_damping", "condition = robin"},
     {CONFIG_BOUNDARY_BACKFLOW, "backflow", "condition normal_stress or total_pressure"},
     {CONFIG_BOUNDARY_BACKFLOW_FORM, "backflow_form", "condition normal_stress or total_pressure"},
+    {CONFIG_BOUNDARY_BACKFLOW_GRADIENT, "backflow_gradient", "condition normal_stress or total_pressure"},
 };
 
 /* A given key that the effective condition/waveform does not use is an error (a likely typo). */
@@ -366,7 +370,8 @@ static int reg_boundary(const config *c, const mesh_boundary *b, fsi_registry_bo
   if (s) UTIL_CHECK(reg_boundary_keys(c, s, &e));
   out->condition = e.condition;
   if (e.condition == CONFIG_COND_ROBIN) out->robin_stiffness = e.ks, out->robin_damping = e.cs;
-  if (fsi_registry_condition_is_fluid(e.condition)) out->backflow = e.backflow, out->backflow_form = e.backflow_form;
+  if (fsi_registry_condition_is_fluid(e.condition)) out->backflow = e.backflow, out->backflow_form = e.backflow_form,
+                                                   out->backflow_gradient = e.backflow_gradient;
   UTIL_CHECK(reg_boundary_waveform(b, &e, out));
   return UTIL_OK;
 }
@@ -476,13 +481,13 @@ static void reg_log_boundary(const fsi_registry_boundary_info *b) {
              fsi_registry_condition_name(b->condition), reg_from(b->from));
   else
     util_log(UTIL_LOG_INFO, "  boundary %-12s (tag %2d, %s): %s, waveform %s (p %g, amplitude %g, duration %g, "
-             "%d csv rows%s, ramp %g s), backflow %g %s (%s)", b->name, b->tag, reg_kind_faces(b->kind),
+             "%d csv rows%s, ramp %g s), backflow %g %s, gradient %g (%s)", b->name, b->tag, reg_kind_faces(b->kind),
              fsi_registry_condition_name(b->condition), reg_wave_name(w->type), w->value, w->amplitude, w->duration,
              w->n, w->periodic ? ", periodic" : "", w->ramp, b->backflow,
              b->backflow_form == CONFIG_BACKFLOW_TANGENTIAL  ? "tangential"
              : b->backflow_form == CONFIG_BACKFLOW_REVERSED  ? "reversed"
                                                              : "inertial",
-             reg_from(b->from));
+             b->backflow_gradient, reg_from(b->from));
 }
 
 void fsi_registry_log(const fsi_registry *r) {

@@ -56,6 +56,7 @@ typedef struct fsi_registry_boundary_info {
   double robin_damping;           /*                                   [dyne s/cm^3] */
   double backflow;                /* fluid faces: backflow stabilisation beta >= 0 (fsi/backflow.h); else 0 */
   int backflow_form;              /* fluid faces: its form, CONFIG_BACKFLOW_* = FSI_BACKFLOW_* */
+  double backflow_gradient;       /* fluid faces: surface-gradient regularisation c >= 0 (fsi/backflow.h); else 0 */
   int from;                       /* FSI_REGISTRY_FROM_* bits */
 } fsi_registry_boundary_info;
 

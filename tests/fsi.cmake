@@ -21,6 +21,12 @@ if(TARGET lamina_fsi AND EXISTS ${CMAKE_SOURCE_DIR}/fsi/fsi.h)
   # backflow_form = reversed (the sections' flow rates in the assembly; inertial or flipped by their sign)
   lamina_test(NAME fsi_jacobian_fd_backflow_reversed EXE test_fsi RANKS 1 ARGS fd inlet.backflow=20
               boundary.outlet.backflow=20 boundary.inlet.backflow_form=reversed boundary.outlet.backflow_form=reversed)
+  # the surface-gradient regularisation (boundary.NAME.backflow_gradient, fsi/backflow.h) alone and with the
+  # inertial term
+  lamina_test(NAME fsi_jacobian_fd_backflow_gradient EXE test_fsi RANKS 1 ARGS fd boundary.inlet.backflow_gradient=20
+              boundary.outlet.backflow_gradient=20)
+  lamina_test(NAME fsi_jacobian_fd_backflow_gradient_inertial EXE test_fsi RANKS 1 ARGS fd inlet.backflow=20
+              boundary.outlet.backflow=20 boundary.inlet.backflow_gradient=20 boundary.outlet.backflow_gradient=20)
   set_tests_properties(fsi_norms_1 fsi_norms_2 PROPERTIES FIXTURES_SETUP fsi_norms)
   set_tests_properties(fsi_ranks_compare PROPERTIES FIXTURES_REQUIRED fsi_norms)
 endif()

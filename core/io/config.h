@@ -69,7 +69,7 @@ enum {
 enum { CONFIG_BOUNDARY_RAMP = 1u << 10 }; /* [boundary NAME] ramp (docs/registry.md "Waveforms") */
 /* [boundary NAME] backflow_form (docs/formulation-fluid.md "Backflow stabilisation"); bits 28.. are this
  * branch's, below them other keys. The forms equal FSI_BACKFLOW_* of fsi/backflow.h. */
-enum { CONFIG_BOUNDARY_BACKFLOW_FORM = 1u << 28 };
+enum { CONFIG_BOUNDARY_BACKFLOW_FORM = 1u << 28, CONFIG_BOUNDARY_BACKFLOW_GRADIENT = 1u << 29 };
 enum { CONFIG_BACKFLOW_INERTIAL = 0, CONFIG_BACKFLOW_TANGENTIAL = 1, CONFIG_BACKFLOW_REVERSED = 2 };
 #define CONFIG_MAX_PROBES 16      /* maximum entries of probe.angles */
 /* output.log_level stores UTIL_LOG_ERROR/WARN/INFO/DEBUG (0..3) from util/util.h. */
@@ -276,6 +276,7 @@ typedef struct config_boundary {
   double ramp;                     /* start-up ramp T [s] of p(t) (as [inlet] ramp); 0 = none */
   double backflow;                 /* fluid faces: backflow stabilisation beta >= 0 */
   int backflow_form;               /* fluid faces: CONFIG_BACKFLOW_* */
+  double backflow_gradient;        /* fluid faces: surface-gradient regularisation c >= 0 (fsi/backflow.h) */
 } config_boundary;
 
 typedef struct config {

@@ -14,7 +14,12 @@
  *      gives exactly 0;
  *   4. pure outflow (u.n > 0 at every point) and beta = 0: Rf and A stay exactly 0;
  *   5. `reversed`: fsi_backflow_section_form gives inertial for Q >= 0 and the flipped form for Q < 0 (the
- *      others unchanged), and fsi_backflow_face_flow of a constant u is (u.n) area to 1e-14. */
+ *      others unchanged), and fsi_backflow_face_flow of a constant u is (u.n) area to 1e-14;
+ *   6. the surface-gradient regularisation int c rho h^2 (-u.n)_+ grad_G u : grad_G v (fsi_backflow_gradient_face):
+ *      FD Jacobian (as 1, <= 1e-7), energy identity sum Rf . u = fsi_backflow_gradient_dissipation > 0
+ *      (1e-12), a constant inflow gives a zero load (|Rf| <= 1e-13 of the inertial term's scale), outflow
+ *      gives exactly 0, and the analytic field u = -n + alpha (x.t) t (t tangent, u.n = -1 everywhere,
+ *      grad_G u = alpha t t^T) dissipates c rho h^2 alpha^2 area with h^2 = 4 area/sqrt 3, to 1e-13. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -154,6 +159,84 @@ static void test_reversed(const fe_tri_p2_table *tri) {
   EXPECT(fabs(Q - Qx) <= 1e-14 * fabs(Qx), "face flow %.16e vs exact %.16e", Q, Qx);
 }
 
+/* 6: the surface-gradient regularisation (backflow.h fsi_backflow_gradient_face). */
+static const double CG = 0.7; /* its c */
+static void gradient_residual(const fe_tri_p2_table *tri, const double ue[6][3], double R[18]) {
+  memset(R, 0, 18 * sizeof R[0]);
+  fsi_backflow_gradient_face(tri, CG, RHO, ue, R, NULL);
+}
+static void test_gradient(const fe_tri_p2_table *tri) {
+  const double *n = tri->geom.n, eps = 1e-6;
+  double worst_fd = 0, worst_energy = 0;
+  int used = 0;
+  FORM = FSI_BACKFLOW_INERTIAL; /* kink_distance: inflow is u.n < 0 */
+  srand(777);
+  for (int trial = 0; trial < 200 && used < 40; trial++) {
+    double ue[6][3], R[18] = {0}, A[18][18] = {{0}};
+    for (int a = 0; a < 6; a++)
+      for (int c = 0; c < 3; c++) ue[a][c] = urand() + 0.3 * n[c];
+    int inflow;
+    if (kink_distance(tri, ue, &inflow) < 1e-3 || inflow == 0 || inflow == tri->npts) continue;
+    used++;
+    fsi_backflow_gradient_face(tri, CG, RHO, ue, R, A);
+    double num = 0, den = 0;
+    for (int col = 0; col < 18; col++) {
+      double up[6][3], um[6][3], Rp[18], Rm[18];
+      memcpy(up, ue, sizeof up), memcpy(um, ue, sizeof um);
+      up[col / 3][col % 3] += eps, um[col / 3][col % 3] -= eps;
+      gradient_residual(tri, up, Rp), gradient_residual(tri, um, Rm);
+      for (int row = 0; row < 18; row++) {
+        double fd = (Rp[row] - Rm[row]) / (2 * eps);
+        num += (fd - A[row][col]) * (fd - A[row][col]), den += A[row][col] * A[row][col];
+      }
+    }
+    worst_fd = fmax(worst_fd, sqrt(num / den));
+    double power = 0, d = fsi_backflow_gradient_dissipation(tri, CG, RHO, ue);
+    for (int k = 0; k < 18; k++) power += R[k] * ue[k / 3][k % 3];
+    worst_energy = fmax(worst_energy, fabs(power - d) / fabs(d));
+    EXPECT(d > 0, "gradient: dissipation %.3e of a field with %d inflow points is not > 0", d, inflow);
+  }
+  printf("gradient: %d random fields: worst FD Jacobian error %.3e, worst energy identity error %.3e\n", used,
+         worst_fd, worst_energy);
+  EXPECT(used >= 20, "gradient: only %d usable random fields", used);
+  EXPECT(worst_fd <= 1e-7, "gradient: FD Jacobian error %.3e", worst_fd);
+  EXPECT(worst_energy <= 1e-12, "gradient: energy identity error %.3e", worst_energy);
+  /* constant inflow: no gradient, no load; outflow: exactly 0 */
+  double ue[6][3], R[18] = {0}, A[18][18] = {{0}}, rmax = 0, amax = 0;
+  for (int a = 0; a < 6; a++)
+    for (int c = 0; c < 3; c++) ue[a][c] = 0.4 * (c == 0) - 2.0 * n[c];
+  fsi_backflow_gradient_face(tri, CG, RHO, ue, R, NULL);
+  for (int i = 0; i < 18; i++) rmax = fmax(rmax, fabs(R[i]));
+  double scale = 0.5 * CG * RHO * 2.0 * 2.0 * tri->area;
+  printf("gradient: constant inflow: max |Rf| %.3e (scale %.3e)\n", rmax, scale);
+  EXPECT(rmax <= 1e-13 * scale, "gradient: constant inflow gives a load %.3e", rmax);
+  memset(R, 0, sizeof R), rmax = 0;
+  for (int a = 0; a < 6; a++)
+    for (int c = 0; c < 3; c++) ue[a][c] = 0.3 * urand() + 2.0 * n[c];
+  fsi_backflow_gradient_face(tri, CG, RHO, ue, R, A);
+  for (int i = 0; i < 18; i++) {
+    rmax = fmax(rmax, fabs(R[i]));
+    for (int j = 0; j < 18; j++) amax = fmax(amax, fabs(A[i][j]));
+  }
+  EXPECT(rmax == 0 && amax == 0, "gradient: outflow gives |Rf| %.3e |A| %.3e, expected exactly 0", rmax, amax);
+  /* analytic: u = -n + alpha (x.t) t, nodes: vertices of the face, then the midpoints of fe_tri_edge */
+  const double xv[3][3] = {{0.1, -0.2, 0.3}, {0.9, 0.1, 0.5}, {0.2, 0.8, 0.1}}, alpha = 1.7; /* face() */
+  double t[3] = {xv[1][0] - xv[0][0], xv[1][1] - xv[0][1], xv[1][2] - xv[0][2]}, tl;
+  tl = sqrt(t[0] * t[0] + t[1] * t[1] + t[2] * t[2]);
+  for (int c = 0; c < 3; c++) t[c] /= tl;
+  for (int a = 0; a < 6; a++) {
+    double x[3];
+    for (int c = 0; c < 3; c++)
+      x[c] = a < 3 ? xv[a][c] : 0.5 * (xv[fe_tri_edge[a - 3][0]][c] + xv[fe_tri_edge[a - 3][1]][c]);
+    double xt = x[0] * t[0] + x[1] * t[1] + x[2] * t[2];
+    for (int c = 0; c < 3; c++) ue[a][c] = -n[c] + alpha * xt * t[c];
+  }
+  double d = fsi_backflow_gradient_dissipation(tri, CG, RHO, ue);
+  double dx = CG * RHO * 4.0 * tri->area / sqrt(3.0) * alpha * alpha * tri->area;
+  printf("gradient: linear tangential field: dissipation %.16e (exact %.16e)\n", d, dx);
+  EXPECT(fabs(d - dx) <= 1e-13 * dx, "gradient: dissipation %.16e vs exact %.16e", d, dx);
+}
+
 int main(int argc, char **argv) {
   TEST_MUST(util_init(&argc, &argv));
   fe_tri_p2_table tri;
@@ -174,6 +257,7 @@ int main(int argc, char **argv) {
     test_zero(&tri);
   }
   test_reversed(&tri);
+  test_gradient(&tri);
   util_finalize();
   printf("test_backflow: %s\n", fails ? "FAILED" : "passed");
   return fails ? 1 : 0;
