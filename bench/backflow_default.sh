@@ -7,8 +7,8 @@
 #   (b) data/tube.ini (1 rank, its own 20 steps): the largest difference of the probes (probe_theta0.csv:
 #       u_r, u_theta, u_z, v_r) and of the steps.csv columns Q_inlet, p_inlet, Q_outlet, p_outlet, dp
 #       against the reference, in % of that column's peak |value|; Newton and GMRES iterations.
-# The reference is the former default, no stabilisation: [inlet]/[outlet] backflow = 0 (given explicitly,
-# so the reference does not move with the default). A candidate is a name and its -s overrides; the name
+# The reference is the former default, no stabilisation: [inlet]/[outlet] backflow = 0 and backflow_gradient
+# = 0 (given explicitly, so the reference does not move with the default). A candidate is a name and its -s overrides; the name
 # `default` has none (whatever the build's default is). CYL_INI: the Gmsh tube's data file; it must not set
 # the backflow keys itself for `default` to mean the defaults (tests/robust/cylinder.ini sets backflow = 1
 # on both sections: the -s overrides of the other candidates replace them).
@@ -26,17 +26,20 @@ sizes="${SIZES:-0.1 0.12 0.09}"
 export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_rmaps_base_oversubscribe=1
 mkdir -p "$out"
 
-# name|overrides (applied to every open section: inlet and outlet)
+# name|overrides (applied to every open section: inlet and outlet). NOGRAD: the surface-gradient
+# regularisation off (its default c = 0.01 since bench/results/backflow.md), so that the reference and the
+# earlier candidates mean what they measured
+NOGRAD="-s boundary.inlet.backflow_gradient=0 -s boundary.outlet.backflow_gradient=0"
 declare -A CAND=(
-  [off]="-s inlet.backflow=0 -s outlet.backflow=0"
+  [off]="-s inlet.backflow=0 -s outlet.backflow=0 $NOGRAD"
   [default]=""
-  [inertial_b1]="-s inlet.backflow=1 -s outlet.backflow=1 -s boundary.inlet.backflow_form=inertial -s boundary.outlet.backflow_form=inertial"
-  [inertial_b0.2]="-s inlet.backflow=0.2 -s outlet.backflow=0.2 -s boundary.inlet.backflow_form=inertial -s boundary.outlet.backflow_form=inertial"
-  [inertial_outlet_b1]="-s inlet.backflow=0 -s outlet.backflow=1 -s boundary.outlet.backflow_form=inertial"
-  [total_pressure]="-s inlet.backflow=0 -s outlet.backflow=0 -s inlet.kind=total_pressure -s outlet.kind=total_pressure"
-  [inertial_b0.1]="-s inlet.backflow=0.1 -s outlet.backflow=0.1 -s boundary.inlet.backflow_form=inertial -s boundary.outlet.backflow_form=inertial"
-  [tangential_b1]="-s inlet.backflow=1 -s outlet.backflow=1 -s boundary.inlet.backflow_form=tangential -s boundary.outlet.backflow_form=tangential"
-  [reversed_b1]="-s inlet.backflow=1 -s outlet.backflow=1 -s boundary.inlet.backflow_form=reversed -s boundary.outlet.backflow_form=reversed"
+  [inertial_b1]="-s inlet.backflow=1 -s outlet.backflow=1 -s boundary.inlet.backflow_form=inertial -s boundary.outlet.backflow_form=inertial $NOGRAD"
+  [inertial_b0.2]="-s inlet.backflow=0.2 -s outlet.backflow=0.2 -s boundary.inlet.backflow_form=inertial -s boundary.outlet.backflow_form=inertial $NOGRAD"
+  [inertial_outlet_b1]="-s inlet.backflow=0 -s outlet.backflow=1 -s boundary.outlet.backflow_form=inertial $NOGRAD"
+  [total_pressure]="-s inlet.backflow=0 -s outlet.backflow=0 -s inlet.kind=total_pressure -s outlet.kind=total_pressure $NOGRAD"
+  [inertial_b0.1]="-s inlet.backflow=0.1 -s outlet.backflow=0.1 -s boundary.inlet.backflow_form=inertial -s boundary.outlet.backflow_form=inertial $NOGRAD"
+  [tangential_b1]="-s inlet.backflow=1 -s outlet.backflow=1 -s boundary.inlet.backflow_form=tangential -s boundary.outlet.backflow_form=tangential $NOGRAD"
+  [reversed_b1]="-s inlet.backflow=1 -s outlet.backflow=1 -s boundary.inlet.backflow_form=reversed -s boundary.outlet.backflow_form=reversed $NOGRAD"
 )
 # the surface-gradient regularisation [boundary NAME] backflow_gradient = c (fsi/backflow.h), alone
 # (gradient_cC) or with the inertial term beta (gradient_cC_bB): any C, B given in the candidate's name

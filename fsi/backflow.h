@@ -59,6 +59,10 @@ double fsi_backflow_dissipation(const fe_tri_p2_table *tri, int form, double bet
  *     ∫ [γ ∇_Γδu : ∇_Γv − c ρ h² H(−u·n)(n·δu) ∇_Γu : ∇_Γv] dΓ.
  * The table's P2 gradients are the surface gradients of the flat face (fe_tri_p2_table.dphi2); d_f = 0 on
  * the sections, so no shape derivative. ADDS to Rf and, when A != NULL, to A (fsi_backflow_face's layout). */
+/* The default c of every fluid group ([boundary NAME] backflow_gradient not given; bench/results/backflow.md:
+ * the smallest measured value that runs the three Gmsh meshings of tests/mesh/cylinder.geo, data/tube.ini
+ * moves by <= 0.2 % of the peak). */
+#define FSI_BACKFLOW_GRADIENT_DEFAULT 0.01
 void fsi_backflow_gradient_face(const fe_tri_p2_table *tri, double c, double rho, const double ue[6][3],
                                 double Rf[18], double (*A)[18]);
 

@@ -7,6 +7,8 @@
 #define _POSIX_C_SOURCE 200809L
 #include "registry.h"
 
+#include "backflow.h"
+
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -212,6 +214,7 @@ typedef struct {
 static void reg_boundary_default(const config *c, const char *name, reg_bnd *e) {
   memset(e, 0, sizeof *e);
   e->condition = -1, e->waveform = CONFIG_WAVE_CONSTANT, e->has_default = 1;
+  e->backflow_gradient = FSI_BACKFLOW_GRADIENT_DEFAULT; /* every fluid group (fsi/backflow.h) */
   if (!strcmp(name, "inlet")) {
     static const int wave_of_type[3] = {CONFIG_WAVE_PULSE, CONFIG_WAVE_CSV, CONFIG_WAVE_SINE2}; /* CONFIG_INLET_* */
     e->condition = c->inlet.kind;

@@ -506,10 +506,11 @@ static const key_entry BOUNDARY_KEYS[] = {
             "whole inflow velocity), P = I - n n^T (`tangential`, its tangential part only) or `reversed` "
             "(only flow reversed relative to the section's mean flow direction sign(Q)); "
             "docs/formulation-fluid.md \"Backflow stabilisation\"."},
-    {.section = "boundary", .key = "backflow_gradient", .type = K_DOUBLE, .unit = "", .def = "0", .flags = GE,
+    {.section = "boundary", .key = "backflow_gradient", .type = K_DOUBLE, .unit = "", .def = "0.01", .flags = GE,
      .offset = BOFF(backflow_gradient), .setbit = CONFIG_BOUNDARY_BACKFLOW_GRADIENT,
      .doc = "Fluid faces: surface-gradient regularisation c: R_u += int c rho h^2 (-u.n)_+ grad_G u : grad_G v "
-            "(damps face-scale inflow profiles; docs/formulation-fluid.md \"Backflow stabilisation\"); 0 = off."},
+            "(damps face-scale inflow profiles; docs/formulation-fluid.md \"Backflow stabilisation\"); 0 = off. "
+            "Not given: 0.01 on every fluid group (the default that runs the Gmsh tube, bench/results/backflow.md)."},
 };
 
 /* A family of named sections: [word NAME] entries stored in an array of config. */

@@ -27,7 +27,7 @@ soak    tests/robust/soak.ini (2 ranks): 300 steps (3 periods of 0.8 s) of a phy
         retries, one sub-step each, at most 4 Newton iterations per step, the inlet pressure reached its
         peak, and the energy of the third period stays within 1.5x that of the second (no growth).
 gmsh    the tube of tests/mesh/cylinder.geo (gmsh -3 -format msh41) with tests/robust/cylinder.ini
-        (data/tube.ini physics, length 1, backflow = 1 on inlet and outlet; 2 ranks): runs every step to
+        (data/tube.ini physics, length 1, no backflow key: the defaults; 2 ranks): runs every step to
         time.end = 0.01 s with no retry, no sub-step and at most 5 Newton iterations per step."""
 import csv
 import os
@@ -263,8 +263,9 @@ def gmsh():
     expect(p.returncode == 0, "gmsh failed: %s" % p.stdout[-400:])
     out = "robust_gmsh"
     shutil.rmtree(out, ignore_errors=True)
-    # tests/robust/cylinder.ini: data/tube.ini physics with backflow = 1 on inlet and outlet; without the
-    # stabilisation the inflow at the inlet grew until Newton stagnated after t = 5.5 ms (step 11/12)
+    # tests/robust/cylinder.ini: data/tube.ini physics with the defaults of the open sections (the
+    # surface-gradient regularisation backflow_gradient; bench/results/backflow.md: 20 steps, at most 4 Newton
+    # per step); with no stabilisation at all the inflow at the inlet grew until Newton stagnated at step 10
     cmd = mpi(2) + [LAMINA, "run", ini, "-s", "output.directory=" + out, "-s", "output.every=1000", "-s",
                     "mesh.file=" + os.path.abspath(msh)]
     p = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, timeout=3000)
