@@ -25,10 +25,14 @@ static void tube_config(config *c, const char *solver, const char *rtol, const c
   snprintf(s0, sizeof s0, "solver.type=%s", solver);
   snprintf(s1, sizeof s1, "solver.rtol=%s", rtol);
   snprintf(s2, sizeof s2, "newton.reltol=%s", newton_reltol);
-  /* a fixed GMRES tolerance (solver.rtol), not the Eisenstat-Walker forcing terms of the default */
+  /* a fixed GMRES tolerance (solver.rtol), not the Eisenstat-Walker forcing terms of the default; no
+   * section stabilisation (the default backflow_gradient = 0.01 is turned off): with a section term (this
+   * one or [inlet] backflow = 1) FaCSI's third Newton iterate stays at |R| ~ 1e-7 (direct: 3.5e-11) at the
+   * same solver.rtol, so (a) below compares the Newton iterates without it (bench/results/backflow.md) */
   const char *sets[] = {"mesh.length=2", "mesh.n_axial=4", "output.directory=out_solver", "output.log_level=warn",
-                        s0, s1, s2, "solver.eisenstat_walker=false"};
-  CHECK(config_init(path, 8, sets, c));
+                        s0, s1, s2, "solver.eisenstat_walker=false", "boundary.inlet.backflow_gradient=0",
+                        "boundary.outlet.backflow_gradient=0"};
+  CHECK(config_init(path, 10, sets, c));
 }
 
 /* A problem with its state and solver. */

@@ -7,7 +7,8 @@ steady  a steady pressurised tube (time.dt = 1, equal inlet/outlet pressure, 8 s
 young   wall.young = 1e-10 (3 steps, 2 ranks): GMRES stops with an ill-conditioned Hessenberg matrix /
         breakdown, is restarted once, reported as a breakdown (never "raise solver.max_iterations"), the
         step is retried with a cut time step and the run completes.
-retry   a forced failure (a soft wall, wall.young = 1.2e5, on the short tube, 1 rank, 12 steps): Newton
+retry   a forced failure (a soft wall, wall.young = 1.2e5, on the short tube without section stabilisation,
+        backflow_gradient = 0; 1 rank, 12 steps): Newton
         stagnates at step 11, the step is retried with a cut time step and the run completes; retries/dt/
         substeps are counted in steps.csv, failed attempts are in newton.csv, times are exactly n time.dt;
         a restart from the checkpoint of the cut step (cut level active) reproduces the following steps.
@@ -106,8 +107,12 @@ def young():
 # and converges with dt/2; step 12 runs in the cut state. inlet.duration = 2.5 ms keeps the loads this case
 # was tuned with: the pulse now loads its step average (docs/registry.md "Waveforms"), so the data/tube.ini
 # 3 ms pulse loads steps 1-6; 2.5 ms loads exactly the former steps 1-5 (with 3 ms even dt/16 fails at step 11)
+# the forced failure is the unstabilised soft-wall tube: with the default surface-gradient regularisation of
+# the open sections (backflow_gradient = 0.01, bench/results/backflow.md) it runs its 12 steps without a retry,
+# so the tests turn it off (the former default) to keep a failure to retry
 FORCED = ["-s", "mesh.length=1", "-s", "mesh.n_axial=2", "-s", "wall.young=1.2e5", "-s", "checkpoint.every=1",
-          "-s", "checkpoint.keep=0", "-s", "inlet.duration=0.0025"]
+          "-s", "checkpoint.keep=0", "-s", "inlet.duration=0.0025",
+          "-s", "boundary.inlet.backflow_gradient=0", "-s", "boundary.outlet.backflow_gradient=0"]
 NFORCED = 12
 
 
