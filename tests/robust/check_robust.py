@@ -84,9 +84,11 @@ def young():
     out = "robust_young"
     shutil.rmtree(out, ignore_errors=True)
     # the solver defaults of the issue (fixed GMRES tolerance, no extrapolated guess): with the extrapolated
-    # guess the soft wall inverts the ALE map of the guess before GMRES runs
+    # guess the soft wall inverts the ALE map of the guess before GMRES runs; without the default section
+    # regularisation (backflow_gradient = 0, as FORCED below): with it the 3 steps converge without a breakdown
     rc, log = run(2, out, ["-s", "wall.young=1e-10", "-s", "time.end=1.5e-3", "-s", "solver.eisenstat_walker=false",
-                           "-s", "newton.extrapolate=false"])
+                           "-s", "newton.extrapolate=false", "-s", "boundary.inlet.backflow_gradient=0", "-s",
+                           "boundary.outlet.backflow_gradient=0"])
     expect(rc == 0, "young = 1e-10 run failed (exit %d): %s" % (rc, log[-800:]))
     expect(re.search(r"AztecOO stopped after \d+ iterations: (ill-conditioned Hessenberg matrix|numerical breakdown)", log),
            "no GMRES breakdown reported")
