@@ -7,6 +7,8 @@
 #define _POSIX_C_SOURCE 200809L
 #include "registry.h"
 
+#include "backflow.h"
+
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -216,6 +218,8 @@ typedef struct {
   int periodic;
   fsi_zerod_params zd; /* 0D outlets: the section's values (zd.given: their CONFIG_BOUNDARY_* bits) */
   int robin_components; /* CONFIG_ROBIN_ALL (memset default) | CONFIG_ROBIN_NORMAL */
+  int backflow_form;
+  double backflow_gradient;
   char file[CONFIG_PATH_MAX];
   char file_origin[2 * CONFIG_PATH_MAX + 256]; /* the key that gave `file` (messages) */
   int has_default;
@@ -225,6 +229,7 @@ typedef struct {
 static void reg_boundary_default(const config *c, const char *name, reg_bnd *e) {
   memset(e, 0, sizeof *e);
   e->condition = -1, e->waveform = CONFIG_WAVE_CONSTANT, e->has_default = 1, e->circle_tolerance = 0.02;
+  e->backflow_gradient = FSI_BACKFLOW_GRADIENT_DEFAULT; /* every fluid group (fsi/backflow.h) */
   if (!strcmp(name, "inlet")) {
     static const int wave_of_type[3] = {CONFIG_WAVE_PULSE, CONFIG_WAVE_CSV, CONFIG_WAVE_SINE2}; /* CONFIG_INLET_* */
     e->condition = c->inlet.kind;
@@ -273,6 +278,8 @@ static void reg_boundary_apply(const config *c, const config_boundary *s, reg_bn
   if (set & CONFIG_BOUNDARY_FLOW) e->flow = s->flow;
   if (set & CONFIG_BOUNDARY_PROFILE) e->profile = s->profile;
   if (set & CONFIG_BOUNDARY_CIRCLE_TOLERANCE) e->circle_tolerance = s->circle_tolerance;
+  if (set & CONFIG_BOUNDARY_BACKFLOW_FORM) e->backflow_form = s->backflow_form;
+  if (set & CONFIG_BOUNDARY_BACKFLOW_GRADIENT) e->backflow_gradient = s->backflow_gradient;
   if (set & CONFIG_BOUNDARY_FILE) {
     char where[CONFIG_PATH_MAX + 32];
     reg_where(c, s->line, where, sizeof where);
@@ -289,7 +296,7 @@ static uint64_t reg_keys_applying(int condition, int waveform) {
     a |= CONFIG_BOUNDARY_ROBIN_STIFFNESS | CONFIG_BOUNDARY_ROBIN_DAMPING | CONFIG_BOUNDARY_ROBIN_COMPONENTS;
   if (!fsi_registry_condition_is_fluid(condition)) return a;
   int flow = condition == CONFIG_COND_FLOW_RATE; /* Q(t) and its profile; backflow acts on no Dirichlet row */
-  if (!flow) a |= CONFIG_BOUNDARY_BACKFLOW;
+  if (!flow) a |= CONFIG_BOUNDARY_BACKFLOW | CONFIG_BOUNDARY_BACKFLOW_FORM | CONFIG_BOUNDARY_BACKFLOW_GRADIENT;
   const fsi_zerod_kind *zk = fsi_zerod_kind_of_condition(condition);
   if (zk) a |= zk->keys;
   if (zk && !zk->uses_waveform) return a; /* resistance, rcr: no p(t) */
@@ -331,6 +338,8 @@ static const struct {
     {CONFIG_BOUNDARY_FLOW, "flow", "condition = flow_rate with waveform = constant"},
     {CONFIG_BOUNDARY_PROFILE, "profile", "condition = flow_rate"},
     {CONFIG_BOUNDARY_CIRCLE_TOLERANCE, "circle_tolerance", "condition = flow_rate"},
+    {CONFIG_BOUNDARY_BACKFLOW_FORM, "backflow_form", "condition normal_stress, total_pressure, resistance, rcr or coronary"},
+    {CONFIG_BOUNDARY_BACKFLOW_GRADIENT, "backflow_gradient", "condition normal_stress, total_pressure, resistance, rcr or coronary"},
 };
 
 /* A given key that the effective condition/waveform does not use is an error (a likely typo). */
@@ -421,7 +430,8 @@ static int reg_boundary(const config *c, const mesh_boundary *b, fsi_registry_bo
   out->condition = e.condition;
   if (e.condition == CONFIG_COND_ROBIN)
     out->robin_stiffness = e.ks, out->robin_damping = e.cs, out->robin_components = e.robin_components;
-  if (fsi_registry_condition_is_fluid(e.condition) && e.condition != CONFIG_COND_FLOW_RATE) out->backflow = e.backflow;
+  if (fsi_registry_condition_is_fluid(e.condition) && e.condition != CONFIG_COND_FLOW_RATE)
+    out->backflow = e.backflow, out->backflow_form = e.backflow_form, out->backflow_gradient = e.backflow_gradient;
   if (fsi_registry_condition_is_zerod(e.condition)) {
     char where[CONFIG_PATH_MAX + 32];
     reg_where(c, s ? s->line : 0, where, sizeof where);
@@ -560,9 +570,13 @@ static void reg_log_boundary(const fsi_registry_boundary_info *b) {
              b->circle_tolerance, reg_from(b->from));
   else
     util_log(UTIL_LOG_INFO, "  boundary %-12s (tag %2d, %s): %s, waveform %s (p %g, amplitude %g, duration %g, "
-             "%d csv rows%s, ramp %g s), backflow %g (%s)", b->name, b->tag, reg_kind_faces(b->kind),
+             "%d csv rows%s, ramp %g s), backflow %g %s, gradient %g (%s)", b->name, b->tag, reg_kind_faces(b->kind),
              fsi_registry_condition_name(b->condition), reg_wave_name(w->type), w->value, w->amplitude, w->duration,
-             w->n, w->periodic ? ", periodic" : "", w->ramp, b->backflow, reg_from(b->from));
+             w->n, w->periodic ? ", periodic" : "", w->ramp, b->backflow,
+             b->backflow_form == CONFIG_BACKFLOW_TANGENTIAL  ? "tangential"
+             : b->backflow_form == CONFIG_BACKFLOW_REVERSED  ? "reversed"
+                                                             : "inertial",
+             b->backflow_gradient, reg_from(b->from));
 }
 
 void fsi_registry_log(const fsi_registry *r) {

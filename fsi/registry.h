@@ -64,6 +64,8 @@ typedef struct fsi_registry_boundary_info {
   int robin_components;           /* robin: CONFIG_ROBIN_ALL (every component) | CONFIG_ROBIN_NORMAL (d.n, v.n only) */
   double backflow;                /* fluid faces: backflow stabilisation beta >= 0 (fsi/backflow.h); else 0 */
   fsi_zerod_params zerod;         /* resistance, rcr, coronary: the 0D outlet's parameters (fsi/zerod.h) */
+  int backflow_form;              /* fluid faces: its form, CONFIG_BACKFLOW_* = FSI_BACKFLOW_* */
+  double backflow_gradient;       /* fluid faces: surface-gradient regularisation c >= 0 (fsi/backflow.h); else 0 */
   int from;                       /* FSI_REGISTRY_FROM_* bits */
 } fsi_registry_boundary_info;
 

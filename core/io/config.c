@@ -459,6 +459,7 @@ static const char *const BOUNDARY_CONDITIONS[] = {"normal_stress", "total_pressu
 static const char *const FLOW_PROFILES[] = {"auto", "parabolic", "poisson", "plug", NULL}; /* CONFIG_PROFILE_* */
 static const char *const WAVEFORMS[] = {"constant", "pulse", "csv", "sine2", NULL};
 static const char *const ROBIN_COMPONENTS[] = {"all", "normal", NULL}; /* = CONFIG_ROBIN_* */
+static const char *const BACKFLOW_FORMS[] = {"inertial", "tangential", "reversed", NULL}; /* CONFIG_BACKFLOW_* */
 _Static_assert((int)CONFIG_COND_NORMAL_STRESS == (int)CONFIG_BC_NORMAL_STRESS &&
                    (int)CONFIG_COND_TOTAL_PRESSURE == (int)CONFIG_BC_TOTAL_PRESSURE,
                "boundary conditions extend the [inlet]/[outlet] kinds");
@@ -563,6 +564,17 @@ static const key_entry BOUNDARY_KEYS[] = {
      .min = 0, .max = 1, .offset = BOFF(circle_tolerance), .setbit = CONFIG_BOUNDARY_CIRCLE_TOLERANCE,
      .doc = "condition = flow_rate: a section is circular when every rim vertex lies within this fraction of "
             "the mean rim radius from the centroid (parabolic profile)."},
+    {.section = "boundary", .key = "backflow_form", .type = K_ENUM, .unit = "", .def = "inertial",
+     .choices = BACKFLOW_FORMS, .offset = BOFF(backflow_form), .setbit = CONFIG_BOUNDARY_BACKFLOW_FORM,
+     .doc = "Fluid faces: the backflow term -(beta rho/2) int min(u.n, 0) (P u).v with P = I (`inertial`, the "
+            "whole inflow velocity), P = I - n n^T (`tangential`, its tangential part only) or `reversed` "
+            "(only flow reversed relative to the section's mean flow direction sign(Q)); "
+            "docs/formulation-fluid.md \"Backflow stabilisation\"."},
+    {.section = "boundary", .key = "backflow_gradient", .type = K_DOUBLE, .unit = "", .def = "0.01", .flags = GE,
+     .offset = BOFF(backflow_gradient), .setbit = CONFIG_BOUNDARY_BACKFLOW_GRADIENT,
+     .doc = "Fluid faces: surface-gradient regularisation c: R_u += int c rho h^2 (-u.n)_+ grad_G u : grad_G v "
+            "(damps face-scale inflow profiles; docs/formulation-fluid.md \"Backflow stabilisation\"); 0 = off. "
+            "Not given: 0.01 on every fluid group (the default that runs the Gmsh tube, bench/results/backflow.md)."},
 };
 
 /* A family of named sections: [word NAME] entries stored in an array of config. */

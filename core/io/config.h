@@ -93,6 +93,10 @@ enum { CONFIG_BOUNDARY_ROBIN_COMPONENTS = 1u << 24 };
 enum { CONFIG_ROBIN_ALL = 0, CONFIG_ROBIN_NORMAL = 1 }; /* robin_components: every component / normal only */
 /* [boundary NAME] keys of condition = flow_rate (docs/registry.md "Flow-rate sections") */
 enum { CONFIG_BOUNDARY_FLOW = 1u << 20, CONFIG_BOUNDARY_PROFILE = 1u << 21, CONFIG_BOUNDARY_CIRCLE_TOLERANCE = 1u << 22 };
+/* [boundary NAME] backflow_form (docs/formulation-fluid.md "Backflow stabilisation"); bits 28.. are this
+ * branch's, below them other keys. The forms equal FSI_BACKFLOW_* of fsi/backflow.h. */
+enum { CONFIG_BOUNDARY_BACKFLOW_FORM = 1u << 28, CONFIG_BOUNDARY_BACKFLOW_GRADIENT = 1u << 29 };
+enum { CONFIG_BACKFLOW_INERTIAL = 0, CONFIG_BACKFLOW_TANGENTIAL = 1, CONFIG_BACKFLOW_REVERSED = 2 };
 #define CONFIG_MAX_PROBES 16      /* maximum entries of probe.angles */
 /* output.log_level stores UTIL_LOG_ERROR/WARN/INFO/DEBUG (0..3) from util/util.h. */
 
@@ -309,6 +313,8 @@ typedef struct config_boundary {
   double flow;                     /* flow_rate, waveform constant: Q [cm^3/s], > 0 into the domain */
   int profile;                     /* flow_rate: CONFIG_PROFILE_* */
   double circle_tolerance;         /* flow_rate: relative rim-radius spread of a circular section */
+  int backflow_form;               /* fluid faces: CONFIG_BACKFLOW_* */
+  double backflow_gradient;        /* fluid faces: surface-gradient regularisation c >= 0 (fsi/backflow.h) */
 } config_boundary;
 
 typedef struct config {

@@ -7,7 +7,8 @@ steady  a steady pressurised tube (time.dt = 1, equal inlet/outlet pressure, 8 s
 young   wall.young = 1e-10 (3 steps, 2 ranks): GMRES stops with an ill-conditioned Hessenberg matrix /
         breakdown, is restarted once, reported as a breakdown (never "raise solver.max_iterations"), the
         step is retried with a cut time step and the run completes.
-retry   a forced failure (a soft wall, wall.young = 1.2e5, on the short tube, 1 rank, 12 steps): Newton
+retry   a forced failure (a soft wall, wall.young = 1.2e5, on the short tube without section stabilisation,
+        backflow_gradient = 0; 1 rank, 12 steps): Newton
         stagnates at step 11, the step is retried with a cut time step and the run completes; retries/dt/
         substeps are counted in steps.csv, failed attempts are in newton.csv, times are exactly n time.dt;
         a restart from the checkpoint of the cut step (cut level active) reproduces the following steps.
@@ -27,7 +28,7 @@ soak    tests/robust/soak.ini (2 ranks): 300 steps (3 periods of 0.8 s) of a phy
         retries, one sub-step each, at most 4 Newton iterations per step, the inlet pressure reached its
         peak, and the energy of the third period stays within 1.5x that of the second (no growth).
 gmsh    the tube of tests/mesh/cylinder.geo (gmsh -3 -format msh41) with tests/robust/cylinder.ini
-        (data/tube.ini physics, length 1, backflow = 1 on inlet and outlet; 2 ranks): runs every step to
+        (data/tube.ini physics, length 1, no backflow key: the defaults; 2 ranks): runs every step to
         time.end = 0.01 s with no retry, no sub-step and at most 5 Newton iterations per step."""
 import csv
 import os
@@ -83,9 +84,11 @@ def young():
     out = "robust_young"
     shutil.rmtree(out, ignore_errors=True)
     # the solver defaults of the issue (fixed GMRES tolerance, no extrapolated guess): with the extrapolated
-    # guess the soft wall inverts the ALE map of the guess before GMRES runs
+    # guess the soft wall inverts the ALE map of the guess before GMRES runs; without the default section
+    # regularisation (backflow_gradient = 0, as FORCED below): with it the 3 steps converge without a breakdown
     rc, log = run(2, out, ["-s", "wall.young=1e-10", "-s", "time.end=1.5e-3", "-s", "solver.eisenstat_walker=false",
-                           "-s", "newton.extrapolate=false"])
+                           "-s", "newton.extrapolate=false", "-s", "boundary.inlet.backflow_gradient=0", "-s",
+                           "boundary.outlet.backflow_gradient=0"])
     expect(rc == 0, "young = 1e-10 run failed (exit %d): %s" % (rc, log[-800:]))
     expect(re.search(r"AztecOO stopped after \d+ iterations: (ill-conditioned Hessenberg matrix|numerical breakdown)", log),
            "no GMRES breakdown reported")
@@ -106,8 +109,12 @@ def young():
 # and converges with dt/2; step 12 runs in the cut state. inlet.duration = 2.5 ms keeps the loads this case
 # was tuned with: the pulse now loads its step average (docs/registry.md "Waveforms"), so the data/tube.ini
 # 3 ms pulse loads steps 1-6; 2.5 ms loads exactly the former steps 1-5 (with 3 ms even dt/16 fails at step 11)
+# the forced failure is the unstabilised soft-wall tube: with the default surface-gradient regularisation of
+# the open sections (backflow_gradient = 0.01, bench/results/backflow.md) it runs its 12 steps without a retry,
+# so the tests turn it off (the former default) to keep a failure to retry
 FORCED = ["-s", "mesh.length=1", "-s", "mesh.n_axial=2", "-s", "wall.young=1.2e5", "-s", "checkpoint.every=1",
-          "-s", "checkpoint.keep=0", "-s", "inlet.duration=0.0025"]
+          "-s", "checkpoint.keep=0", "-s", "inlet.duration=0.0025",
+          "-s", "boundary.inlet.backflow_gradient=0", "-s", "boundary.outlet.backflow_gradient=0"]
 NFORCED = 12
 
 
@@ -263,8 +270,9 @@ def gmsh():
     expect(p.returncode == 0, "gmsh failed: %s" % p.stdout[-400:])
     out = "robust_gmsh"
     shutil.rmtree(out, ignore_errors=True)
-    # tests/robust/cylinder.ini: data/tube.ini physics with backflow = 1 on inlet and outlet; without the
-    # stabilisation the inflow at the inlet grew until Newton stagnated after t = 5.5 ms (step 11/12)
+    # tests/robust/cylinder.ini: data/tube.ini physics with the defaults of the open sections (the
+    # surface-gradient regularisation backflow_gradient; bench/results/backflow.md: 20 steps, at most 4 Newton
+    # per step); with no stabilisation at all the inflow at the inlet grew until Newton stagnated at step 10
     cmd = mpi(2) + [LAMINA, "run", ini, "-s", "output.directory=" + out, "-s", "output.every=1000", "-s",
                     "mesh.file=" + os.path.abspath(msh)]
     p = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, timeout=3000)
