@@ -155,7 +155,8 @@ static int assemble_backflow(fsi_problem *P, double beta, const int *ln, const i
   return UTIL_OK;
 }
 
-/* Inlet/outlet loads on the fluid momentum rows (d_f = 0 on the sections: reference geometry):
+/* Inlet/outlet loads on the fluid momentum rows (d_f = 0 on the sections: reference geometry), p the gauge
+ * load p(t) - p_ref (docs/registry.md "Reference pressure"):
  *   kind = normal_stress   sigma n = -p n:            R_u += int p n.v
  *   kind = total_pressure  paper eq. 24:             R_u += int (p - rho/2 |u|^2) n.v,
  *     with its Jacobian dR[a,c]/du[b,j] = -rho int u_j phi_b n_c phi_a added to F;
@@ -174,10 +175,13 @@ static int assemble_sections(fsi_problem *P, int jac) {
     if (!b || !(fsi_registry_condition_is_pressure(b->condition) || fsi_registry_condition_is_zerod(b->condition)))
       continue;
     int total = b->condition == CONFIG_COND_TOTAL_PRESSURE;
-    /* the load of the step [t^n, t^{n+1}] (docs/registry.md "Waveforms": a pulse's step average) */
-    double pv = fsi_registry_pressure_step(b, P->time - P->bdf.dt, P->time), xv[3][3], Rf[18];
+    /* the gauge load p - p_ref of the step [t^n, t^{n+1}] (docs/registry.md "Waveforms": a pulse's step
+     * average; "Reference pressure": the fluid's pressure unknown is p - p_ref) */
+    double pv = fsi_registry_load_step(b, P->time - P->bdf.dt, P->time), xv[3][3], Rf[18];
     int zk = fsi_outlets_index(&P->zd, b->tag);
-    if (zk >= 0) pv = P->zd.P[zk]; /* a 0D outlet: P = alpha Q + beta (fsi/zerod.h (Z2)); its Jacobian is low-rank */
+    /* a 0D outlet: P = alpha Q + beta (fsi/zerod.h (Z2)), absolute, loaded as P - p_ref; its Jacobian is
+     * low-rank and p_ref-free */
+    if (zk >= 0) pv = P->zd.P[zk] - b->reference_pressure;
     if (pv == 0.0 && !total && !(b->backflow > 0)) continue;
     const int *ln = &dm->face_lnode[6 * f];
     tri_xv(dm, ln, xv);

@@ -108,7 +108,8 @@ int fsi_flux_compute(fsi_problem *P, la_vec X, fsi_flux *fx) {
   if (!st) st = util_allreduce_sum_double(s, 3 * fx->n);
   for (int g = 0; !st && g < fx->n; g++) {
     fx->Q[g] = s[3 * g], fx->area[g] = s[3 * g + 2];
-    fx->pmean[g] = s[3 * g + 2] > 0 ? s[3 * g + 1] / s[3 * g + 2] : 0.0;
+    /* absolute: the pressure unknown is the gauge p - p_ref (docs/registry.md "Reference pressure") */
+    fx->pmean[g] = (s[3 * g + 2] > 0 ? s[3 * g + 1] / s[3 * g + 2] : 0.0) + P->cfg.fluid.reference_pressure;
   }
   fx->dp = fx->inlet >= 0 && fx->outlet >= 0 ? fx->pmean[fx->inlet] - fx->pmean[fx->outlet] : 0.0;
   free(s);

@@ -212,6 +212,7 @@ typedef struct {
   int waveform;
   double pressure, amplitude, duration, ks, cs, ramp, backflow;
   double flow, circle_tolerance; /* flow_rate: constant Q, circularity tolerance */
+  double reference_pressure;     /* p_ref of the section's load ([fluid] or the section's) */
   int profile;                   /* flow_rate: CONFIG_PROFILE_* */
   int periodic;
   fsi_zerod_params zd; /* 0D outlets: the section's values (zd.given: their CONFIG_BOUNDARY_* bits) */
@@ -225,6 +226,7 @@ typedef struct {
 static void reg_boundary_default(const config *c, const char *name, reg_bnd *e) {
   memset(e, 0, sizeof *e);
   e->condition = -1, e->waveform = CONFIG_WAVE_CONSTANT, e->has_default = 1, e->circle_tolerance = 0.02;
+  e->reference_pressure = c->fluid.reference_pressure; /* docs/registry.md "Reference pressure" */
   if (!strcmp(name, "inlet")) {
     static const int wave_of_type[3] = {CONFIG_WAVE_PULSE, CONFIG_WAVE_CSV, CONFIG_WAVE_SINE2}; /* CONFIG_INLET_* */
     e->condition = c->inlet.kind;
@@ -273,6 +275,7 @@ static void reg_boundary_apply(const config *c, const config_boundary *s, reg_bn
   if (set & CONFIG_BOUNDARY_FLOW) e->flow = s->flow;
   if (set & CONFIG_BOUNDARY_PROFILE) e->profile = s->profile;
   if (set & CONFIG_BOUNDARY_CIRCLE_TOLERANCE) e->circle_tolerance = s->circle_tolerance;
+  if (set & CONFIG_BOUNDARY_REFERENCE_PRESSURE) e->reference_pressure = s->reference_pressure;
   if (set & CONFIG_BOUNDARY_FILE) {
     char where[CONFIG_PATH_MAX + 32];
     reg_where(c, s->line, where, sizeof where);
@@ -292,6 +295,7 @@ static uint64_t reg_keys_applying(int condition, int waveform) {
   if (!flow) a |= CONFIG_BOUNDARY_BACKFLOW;
   const fsi_zerod_kind *zk = fsi_zerod_kind_of_condition(condition);
   if (zk) a |= zk->keys;
+  if (!flow) a |= CONFIG_BOUNDARY_REFERENCE_PRESSURE; /* the sections that load a pressure */
   if (zk && !zk->uses_waveform) return a; /* resistance, rcr: no p(t) */
   a |= CONFIG_BOUNDARY_WAVEFORM | CONFIG_BOUNDARY_RAMP;
   if (flow) a |= CONFIG_BOUNDARY_PROFILE | CONFIG_BOUNDARY_CIRCLE_TOLERANCE;
@@ -331,6 +335,7 @@ static const struct {
     {CONFIG_BOUNDARY_FLOW, "flow", "condition = flow_rate with waveform = constant"},
     {CONFIG_BOUNDARY_PROFILE, "profile", "condition = flow_rate"},
     {CONFIG_BOUNDARY_CIRCLE_TOLERANCE, "circle_tolerance", "condition = flow_rate"},
+    {CONFIG_BOUNDARY_REFERENCE_PRESSURE, "reference_pressure", "condition normal_stress, total_pressure, resistance, rcr or coronary"},
 };
 
 /* A given key that the effective condition/waveform does not use is an error (a likely typo). */
@@ -392,7 +397,9 @@ static int reg_boundary_waveform(const mesh_boundary *b, const reg_bnd *e, fsi_r
                       b->name, !strcmp(b->name, "inlet") && !flow ? " or [inlet]" : "");
   fsi_waveform_params p = {.type = e->waveform, .value = flow ? e->flow : e->pressure, .amplitude = e->amplitude,
                            .duration = e->duration, .file = e->file, .periodic = e->periodic,
-                           .ramp = e->ramp, .origin = e->file_origin, .quantity = flow ? "flow" : NULL};
+                           .ramp = e->ramp, .origin = e->file_origin, .quantity = flow ? "flow" : NULL,
+                           /* the ramp of a pressure section starts from p_ref (waveform.h); Pim, Q: none */
+                           .reference = fsi_registry_condition_is_pressure(e->condition) ? e->reference_pressure : 0.0};
   int st = fsi_waveform_init(&p, flow ? &out->flow : &out->pressure);
   if (st == UTIL_ERR_IO) { /* a data-file setting naming a missing file: an input error */
     char *msg = strdup(util_error_message());
@@ -422,6 +429,8 @@ static int reg_boundary(const config *c, const mesh_boundary *b, fsi_registry_bo
   if (e.condition == CONFIG_COND_ROBIN)
     out->robin_stiffness = e.ks, out->robin_damping = e.cs, out->robin_components = e.robin_components;
   if (fsi_registry_condition_is_fluid(e.condition) && e.condition != CONFIG_COND_FLOW_RATE) out->backflow = e.backflow;
+  if (fsi_registry_condition_is_fluid(e.condition) && e.condition != CONFIG_COND_FLOW_RATE)
+    out->reference_pressure = e.reference_pressure;
   if (fsi_registry_condition_is_zerod(e.condition)) {
     char where[CONFIG_PATH_MAX + 32];
     reg_where(c, s ? s->line : 0, where, sizeof where);
@@ -514,6 +523,12 @@ double fsi_registry_pressure(const fsi_registry_boundary_info *b, double t) {
 
 double fsi_registry_pressure_step(const fsi_registry_boundary_info *b, double t0, double t1) {
   return fsi_registry_condition_is_pressure(b->condition) ? fsi_waveform_step(&b->pressure, t0, t1) : 0.0;
+}
+
+/* The gauge load p - p_ref of the step (docs/registry.md "Reference pressure"). */
+double fsi_registry_load_step(const fsi_registry_boundary_info *b, double t0, double t1) {
+  return fsi_registry_condition_is_pressure(b->condition) ? fsi_waveform_step(&b->pressure, t0, t1) - b->reference_pressure
+                                                          : 0.0;
 }
 
 double fsi_registry_flow(const fsi_registry_boundary_info *b, double t) {

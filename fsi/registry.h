@@ -64,6 +64,9 @@ typedef struct fsi_registry_boundary_info {
   int robin_components;           /* robin: CONFIG_ROBIN_ALL (every component) | CONFIG_ROBIN_NORMAL (d.n, v.n only) */
   double backflow;                /* fluid faces: backflow stabilisation beta >= 0 (fsi/backflow.h); else 0 */
   fsi_zerod_params zerod;         /* resistance, rcr, coronary: the 0D outlet's parameters (fsi/zerod.h) */
+  double reference_pressure;      /* normal_stress, total_pressure, 0D outlets: p_ref of the load p - p_ref
+                                     ([boundary NAME] or [fluid] reference_pressure, docs/registry.md
+                                     "Reference pressure"); 0 for the other conditions */
   int from;                       /* FSI_REGISTRY_FROM_* bits */
 } fsi_registry_boundary_info;
 
@@ -94,6 +97,9 @@ double fsi_registry_pressure(const fsi_registry_boundary_info *b, double t);
 /* The load of the time step [t0, t1] of a fluid face group (fsi_waveform_step: the step average of a
  * pulse, else p(t1)); 0 for solid conditions. */
 double fsi_registry_pressure_step(const fsi_registry_boundary_info *b, double t0, double t1);
+/* The gauge load p - p_ref of the step [t0, t1] that the section puts on the momentum rows (normal_stress,
+ * total_pressure; 0 for the other conditions; docs/registry.md "Reference pressure"). */
+double fsi_registry_load_step(const fsi_registry_boundary_info *b, double t0, double t1);
 /* Q(t) of a flow_rate face group, > 0 into the domain (0 for the other conditions). */
 double fsi_registry_flow(const fsi_registry_boundary_info *b, double t);
 /* Conditions: 1 if fluid-face (normal_stress, total_pressure, flow_rate), 0 if solid-face; and a name. */

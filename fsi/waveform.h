@@ -8,6 +8,9 @@
  *             end values are held outside the table.
  * Any of them is multiplied by the start-up ramp r(t) = (1 - cos(pi t / T)) / 2 for t < T, 1 after
  * (C1; T = ramp, 0 = none).
+ * With a reference pressure p_ref (a pressure section's [fluid]/[boundary NAME] reference_pressure,
+ * docs/registry.md "Reference pressure") the ramp acts on the gauge part: p_ref + r(t) (p(t) - p_ref), so
+ * the section starts from rest at p_ref; p_ref = 0 is the plain r(t) p(t).
  * The load of a time step [t0, t1] (docs/registry.md "Waveforms"): fsi_waveform_step. A pulse gives its
  * step average (1/(t1-t0)) int_{t0}^{t1} r p dt, so the impulse sum p_n dt is amplitude x duration for any
  * dt (a partial last step when dt does not divide the duration); constant, sine2 and csv give the point
@@ -21,6 +24,7 @@ typedef struct fsi_waveform {
   double amplitude, duration; /* pulse, sine2 */
   int periodic;              /* csv */
   double ramp;               /* start-up ramp length T [s]; 0 = none */
+  double reference;          /* p_ref: the level the ramp starts from (see the top of this file); 0 = none */
   int n;                     /* csv rows */
   double *t, *p;             /* csv: n times (strictly increasing) and pressures */
 } fsi_waveform;
@@ -31,6 +35,7 @@ typedef struct fsi_waveform_params {
   const char *file;          /* csv: path (columns time,pressure; a header line, '#' comments) */
   int periodic;
   double ramp;               /* start-up ramp T [s] (>= 0; 0 = none) */
+  double reference;          /* p_ref the ramp starts from (0 = none; pressure sections only) */
   const char *origin;        /* names the setting in error messages, e.g. "[boundary inlet] file = x.csv
                                 (case.ini:14)"; NULL: "waveform file" */
   const char *quantity;      /* the second csv column in messages: "flow" (cm^3/s) for a flow rate Q(t);
@@ -41,10 +46,11 @@ typedef struct fsi_waveform_params {
  * errno text if the file cannot be opened; UTIL_ERR_INPUT naming file:line for a malformed row, a
  * non-increasing time or fewer than 2 rows; UTIL_ERR_INPUT for an unknown type. w is empty on error. */
 int fsi_waveform_init(const fsi_waveform_params *p, fsi_waveform *w) __attribute__((warn_unused_result));
-/* p(t): the point value, ramp included. */
+/* p(t): the point value, ramp included (p_ref + r (p - p_ref) with a reference). */
 double fsi_waveform_eval(const fsi_waveform *w, double t);
 /* The load of the time step [t0, t1] (t1 > t0; t1 <= t0 gives the point value at t1): the step average
- * of r p for a pulse, the point value r(t1) p(t1) for the other types (see the top of this file). */
+ * of r p for a pulse, the point value r(t1) p(t1) for the other types (see the top of this file); with a
+ * reference p_ref: p_ref + that of r (p - p_ref). */
 double fsi_waveform_step(const fsi_waveform *w, double t0, double t1);
 /* The start-up ramp r(t) of length T: (1 - cos(pi t / T)) / 2 on (0, T), 0 for t <= 0, 1 for t >= T
  * (T <= 0: 1 for every t). */

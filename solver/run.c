@@ -157,9 +157,11 @@ static int xdmf_free(xdmf_out *o) {
   return st;
 }
 
-/* Pressure at the owned P2 fluid nodes: vertex values, edge midpoints = mean of the two ends. */
+/* Absolute pressure at the owned P2 fluid nodes: vertex values, edge midpoints = mean of the two ends, plus
+ * [fluid] reference_pressure (the unknown is the gauge p - p_ref, docs/registry.md "Reference pressure"). */
 static void pressure_p2(fsi_problem *P, double *pv) {
   const dof_mesh *dm = &P->dm;
+  const double pref = P->cfg.fluid.reference_pressure;
   const dof_field *fu = &P->field[FSI_U], *fp = &P->field[FSI_P];
   const double *po = la_vec_data(P->ovl[FSI_P]);
   static const int edge[6][2] = {{0, 1}, {1, 2}, {0, 2}, {0, 3}, {1, 3}, {2, 3}};
@@ -169,9 +171,10 @@ static void pressure_p2(fsi_problem *P, double *pv) {
     for (int a = 0; a < 10; a++) {
       int64_t i = fu->node_fid[ln[a]] - fu->first_node;
       if (i < 0 || i >= fu->nowned_nodes) continue;
-      if (a < 4) pv[i] = po[dof_field_lid(fp, ln[a], 0)];
+      if (a < 4) pv[i] = po[dof_field_lid(fp, ln[a], 0)] + pref;
       else
-        pv[i] = 0.5 * (po[dof_field_lid(fp, ln[edge[a - 4][0]], 0)] + po[dof_field_lid(fp, ln[edge[a - 4][1]], 0)]);
+        pv[i] = 0.5 * (po[dof_field_lid(fp, ln[edge[a - 4][0]], 0)] + po[dof_field_lid(fp, ln[edge[a - 4][1]], 0)]) +
+                pref;
     }
   }
 }

@@ -173,6 +173,13 @@ static const key_entry KEYS[] = {
      .offset = OFF(fluid.density), .doc = "Fluid density."},
     {.section = "fluid", .key = "viscosity", .type = K_DOUBLE, .unit = "g/(cm s)", .def = "0.03",
      .flags = GT, .offset = OFF(fluid.viscosity), .doc = "Dynamic viscosity (poise)."},
+    {.section = "fluid", .key = "reference_pressure", .type = K_DOUBLE, .unit = "dyne/cm^2", .def = "0",
+     .offset = OFF(fluid.reference_pressure),
+     .doc = "The reference pressure p_ref at which the wall is stress free: the section loads (normal_stress, "
+            "total_pressure, 0D outlets) act as p - p_ref, the fluid's pressure unknown is the gauge pressure "
+            "p - p_ref, and the outputs (XDMF pressure, steps.csv p_<name>) report the absolute p = gauge + "
+            "p_ref. 0: absolute pressures on a stress-free wall. [boundary NAME] reference_pressure overrides "
+            "it for one section's load (docs/registry.md \"Reference pressure\")."},
     /* [wall] */
     {.section = "wall", .key = "density", .type = K_DLIST, .unit = "g/cm^3", .def = "1.2", .flags = GT,
      .offset = OFF(wall.density_layer), .size = NITEMS(wall.density_layer), .count_offset = OFF(wall.n_density),
@@ -563,6 +570,12 @@ static const key_entry BOUNDARY_KEYS[] = {
      .min = 0, .max = 1, .offset = BOFF(circle_tolerance), .setbit = CONFIG_BOUNDARY_CIRCLE_TOLERANCE,
      .doc = "condition = flow_rate: a section is circular when every rim vertex lies within this fraction of "
             "the mean rim radius from the centroid (parabolic profile)."},
+    {.section = "boundary", .key = "reference_pressure", .type = K_DOUBLE, .unit = "dyne/cm^2", .def = "0",
+     .offset = BOFF(reference_pressure), .setbit = CONFIG_BOUNDARY_REFERENCE_PRESSURE,
+     .doc = "condition normal_stress, total_pressure, resistance, rcr or coronary: the datum of this section's "
+            "pressure, its load is p(t) - reference_pressure (0D outlets: P - reference_pressure). Not given: "
+            "[fluid] reference_pressure. A value other than [fluid]'s shifts this section's load by a constant "
+            "against the others (docs/registry.md \"Reference pressure\")."},
 };
 
 /* A family of named sections: [word NAME] entries stored in an array of config. */

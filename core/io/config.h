@@ -93,6 +93,8 @@ enum { CONFIG_BOUNDARY_ROBIN_COMPONENTS = 1u << 24 };
 enum { CONFIG_ROBIN_ALL = 0, CONFIG_ROBIN_NORMAL = 1 }; /* robin_components: every component / normal only */
 /* [boundary NAME] keys of condition = flow_rate (docs/registry.md "Flow-rate sections") */
 enum { CONFIG_BOUNDARY_FLOW = 1u << 20, CONFIG_BOUNDARY_PROFILE = 1u << 21, CONFIG_BOUNDARY_CIRCLE_TOLERANCE = 1u << 22 };
+/* [boundary NAME] reference_pressure (docs/registry.md "Reference pressure") */
+#define CONFIG_BOUNDARY_REFERENCE_PRESSURE CONFIG_BOUNDARY_BIT(50)
 #define CONFIG_MAX_PROBES 16      /* maximum entries of probe.angles */
 /* output.log_level stores UTIL_LOG_ERROR/WARN/INFO/DEBUG (0..3) from util/util.h. */
 
@@ -127,6 +129,8 @@ typedef struct config_partition {
 typedef struct config_fluid {
   double density;                  /* rho_f [g/cm^3] */
   double viscosity;                /* mu [g/(cm s)] (poise) */
+  double reference_pressure;       /* p_ref [dyne/cm^2]: the fluid's pressure unknown is p - p_ref, the wall is
+                                      stress free at p_ref (docs/registry.md "Reference pressure"); 0 = absolute */
 } config_fluid;
 
 /* density/young/poisson: one value for every wall layer or one per layer (regions wall0, wall1, ...);
@@ -309,6 +313,7 @@ typedef struct config_boundary {
   double flow;                     /* flow_rate, waveform constant: Q [cm^3/s], > 0 into the domain */
   int profile;                     /* flow_rate: CONFIG_PROFILE_* */
   double circle_tolerance;         /* flow_rate: relative rim-radius spread of a circular section */
+  double reference_pressure;       /* pressure sections, 0D outlets: p_ref of this section's load [dyne/cm^2] */
 } config_boundary;
 
 typedef struct config {

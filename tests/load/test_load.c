@@ -141,6 +141,77 @@ static void test_outlet_csv(void) {
   fsi_registry_free(&r);
 }
 
+/* ---- units of a CSV waveform (docs/waveforms.md "Units") ------------------------------------------- */
+
+static void write_file(const char *path, const char *text) {
+  FILE *f = fopen(path, "w");
+  if (!f || fputs(text, f) < 0) fails++, fprintf(stderr, "cannot write %s\n", path);
+  if (f) fclose(f);
+}
+
+/* Read a CSV waveform (quantity NULL: pressure, "flow"); the status. */
+static int read_csv(const char *path, const char *quantity, fsi_waveform *w) {
+  fsi_waveform_params p = {.type = CONFIG_WAVE_CSV, .file = path, .quantity = quantity};
+  return fsi_waveform_init(&p, w);
+}
+
+/* Every pressure and flow unit against the file in dyne/cm^2 (cm^3/s): the rows in the unit are the
+ * solver-unit rows divided by the factor, so after the conversion they must agree to 1e-12; a file
+ * without a unit and one with [dyne/cm^2] are read alike; an unknown unit and a missing ']' are refused
+ * naming file:1:column, the unit and the allowed ones. */
+static void test_units(void) {
+  const double tv[4] = {0, 0.1, 0.25, 0.4}, pv[4] = {1.0e5, 1.33322e5, 9.7e4, 1.2e5}, qv[4] = {0, 1.5, 2.25, -0.5};
+  static const struct {
+    const char *hdr;
+    double factor;
+    int flow;
+  } U[] = {{"time,pressure", 1, 0},          {"time,pressure[dyne/cm^2]", 1, 0}, {"time,pressure[Pa]", 10, 0},
+           {"time[s], pressure [kPa]", 1e4, 0}, {"time,pressure[mmHg]", 1333.22, 0}, {"time,flow", 1, 1},
+           {"time,flow[cm^3/s]", 1, 1},      {"time,flow[ml/s]", 1, 1},         {"time,flow[ml/min]", 1.0 / 60, 1},
+           {"time,flow[l/min]", 1000.0 / 60, 1}};
+  for (size_t k = 0; k < sizeof U / sizeof U[0]; k++) {
+    char text[1024], path[64];
+    int len = snprintf(text, sizeof text, "%s\n# rows in the header's unit\n", U[k].hdr);
+    for (int i = 0; i < 4; i++)
+      len += snprintf(text + len, sizeof text - (size_t)len, "%.17g,%.17g\n", tv[i],
+                      (U[k].flow ? qv[i] : pv[i]) / U[k].factor);
+    snprintf(path, sizeof path, "units_%zu.csv", k);
+    write_file(path, text);
+    fsi_waveform w;
+    int st = read_csv(path, U[k].flow ? "flow" : NULL, &w);
+    EXPECT(st == UTIL_OK && w.n == 4, "'%s': status %d, %d rows (%s)", U[k].hdr, st, w.n, st ? util_error_message() : "");
+    double worst = 0;
+    for (int i = 0; !st && i < 4; i++) {
+      double want = U[k].flow ? qv[i] : pv[i];
+      worst = fmax(worst, fabs(w.p[i] - want) / (want != 0 ? fabs(want) : 1.0));
+      worst = fmax(worst, fabs(w.t[i] - tv[i]));
+    }
+    printf("units: '%s' -> largest relative difference to the solver-unit rows %.2e\n", U[k].hdr, worst);
+    EXPECT(!st && worst <= 1e-12, "'%s': rows differ by %.3e", U[k].hdr, worst);
+    fsi_waveform_free(&w);
+  }
+  static const struct {
+    const char *text, *quantity, *want;
+  } B[] = {{"time,pressure[psi]\n0,1\n1,2\n", NULL,
+            "units_bad.csv:1:15: unknown unit 'psi' of the pressure column; allowed: [dyne/cm^2], [Pa], [kPa], "
+            "[mmHg], or no unit (dyne/cm^2)"},
+           {"time,flow[ml/h]\n0,1\n1,2\n", "flow",
+            "units_bad.csv:1:11: unknown unit 'ml/h' of the flow column; allowed: [cm^3/s], [ml/s], [ml/min], "
+            "[l/min], or no unit (cm^3/s)"},
+           {"time,pressure[mmHg\n0,1\n1,2\n", NULL, "units_bad.csv:1:14: unit '[mmHg' has no closing ']'"},
+           {"time[ms],pressure\n0,1\n1,2\n", NULL, "units_bad.csv:1:6: unknown unit 'ms' of the time column"},
+           {"time,pressure[mmHg]\n0,1\n1,1e6\n", NULL, "units_bad.csv:3:3: pressure = 1.33322e+09; allowed"}};
+  for (size_t k = 0; k < sizeof B / sizeof B[0]; k++) {
+    write_file("units_bad.csv", B[k].text);
+    fsi_waveform w;
+    int st = read_csv("units_bad.csv", B[k].quantity, &w);
+    const char *msg = st ? util_error_message() : "";
+    EXPECT(st == UTIL_ERR_INPUT && strstr(msg, B[k].want), "bad header %zu: status %d, message '%s'", k, st, msg);
+    if (st) printf("units: refused: %s\n", msg);
+    fsi_waveform_free(&w);
+  }
+}
+
 /* ---- flux ---------------------------------------------------------------------------------------- */
 
 static void tube_config(config *c, int refinement, const char *extra) {
@@ -280,7 +351,7 @@ static void test_ends_refine(void) {
 int main(int argc, char **argv) {
   CHECK(util_init(&argc, &argv));
   const char *mode = argc > 1 ? argv[1] : "waveform";
-  if (!strcmp(mode, "waveform")) test_impulse(), test_ramp(), test_outlet_csv();
+  if (!strcmp(mode, "waveform")) test_impulse(), test_ramp(), test_outlet_csv(), test_units();
   else if (!strcmp(mode, "flux")) test_flux();
   else if (!strcmp(mode, "ends")) test_ends();
   else if (!strcmp(mode, "ends_refine")) test_ends_refine();
