@@ -1,5 +1,6 @@
 # Boundary loading (docs/waveforms.md, docs/registry.md "Waveforms", docs/output.md "steps.csv"):
-# test_load waveform: pulse impulse = amplitude x duration at three dt, ramp values and C1, the periodic
+# test_load gauge: [fluid] reference_pressure, p = p_ref -> d_s = 0; p_ref + dp = the absolute run with dp.
+# test_load waveform: CSV header units against the solver-unit file; pulse impulse = amplitude x duration at three dt, ramp values and C1, the periodic
 # coronary CSV on the outlet; flux: Poiseuille flow rate exact on the N-gon and second order, mean
 # pressure, 1 and 2 ranks; ends: equal sine2 on both ends -> Q_in = Q_out, mid-section u_z ~ 0.
 # check_load.py coronary: `lamina run` with the periodic coronary waveforms on both ends (ramp 0.05 s);
@@ -9,6 +10,8 @@ if(TARGET lamina_solver AND EXISTS ${CMAKE_SOURCE_DIR}/fsi/flux.h)
   lamina_test(NAME load_flux EXE test_load RANKS 1 ARGS flux)
   lamina_test(NAME load_flux_2ranks EXE test_load RANKS 2 ARGS flux)
   lamina_test(NAME load_ends EXE test_load RANKS 1 ARGS ends)
+  lamina_test(NAME load_gauge EXE test_load RANKS 1 ARGS gauge)
+  lamina_test(NAME load_gauge_2ranks EXE test_load RANKS 2 ARGS gauge)
   lamina_test(NAME load_ends_refine EXE test_load RANKS 1 ARGS ends_refine LABELS long)
 endif()
 add_test(NAME load_waveform_files COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/scripts/make_waveforms.py --check

@@ -149,7 +149,7 @@ CASES = [
       regex=r"q\.csv:4:7: flow = nan; allowed: a finite number with \|flow\| <= 1e9 cm\^3/s"),
     C("flow_rate_pressure_key", 1, TINY + "[boundary inlet]\ncondition = flow_rate\npressure = 100\n",
       regex=r"\[boundary inlet\].*pressure does not apply to condition = flow_rate.*allowed: pressure only with "
-            r"condition normal_stress or total_pressure"),
+            r"condition normal_stress, total_pressure or coronary"),
     # non-finite and out-of-range values of a CSV waveform: refused at file:line:column (exit 2)
     C("csv_nan", 1, TINY + "[inlet]\ntype = csv\nfile = w.csv\n", files={"w.csv": WAVEFORM + "0.003,nan\n"},
       regex=r"w\.csv:5:7: pressure = nan; allowed: a finite number with \|pressure\| <= 1e9"),
@@ -157,6 +157,18 @@ CASES = [
       regex=r"w\.csv:5:8: pressure = inf"),
     C("csv_1e308", 1, TINY + "[inlet]\ntype = csv\nfile = w.csv\n", files={"w.csv": WAVEFORM + "0.003,1e308\n"},
       regex=r"w\.csv:5:7: pressure = 1e\+308; allowed"),
+    # units in the CSV header (docs/waveforms.md "Units"): an unknown one is refused at file:1:column
+    C("csv_unknown_unit", 1, TINY + "[inlet]\ntype = csv\nfile = w.csv\n",
+      files={"w.csv": WAVEFORM.replace("time,pressure", "time,pressure[psi]")},
+      regex=r"w\.csv:1:15: unknown unit 'psi' of the pressure column; allowed: \[dyne/cm\^2\], \[Pa\], \[kPa\], "
+            r"\[mmHg\], or no unit \(dyne/cm\^2\)"),
+    C("flow_rate_csv_unknown_unit", 1, TINY + "[boundary inlet]\ncondition = flow_rate\nwaveform = csv\nfile = q.csv\n",
+      files={"q.csv": "time,flow[ml/h]\n0,0\n0.001,2\n"},
+      regex=r"q\.csv:1:11: unknown unit 'ml/h' of the flow column; allowed: \[cm\^3/s\], \[ml/s\], \[ml/min\], \[l/min\]"),
+    # reference_pressure (docs/registry.md "Reference pressure"): no load on a flow-rate section
+    C("flow_rate_reference_pressure", 1, TINY + "[boundary inlet]\ncondition = flow_rate\nreference_pressure = 100\n",
+      regex=r"\[boundary inlet\].*reference_pressure does not apply to condition = flow_rate.*allowed: "
+            r"reference_pressure only with condition normal_stress, total_pressure, resistance, rcr or coronary"),
     C("csv_first_time_nan", 1, TINY + "[inlet]\ntype = csv\nfile = w.csv\n", files={"w.csv": "nan,0\n0.001,1\n0.002,0\n"},
       regex=r"w\.csv:1:1: time = nan; allowed: a finite number"),
     C("csv_missing", 1, TINY + "[inlet]\ntype = csv\nfile = nosuch.csv\n",

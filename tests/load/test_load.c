@@ -12,7 +12,13 @@
  *                       mean pressure = the constant; 1 and 2 ranks
  *   test_load ends      both ends loaded by the same sine2: Q_inlet = Q_outlet (symmetry), mid-section
  *                       axial velocity ~ 0, inflow at both ends while the wall expands (see run_ends)
- *   test_load ends_refine  the same at n_axial 4 and 8: both asymmetries decrease (label long) */
+ *   test_load ends_refine  the same at n_axial 4 and 8: both asymmetries decrease (label long)
+ *   test_load units     CSV header units (docs/waveforms.md "Units"), part of `waveform`: each pressure and
+ *                       flow unit against the solver-unit rows to 1e-12, bad units refused with file:1:column
+ *   test_load gauge     [fluid] reference_pressure (docs/registry.md "Reference pressure"): p = p_ref on every
+ *                       section gives d_s = 0 and p_<name> = p_ref; p_ref + dp with a resistance outlet at
+ *                       pd = p_ref + pd0 moves the wall as the absolute run with dp, pd0 (to 1e-9), with
+ *                       p_<name> and P0d higher by p_ref (measured: 0 cm; 9.4e-16 relative; p_ref to 1e-10) */
 #define _POSIX_C_SOURCE 200809L
 #include <math.h>
 #include <stdio.h>
@@ -71,6 +77,20 @@ static void test_impulse(void) {
       EXPECT(fsi_waveform_step(&w, 2.5e-3, 3e-3) == A && fsi_waveform_step(&w, 3e-3, 3.5e-3) == 0, "tube steps");
       EXPECT(fabs(fsi_waveform_step(&w, 4 * 7e-4, 5 * 7e-4) - A * 2.0 / 7.0) < 1e-9 * A, "partial step");
     }
+    fsi_waveform_free(&w);
+    /* a reference p_ref (waveform.h): the gauge step loads step - p_ref sum to int_0^{2D} r (p - p_ref) =
+     * A R(D) - p_ref R(2D), the ramp starting from p_ref */
+    const double pr = 1.2e5;
+    fsi_waveform_params pg = {.type = CONFIG_WAVE_PULSE, .amplitude = A, .duration = D, .ramp = T, .reference = pr};
+    CHECK(fsi_waveform_init(&pg, &w));
+    double want_g = A * fsi_waveform_ramp_integral(T, D) - pr * fsi_waveform_ramp_integral(T, 2 * D);
+    for (int k = 0; k < 3; k++) {
+      double got = impulse(&w, dts[k], 2 * D) - pr * 2 * D, err = fabs(got - want_g) / (pr * D);
+      printf("pulse%s with p_ref %g, dt = %g: gauge impulse %.15e, want %.15e, error %.2e of p_ref D\n",
+             ramped ? " + ramp 2 ms" : "", pr, dts[k], got, want_g, err);
+      EXPECT(err <= 1e-12, "gauge impulse at dt %g: %.17g vs %.17g", dts[k], got, want_g);
+    }
+    EXPECT(fabs(fsi_waveform_eval(&w, 0.0) - (ramped ? pr : A)) <= 1e-12 * pr, "p(0) = %g", fsi_waveform_eval(&w, 0.0));
     fsi_waveform_free(&w);
   }
 }
@@ -348,15 +368,120 @@ static void test_ends_refine(void) {
          a[1], b[1]);
 }
 
+/* ---- gauge loading (docs/registry.md "Reference pressure") ----------------------------------------- */
+
+typedef struct {
+  double d[3];      /* max |d_s| over the wall nodes after the last step, and two sample components */
+  double pin, pout; /* steps.csv p_inlet, p_outlet (absolute) after the last step */
+  double p0d;       /* the outlet's P0d (absolute), 0 without a 0D outlet */
+  double *ds;       /* the wall displacement (owned values, caller frees) */
+  int nds;
+} gauge_run;
+
+/* 4 steps of 5e-4 s on a short tube (direct solver) with the given -s settings. */
+static void run_gauge(const char *const *extra, int nextra, gauge_run *out) {
+  const char *base[] = {"mesh.length=0.5", "mesh.n_circ=8", "mesh.n_axial=2", "mesh.n_radial_lumen=1",
+                        "mesh.n_radial_layer=1", "output.directory=out_load", "output.log_level=warn",
+                        "time.dt=5e-4", "solver.type=direct"};
+  const char *sets[32];
+  int n = 0;
+  for (size_t i = 0; i < sizeof base / sizeof base[0]; i++) sets[n++] = base[i];
+  for (int i = 0; i < nextra && n < 32; i++) sets[n++] = extra[i];
+  config c;
+  CHECK(config_init(NULL, n, sets, &c));
+  static fsi_problem P;
+  CHECK(fsi_problem_create(&c, &P));
+  fsi_state S;
+  solver sv;
+  CHECK(fsi_state_create(&P, &S));
+  CHECK(solver_create(&P, &sv));
+  fsi_flux fx;
+  CHECK(fsi_flux_setup(&P, &fx));
+  for (int k = 1; k <= 4; k++) {
+    solver_newton_result nr;
+    CHECK(solver_step(&sv, &S, &nr));
+  }
+  CHECK(fsi_flux_compute(&P, S.X, &fx));
+  out->pin = fx.pmean[fx.inlet], out->pout = fx.pmean[fx.outlet];
+  double vals[8] = {0};
+  if (fsi_outlets_ncols(&P) > 0 && fsi_outlets_ncols(&P) <= 8) CHECK(fsi_outlets_row(&P, &S, vals));
+  out->p0d = vals[0];
+  out->nds = P.field[FSI_DS].nowned;
+  out->ds = malloc(sizeof(double) * (size_t)(out->nds + 1));
+  const double *d = fsi_state_field(&P, S.X, FSI_DS);
+  double m = 0;
+  for (int i = 0; i < out->nds; i++) out->ds[i] = d[i], m = fmax(m, fabs(d[i]));
+  CHECK(util_allreduce_max_double(&m, 1));
+  out->d[0] = m;
+  fsi_flux_free(&fx);
+  solver_free(&sv);
+  fsi_state_free(&S);
+  fsi_problem_free(&P);
+}
+
+/* max |a - b| over the wall displacement, all ranks */
+static double gauge_diff(const gauge_run *a, const gauge_run *b) {
+  double m = 0;
+  for (int i = 0; i < a->nds && i < b->nds; i++) m = fmax(m, fabs(a->ds[i] - b->ds[i]));
+  CHECK(util_allreduce_max_double(&m, 1));
+  return m;
+}
+
+/* (1) p = p_ref on every section (the outlet through its own reference_pressure = 0, pressure 0): no load,
+ *     d_s = 0 to round-off, and steps.csv reports the absolute p_ref;
+ * (2) p_ref + dp (ramped from p_ref) on the inlet and a resistance outlet with pd = p_ref + pd0 against the
+ *     absolute run with dp and pd0: the same displacement to the Newton tolerance, p_<name> and P0d higher
+ *     by p_ref. p_ref = 100 mmHg, dp = 10 mmHg, pd0 = 2 mmHg. */
+static void test_gauge(void) {
+  const double mmHg = 1333.22, pref = 100 * mmHg, dp = 10 * mmHg, pd0 = 2 * mmHg;
+  char s_pref[64], s_in[64], s_in_abs[64], s_pd[64], s_pd_abs[64];
+  snprintf(s_pref, sizeof s_pref, "fluid.reference_pressure=%.17g", pref);
+  snprintf(s_in, sizeof s_in, "boundary.inlet.pressure=%.17g", pref + dp);
+  snprintf(s_in_abs, sizeof s_in_abs, "boundary.inlet.pressure=%.17g", dp);
+  snprintf(s_pd, sizeof s_pd, "boundary.outlet.pd=%.17g", pref + pd0);
+  snprintf(s_pd_abs, sizeof s_pd_abs, "boundary.outlet.pd=%.17g", pd0);
+  char s_in0[64];
+  snprintf(s_in0, sizeof s_in0, "boundary.inlet.pressure=%.17g", pref);
+  const char *rest[] = {s_pref, "boundary.inlet.waveform=constant", s_in0, "boundary.outlet.pressure=0",
+                        "boundary.outlet.reference_pressure=0"};
+  const char *gauge[] = {s_pref, "boundary.inlet.waveform=constant", s_in, "boundary.inlet.ramp=0.001",
+                         "boundary.outlet.condition=resistance", "boundary.outlet.r=1000", s_pd};
+  const char *absolute[] = {"boundary.inlet.waveform=constant", s_in_abs, "boundary.inlet.ramp=0.001",
+                            "boundary.outlet.condition=resistance", "boundary.outlet.r=1000", s_pd_abs};
+  gauge_run r0, r1, r2;
+  run_gauge(rest, 5, &r0);
+  run_gauge(gauge, 7, &r1);
+  run_gauge(absolute, 6, &r2);
+  double dd = gauge_diff(&r1, &r2);
+  if (util_rank() == 0) {
+    printf("gauge: p = p_ref = %g everywhere: max|d_s| = %.3e cm, p_inlet - p_ref = %.3e, p_outlet - p_ref = %.3e\n",
+           pref, r0.d[0], r0.pin - pref, r0.pout - pref);
+    printf("gauge: p_ref + dp: max|d_s| = %.6e cm, absolute dp: %.6e cm, max|difference| = %.3e (%.2e relative)\n",
+           r1.d[0], r2.d[0], dd, dd / r2.d[0]);
+    printf("gauge: p_inlet %.6f - %.6f = %.6f (p_ref %.2f), p_outlet difference %.6f, P0d difference %.6f\n", r1.pin,
+           r2.pin, r1.pin - r2.pin, pref, r1.pout - r2.pout, r1.p0d - r2.p0d);
+  }
+  EXPECT(r0.d[0] <= 1e-14, "p = p_ref: max|d_s| = %.3e", r0.d[0]);
+  EXPECT(fabs(r0.pin - pref) <= 1e-9 * pref && fabs(r0.pout - pref) <= 1e-9 * pref, "p = p_ref: p_inlet %.17g "
+         "p_outlet %.17g, want %.17g", r0.pin, r0.pout, pref);
+  EXPECT(r2.d[0] > 1e-6, "the absolute run moves the wall: %.3e", r2.d[0]);
+  EXPECT(dd <= 1e-9 * r2.d[0], "gauge and absolute displacements differ by %.3e of %.3e", dd, r2.d[0]);
+  EXPECT(fabs(r1.pin - r2.pin - pref) <= 1e-9 * pref && fabs(r1.pout - r2.pout - pref) <= 1e-9 * pref,
+         "p_<name> differences %.9g %.9g, want p_ref %.9g", r1.pin - r2.pin, r1.pout - r2.pout, pref);
+  EXPECT(fabs(r1.p0d - r2.p0d - pref) <= 1e-9 * pref, "P0d difference %.9g, want %.9g", r1.p0d - r2.p0d, pref);
+  free(r0.ds), free(r1.ds), free(r2.ds);
+}
+
 int main(int argc, char **argv) {
   CHECK(util_init(&argc, &argv));
   const char *mode = argc > 1 ? argv[1] : "waveform";
   if (!strcmp(mode, "waveform")) test_impulse(), test_ramp(), test_outlet_csv(), test_units();
   else if (!strcmp(mode, "flux")) test_flux();
   else if (!strcmp(mode, "ends")) test_ends();
+  else if (!strcmp(mode, "gauge")) test_gauge();
   else if (!strcmp(mode, "ends_refine")) test_ends_refine();
   else {
-    fprintf(stderr, "usage: test_load waveform|flux|ends|ends_refine\n");
+    fprintf(stderr, "usage: test_load waveform|flux|ends|ends_refine|gauge\n");
     fails++;
   }
   int total = fails;
