@@ -523,6 +523,33 @@ static void test_defaults(void) {
               in->circle_tolerance == 0.1);
   fsi_registry_free(&r);
   mesh_free(&m);
+  /* reference_pressure (docs/registry.md "Reference pressure"): [fluid] for every pressure section and 0D outlet,
+   * [boundary NAME] over it; the load is p - p_ref, the ramp starts from p_ref; none on flow_rate or solid faces */
+  const char *gauge[] = {"fluid.reference_pressure=1000", "boundary.inlet.waveform=constant",
+                         "boundary.inlet.pressure=1300", "boundary.inlet.ramp=0.002", "boundary.outlet.pressure=40",
+                         "boundary.outlet.reference_pressure=25"};
+  EXPECT_OK(build_tube(gauge, 6, &c, &m, &r));
+  in = fsi_registry_boundary(&r, MESH_FACE_INLET);
+  const fsi_registry_boundary_info *out = fsi_registry_boundary(&r, MESH_FACE_OUTLET);
+  EXPECT_TRUE(in && in->reference_pressure == 1000 && fsi_registry_load_step(in, 0.002, 0.003) == 300 &&
+              fsi_registry_pressure(in, 0) == 1000 && fabs(fsi_registry_load_step(in, 0, 0.001) - 150) < 1e-12 &&
+              fsi_registry_pressure_step(in, 0.002, 0.003) == 1300);
+  EXPECT_TRUE(out && out->reference_pressure == 25 && fsi_registry_load_step(out, 0, 1) == 15 &&
+              fsi_registry_boundary(&r, MESH_FACE_OUTER)->reference_pressure == 0);
+  fsi_registry_free(&r);
+  mesh_free(&m);
+  const char *gauge_flow[] = {"fluid.reference_pressure=1000", "boundary.inlet.condition=flow_rate",
+                              "boundary.inlet.flow=1", "boundary.outlet.condition=resistance", "boundary.outlet.r=10"};
+  EXPECT_OK(build_tube(gauge_flow, 5, &c, &m, &r));
+  EXPECT_TRUE(fsi_registry_boundary(&r, MESH_FACE_INLET)->reference_pressure == 0 &&
+              fsi_registry_load_step(fsi_registry_boundary(&r, MESH_FACE_INLET), 0, 1) == 0 &&
+              fsi_registry_boundary(&r, MESH_FACE_OUTLET)->reference_pressure == 1000);
+  fsi_registry_free(&r);
+  mesh_free(&m);
+  const char *gauge_bad[] = {"boundary.inlet.condition=flow_rate", "boundary.inlet.reference_pressure=5"};
+  EXPECT_TRUE(build_tube(gauge_bad, 2, &c, &m, &r) == UTIL_ERR_INPUT &&
+              has("reference_pressure does not apply to condition = flow_rate"));
+  mesh_free(&m);
   /* [inlet] csv whose file is missing: the message names [inlet] file */
   const char *csv[] = {"inlet.type=csv", "inlet.file=/no/such/inlet.csv"};
   EXPECT_TRUE(build_tube(csv, 2, &c, &m, &r) == UTIL_ERR_INPUT && has("[inlet] file = /no/such/inlet.csv") &&
@@ -569,6 +596,15 @@ static void test_waveform(void) {
   EXPECT_OK(fsi_waveform_init(&p, &w));
   EXPECT_TRUE(fabs(fsi_waveform_eval(&w, 1.25) - 5) < 1e-12 && fabs(fsi_waveform_eval(&w, -0.25) - 7) < 1e-12);
   fsi_waveform_free(&w);
+  /* units in the header (docs/waveforms.md "Units"): mmHg rows read as dyne/cm^2; an unknown unit refused */
+  write_file("registry_wave.csv", "time,pressure[mmHg]\n0,0\n0.5,10\n1.0,4\n");
+  EXPECT_OK(fsi_waveform_init(&p, &w));
+  EXPECT_TRUE(w.n == 3 && fabs(w.p[1] - 13332.2) < 1e-12 * 13332.2 && fabs(w.p[2] - 5332.88) < 1e-12 * 5332.88);
+  fsi_waveform_free(&w);
+  write_file("registry_wave.csv", "time,pressure [atm]\n0,0\n0.5,10\n");
+  EXPECT_TRUE(fsi_waveform_init(&p, &w) == UTIL_ERR_INPUT &&
+              has("registry_wave.csv:1:16: unknown unit 'atm' of the pressure column; allowed: [dyne/cm^2], [Pa], "
+                  "[kPa], [mmHg]") && w.t == NULL);
   write_file("registry_wave.csv", "time,pressure\n0,0\n0.5,1\n0.5,2\n");
   EXPECT_TRUE(fsi_waveform_init(&p, &w) == UTIL_ERR_INPUT && has("registry_wave.csv:4: time 0.5 does not increase"));
   write_file("registry_wave.csv", "time,pressure\n0,0\n0.5;1\n");
