@@ -19,6 +19,13 @@ add_test(NAME load_waveform_files COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/s
 if(TARGET lamina)
   add_test(NAME load_coronary_run COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/load/check_load.py
            $<TARGET_FILE:lamina> ${CMAKE_SOURCE_DIR}/data/tube.ini ${CMAKE_SOURCE_DIR}/data/waveforms)
+  # check_gauge.py: [fluid] reference_pressure through `lamina run`, steps.csv and XDMF against the absolute run
+  lamina_add_exe(h5_stats SOURCES load/h5_stats.c LIBS lamina_io)
+  add_test(NAME load_gauge_run COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/load/check_gauge.py
+           $<TARGET_FILE:lamina> $<TARGET_FILE:h5_stats> ${CMAKE_SOURCE_DIR}/data/tube.ini)
+  set_tests_properties(load_gauge_run PROPERTIES ENVIRONMENT
+    "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1"
+    WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR} TIMEOUT 300)
   set_tests_properties(load_coronary_run PROPERTIES ENVIRONMENT
     "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1"
     WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR} TIMEOUT 300)
