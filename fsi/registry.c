@@ -527,8 +527,8 @@ double fsi_registry_pressure_step(const fsi_registry_boundary_info *b, double t0
 
 /* The gauge load p - p_ref of the step (docs/registry.md "Reference pressure"). */
 double fsi_registry_load_step(const fsi_registry_boundary_info *b, double t0, double t1) {
-  return fsi_registry_condition_is_pressure(b->condition) ? fsi_waveform_step(&b->pressure, t0, t1) - b->reference_pressure
-                                                          : 0.0;
+  if (!fsi_registry_condition_is_pressure(b->condition)) return 0.0;
+  return fsi_waveform_step(&b->pressure, t0, t1) - b->reference_pressure;
 }
 
 double fsi_registry_flow(const fsi_registry_boundary_info *b, double t) {
@@ -589,5 +589,10 @@ void fsi_registry_log(const fsi_registry *r) {
       util_log(UTIL_LOG_INFO, "  region   %-12s (tag %2d, solid): E %g, nu %g, rho %g (%s)", e->name, e->tag,
                e->material.E, e->material.nu, e->material.rho, reg_from(e->from));
   }
-  for (int i = 0; i < r->nboundary; i++) reg_log_boundary(&r->boundary[i]);
+  for (int i = 0; i < r->nboundary; i++) {
+    reg_log_boundary(&r->boundary[i]);
+    if (r->boundary[i].reference_pressure != 0.0) /* docs/registry.md "Reference pressure" */
+      util_log(UTIL_LOG_INFO, "  boundary %-12s reference_pressure %g dyne/cm^2: loaded with p - %g",
+               r->boundary[i].name, r->boundary[i].reference_pressure, r->boundary[i].reference_pressure);
+  }
 }

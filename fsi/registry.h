@@ -17,6 +17,8 @@
  *               outer_wall  -> robin with [wall] robin_stiffness/robin_damping, free when both are 0
  *               (a section that sets condition = flow_rate on a group whose default is a pressure condition
  *               inherits none of the default's p(t) keys: Q(t) comes from the section alone)
+ *               every pressure section and 0D outlet: reference_pressure from [fluid] (docs/registry.md
+ *               "Reference pressure"), overridden by the section's
  *               any other group needs [boundary NAME] (condition defaults to normal_stress on a fluid
  *               face group; a solid face group must give it).
  * fsi_registry_build rejects, with UTIL_ERR_INPUT and a message naming the section and its file:line:
@@ -25,7 +27,8 @@
  * material, a face group without condition and default, a fluid-face condition (normal_stress,
  * total_pressure, flow_rate) on a solid face group or a solid-face one (clamped, free, robin) on a fluid group,
  * a key that does not apply to the effective condition or waveform (e.g. robin_stiffness with
- * normal_stress, amplitude with waveform constant), a csv waveform without file, and a csv file that
+ * normal_stress, amplitude with waveform constant, reference_pressure with flow_rate), a csv waveform
+ * without file, and a csv file that
  * cannot be read (naming the key, the path and the errno text).
  *
  * The registry is built on every rank from the same config and tables (mesh or dof_mesh tables), so

@@ -233,7 +233,7 @@ double fsi_waveform_step(const fsi_waveform *w, double t0, double t1) {
   if (w->type != CONFIG_WAVE_PULSE || !(t1 > t0)) return fsi_waveform_eval(w, t1);
   double s = waveform_pulse_step(w, t0, t1);
   if (w->reference == 0.0 || !(w->ramp > 0)) return s;
-  double avg_r = (fsi_waveform_ramp_integral(w->ramp, t1) - fsi_waveform_ramp_integral(w->ramp, fmax(t0, 0.0))) / (t1 - t0);
+  double avg_r = (fsi_waveform_ramp_integral(w->ramp, t1) - fsi_waveform_ramp_integral(w->ramp, t0)) / (t1 - t0);
   return w->reference + s - w->reference * avg_r;
 }
 

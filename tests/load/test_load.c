@@ -199,7 +199,8 @@ static void test_units(void) {
     write_file(path, text);
     fsi_waveform w;
     int st = read_csv(path, U[k].flow ? "flow" : NULL, &w);
-    EXPECT(st == UTIL_OK && w.n == 4, "'%s': status %d, %d rows (%s)", U[k].hdr, st, w.n, st ? util_error_message() : "");
+    EXPECT(st == UTIL_OK && w.n == 4, "'%s': status %d, %d rows (%s)", U[k].hdr, st, w.n,
+           st ? util_error_message() : "");
     double worst = 0;
     for (int i = 0; !st && i < 4; i++) {
       double want = U[k].flow ? qv[i] : pv[i];
