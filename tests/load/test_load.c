@@ -432,7 +432,8 @@ static double gauge_diff(const gauge_run *a, const gauge_run *b) {
  *     d_s = 0 to round-off, and steps.csv reports the absolute p_ref;
  * (2) p_ref + dp (ramped from p_ref) on the inlet and a resistance outlet with pd = p_ref + pd0 against the
  *     absolute run with dp and pd0: the same displacement to the Newton tolerance, p_<name> and P0d higher
- *     by p_ref. p_ref = 100 mmHg, dp = 10 mmHg, pd0 = 2 mmHg. */
+ *     by p_ref. p_ref = 100 mmHg, dp = 10 mmHg, pd0 = 2 mmHg;
+ * (3) below: a per-boundary reference_pressure = 0 under [fluid] p_ref reads that section's p as gauge. */
 static void test_gauge(void) {
   const double mmHg = 1333.22, pref = 100 * mmHg, dp = 10 * mmHg, pd0 = 2 * mmHg;
   char s_pref[64], s_in[64], s_in_abs[64], s_pd[64], s_pd_abs[64];
@@ -449,11 +450,21 @@ static void test_gauge(void) {
                          "boundary.outlet.condition=resistance", "boundary.outlet.r=1000", s_pd};
   const char *absolute[] = {"boundary.inlet.waveform=constant", s_in_abs, "boundary.inlet.ramp=0.001",
                             "boundary.outlet.condition=resistance", "boundary.outlet.r=1000", s_pd_abs};
-  gauge_run r0, r1, r2;
+  /* (3) the per-boundary datum: [fluid] p_ref, the outlet written as gauge (reference_pressure = 0, p = dp/2)
+   *     against the absolute run with dp, dp/2: the same loads, so the same displacement */
+  char s_out[64];
+  snprintf(s_out, sizeof s_out, "boundary.outlet.pressure=%.17g", 0.5 * dp);
+  const char *datum[] = {s_pref, "boundary.inlet.waveform=constant", s_in, "boundary.inlet.ramp=0.001", s_out,
+                         "boundary.outlet.ramp=0.001", "boundary.outlet.reference_pressure=0"};
+  const char *datum_abs[] = {"boundary.inlet.waveform=constant", s_in_abs, "boundary.inlet.ramp=0.001", s_out,
+                             "boundary.outlet.ramp=0.001"};
+  gauge_run r0, r1, r2, r3, r4;
   run_gauge(rest, 5, &r0);
   run_gauge(gauge, 7, &r1);
   run_gauge(absolute, 6, &r2);
-  double dd = gauge_diff(&r1, &r2);
+  run_gauge(datum, 7, &r3);
+  run_gauge(datum_abs, 5, &r4);
+  double dd = gauge_diff(&r1, &r2), dd34 = gauge_diff(&r3, &r4);
   if (util_rank() == 0) {
     printf("gauge: p = p_ref = %g everywhere: max|d_s| = %.3e cm, p_inlet - p_ref = %.3e, p_outlet - p_ref = %.3e\n",
            pref, r0.d[0], r0.pin - pref, r0.pout - pref);
@@ -470,7 +481,13 @@ static void test_gauge(void) {
   EXPECT(fabs(r1.pin - r2.pin - pref) <= 1e-9 * pref && fabs(r1.pout - r2.pout - pref) <= 1e-9 * pref,
          "p_<name> differences %.9g %.9g, want p_ref %.9g", r1.pin - r2.pin, r1.pout - r2.pout, pref);
   EXPECT(fabs(r1.p0d - r2.p0d - pref) <= 1e-9 * pref, "P0d difference %.9g, want %.9g", r1.p0d - r2.p0d, pref);
-  free(r0.ds), free(r1.ds), free(r2.ds);
+  if (util_rank() == 0)
+    printf("gauge: outlet datum 0 under [fluid] p_ref: max|d_s| = %.6e cm, absolute %.6e cm, max|difference| = %.3e; "
+           "p_outlet %.6f - %.6f = %.6f\n", r3.d[0], r4.d[0], dd34, r3.pout, r4.pout, r3.pout - r4.pout);
+  EXPECT(r4.d[0] > 1e-6 && dd34 <= 1e-9 * r4.d[0], "outlet datum: displacements differ by %.3e of %.3e", dd34, r4.d[0]);
+  EXPECT(fabs(r3.pout - r4.pout - pref) <= 1e-9 * pref, "outlet datum: p_outlet difference %.9g, want p_ref %.9g",
+         r3.pout - r4.pout, pref);
+  free(r0.ds), free(r1.ds), free(r2.ds), free(r3.ds), free(r4.ds);
 }
 
 int main(int argc, char **argv) {
