@@ -17,6 +17,8 @@
  *               outer_wall  -> robin with [wall] robin_stiffness/robin_damping, free when both are 0
  *               (a section that sets condition = flow_rate on a group whose default is a pressure condition
  *               inherits none of the default's p(t) keys: Q(t) comes from the section alone)
+ *               every pressure section and 0D outlet: reference_pressure from [fluid] (docs/registry.md
+ *               "Reference pressure"), overridden by the section's
  *               any other group needs [boundary NAME] (condition defaults to normal_stress on a fluid
  *               face group; a solid face group must give it).
  * fsi_registry_build rejects, with UTIL_ERR_INPUT and a message naming the section and its file:line:
@@ -25,7 +27,8 @@
  * material, a face group without condition and default, a fluid-face condition (normal_stress,
  * total_pressure, flow_rate) on a solid face group or a solid-face one (clamped, free, robin) on a fluid group,
  * a key that does not apply to the effective condition or waveform (e.g. robin_stiffness with
- * normal_stress, amplitude with waveform constant), a csv waveform without file, and a csv file that
+ * normal_stress, amplitude with waveform constant, reference_pressure with flow_rate), a csv waveform
+ * without file, and a csv file that
  * cannot be read (naming the key, the path and the errno text).
  *
  * The registry is built on every rank from the same config and tables (mesh or dof_mesh tables), so
@@ -66,6 +69,9 @@ typedef struct fsi_registry_boundary_info {
   fsi_zerod_params zerod;         /* resistance, rcr, coronary: the 0D outlet's parameters (fsi/zerod.h) */
   int backflow_form;              /* fluid faces: its form, CONFIG_BACKFLOW_* = FSI_BACKFLOW_* */
   double backflow_gradient;       /* fluid faces: surface-gradient regularisation c >= 0 (fsi/backflow.h); else 0 */
+  double reference_pressure;      /* normal_stress, total_pressure, 0D outlets: p_ref of the load p - p_ref
+                                     ([boundary NAME] or [fluid] reference_pressure, docs/registry.md
+                                     "Reference pressure"); 0 for the other conditions */
   int from;                       /* FSI_REGISTRY_FROM_* bits */
 } fsi_registry_boundary_info;
 
@@ -96,6 +102,9 @@ double fsi_registry_pressure(const fsi_registry_boundary_info *b, double t);
 /* The load of the time step [t0, t1] of a fluid face group (fsi_waveform_step: the step average of a
  * pulse, else p(t1)); 0 for solid conditions. */
 double fsi_registry_pressure_step(const fsi_registry_boundary_info *b, double t0, double t1);
+/* The gauge load p - p_ref of the step [t0, t1] that the section puts on the momentum rows (normal_stress,
+ * total_pressure; 0 for the other conditions; docs/registry.md "Reference pressure"). */
+double fsi_registry_load_step(const fsi_registry_boundary_info *b, double t0, double t1);
 /* Q(t) of a flow_rate face group, > 0 into the domain (0 for the other conditions). */
 double fsi_registry_flow(const fsi_registry_boundary_info *b, double t);
 /* Conditions: 1 if fluid-face (normal_stress, total_pressure, flow_rate), 0 if solid-face; and a name. */

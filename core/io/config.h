@@ -97,6 +97,8 @@ enum { CONFIG_BOUNDARY_FLOW = 1u << 20, CONFIG_BOUNDARY_PROFILE = 1u << 21, CONF
  * branch's, below them other keys. The forms equal FSI_BACKFLOW_* of fsi/backflow.h. */
 enum { CONFIG_BOUNDARY_BACKFLOW_FORM = 1u << 28, CONFIG_BOUNDARY_BACKFLOW_GRADIENT = 1u << 29 };
 enum { CONFIG_BACKFLOW_INERTIAL = 0, CONFIG_BACKFLOW_TANGENTIAL = 1, CONFIG_BACKFLOW_REVERSED = 2 };
+/* [boundary NAME] reference_pressure (docs/registry.md "Reference pressure") */
+#define CONFIG_BOUNDARY_REFERENCE_PRESSURE CONFIG_BOUNDARY_BIT(50)
 #define CONFIG_MAX_PROBES 16      /* maximum entries of probe.angles */
 /* output.log_level stores UTIL_LOG_ERROR/WARN/INFO/DEBUG (0..3) from util/util.h. */
 
@@ -131,6 +133,8 @@ typedef struct config_partition {
 typedef struct config_fluid {
   double density;                  /* rho_f [g/cm^3] */
   double viscosity;                /* mu [g/(cm s)] (poise) */
+  double reference_pressure;       /* p_ref [dyne/cm^2]: the fluid's pressure unknown is p - p_ref, the wall is
+                                      stress free at p_ref (docs/registry.md "Reference pressure"); 0 = absolute */
 } config_fluid;
 
 /* density/young/poisson: one value for every wall layer or one per layer (regions wall0, wall1, ...);
@@ -315,6 +319,7 @@ typedef struct config_boundary {
   double circle_tolerance;         /* flow_rate: relative rim-radius spread of a circular section */
   int backflow_form;               /* fluid faces: CONFIG_BACKFLOW_* */
   double backflow_gradient;        /* fluid faces: surface-gradient regularisation c >= 0 (fsi/backflow.h) */
+  double reference_pressure;       /* pressure sections, 0D outlets: p_ref of this section's load [dyne/cm^2] */
 } config_boundary;
 
 typedef struct config {
