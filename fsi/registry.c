@@ -569,9 +569,9 @@ static void reg_log_boundary(const fsi_registry_boundary_info *b) {
              b->robin_components == CONFIG_ROBIN_NORMAL ? ", normal only" : "", reg_from(b->from));
   else if (fsi_registry_condition_is_zerod(b->condition)) {
     fsi_zerod_params_describe(fsi_zerod_kind_of_condition(b->condition), &b->zerod, zd, sizeof zd);
-    util_log(UTIL_LOG_INFO, "  boundary %-12s (tag %2d, %s): %s%s, backflow %g (%s)", b->name, b->tag,
+    util_log(UTIL_LOG_INFO, "  boundary %-12s (tag %2d, %s): %s%s, backflow %g, gradient %g (%s)", b->name, b->tag,
              reg_kind_faces(b->kind), zd, b->condition == CONFIG_COND_CORONARY ? ", Pim(t) from its waveform" : "",
-             b->backflow, reg_from(b->from));
+             b->backflow, b->backflow_gradient, reg_from(b->from));
   }
   else if (!fsi_registry_condition_is_fluid(b->condition))
     util_log(UTIL_LOG_INFO, "  boundary %-12s (tag %2d, %s): %s (%s)", b->name, b->tag, reg_kind_faces(b->kind),
