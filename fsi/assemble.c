@@ -489,13 +489,12 @@ int fsi_assemble_geometry(fsi_problem *P) {
     UTIL_CHECK(la_mat_sum_block(G, 30, g, 30, g, &A[0][0]));
   }
   UTIL_CHECK(la_mat_assemble(G));
-  /* identity rows on Gamma (coupled and rings) and on every fluid section (normal_stress,
-   * total_pressure or flow_rate boundaries of the registry) */
+  /* identity rows on Gamma (coupled and rings) and on every fluid section (every fluid-face condition of the
+   * registry: pressure sections, 0D outlets, flow-rate sections), so d_f = 0 there */
   int n = 0;
   int64_t *gid;
   int *lid;
-  const unsigned sections = FSI_REGISTRY_COND(CONFIG_COND_NORMAL_STRESS) | FSI_REGISTRY_COND(CONFIG_COND_TOTAL_PRESSURE) |
-                            FSI_REGISTRY_COND(CONFIG_COND_FLOW_RATE);
+  const unsigned sections = fsi_registry_fluid_conditions();
   UTIL_ALLOC(gid, fd->nowned + 1);
   UTIL_ALLOC(lid, fd->nowned + 1);
   for (int i = 0; i < fd->nowned_nodes; i++) {

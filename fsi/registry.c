@@ -64,6 +64,13 @@ int fsi_registry_condition_is_pressure(int condition) {
 
 int fsi_registry_condition_is_zerod(int condition) { return fsi_zerod_kind_of_condition(condition) != NULL; }
 
+unsigned fsi_registry_fluid_conditions(void) {
+  unsigned m = 0;
+  for (int c = 0; c < REG_NCONDITIONS; c++)
+    if (fsi_registry_condition_is_fluid(c)) m |= FSI_REGISTRY_COND(c);
+  return m;
+}
+
 /* ---- (1) sections name mesh entries -------------------------------------------------------------- */
 
 /* Does section name s address the mesh region named m? ("wall" is an alias of "wall0".) */

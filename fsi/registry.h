@@ -116,6 +116,8 @@ int fsi_registry_condition_is_pressure(int condition);
 const char *fsi_registry_condition_name(int condition);
 /* Bit of condition c in a condition mask. */
 #define FSI_REGISTRY_COND(c) (1u << (c))
+/* The mask of every fluid-face condition (the open sections: pressure, 0D outlets, flow rate). */
+unsigned fsi_registry_fluid_conditions(void);
 /* 1 if one of the face tags `tags` (e.g. a node's, from dof_mesh_node_faces) belongs to a face group
  * whose condition is in cond_mask (FSI_REGISTRY_COND bits), else 0. E.g. the wall Dirichlet nodes are
  * those with FSI_REGISTRY_COND(CONFIG_COND_CLAMPED), the fluid sections those with

@@ -11,6 +11,7 @@ The Gmsh tube with two outlets (tests/registry/tube3.msh) with outlet_a an RCR a
     Cim d(P2 - Pim)/dt = (P1 - P2)/Ram - (P2 - Pv)/Rv; to 1e-9 relative (the flows are written with 17 digits);
   * the written outlet pressures are P0d = Pc + Rp Q and P1 + Ra Q (1e-9);
   * the two outlets differ (the coronary's Pim drives a backflow-free but different flow): |Q_a - Q_b| > 1e-3 |Q_a|;
+the fluid mesh displacement is exactly 0 on the outlet plane (the 0D sections are sections of the geometry problem);
 then a run with outlet_a a resistance and outlet_b a pressure outlet: P0d_outlet_a = R Q_outlet_a + Pd (1e-12).
 The steady-state and step-by-step kernels are tested alone in tests/fsi/test_zerod.c."""
 import csv
@@ -120,6 +121,22 @@ if rows:
           "difference to the independent BDF recurrences %.2e" % (ranks, min(Qa), max(Qa), min(Qb), max(Qb), min(pc), max(pc),
                                                                   min(c[0] for c in cor), max(c[0] for c in cor), worst))
     expect(abs(Qa[-1] - Qb[-1]) > 1e-3 * abs(Qa[-1]), "the outlets' flows agree: %g vs %g" % (Qa[-1], Qb[-1]))
+# the fluid mesh does not move on the 0D sections (identity rows of the geometry problem there, as on every fluid
+# section): the mesh displacement of the last step is exactly 0 on the outlet plane z = z_max, and non-zero inside
+if rows:
+    import glob
+    import h5py
+    import numpy as np
+    xyz = h5py.File(os.path.join(out, "fluid_mesh.h5"), "r")["coordinates"][()]
+    last = sorted(glob.glob(os.path.join(out, "fluid_0*.h5")))[-1]
+    d = h5py.File(last, "r")["mesh_displacement"][()]
+    plane = np.abs(xyz[:, 2] - xyz[:, 2].max()) < 1e-9
+    dmax_plane, dmax_all = float(np.abs(d[plane]).max()), float(np.abs(d).max())
+    print("mesh displacement (%s): max %.3e over the fluid, %.3e on the outlet plane (%d nodes)" %
+          (os.path.basename(last), dmax_all, dmax_plane, int(plane.sum())))
+    expect(plane.sum() > 0 and dmax_plane == 0.0 and dmax_all > 0.0,
+           "mesh displacement on the 0D outlet sections %.3e (want 0; %.3e elsewhere)" % (dmax_plane, dmax_all))
+
 # a resistance outlet_a (with a pressure outlet_b): P0d = R Q + Pd of the written flow, to 1e-12
 out2 = "zerod_run_resistance_np%d" % ranks
 shutil.rmtree(out2, ignore_errors=True)
