@@ -59,42 +59,29 @@ static double zd_resistance_diss(const fsi_zerod_params *p, double w, const doub
   return p->r * Q * Q;
 }
 
-typedef double (*zd_diss_fn)(const fsi_zerod_params *, double, const double *, double);
-static const struct {
-  fsi_zerod_kind k;
-  zd_diss_fn diss;
-} ZD_KINDS[] = {
-    {{"resistance", CONFIG_COND_RESISTANCE, 0, {NULL, NULL}, CONFIG_BOUNDARY_R | CONFIG_BOUNDARY_PD, CONFIG_BOUNDARY_R,
-      0, zd_resistance, NULL},
-     zd_resistance_diss},
-    {{"rcr", CONFIG_COND_RCR, 1, {"Pc", NULL},
-      CONFIG_BOUNDARY_RP | CONFIG_BOUNDARY_C | CONFIG_BOUNDARY_RD | CONFIG_BOUNDARY_PD | CONFIG_BOUNDARY_P0,
-      CONFIG_BOUNDARY_C | CONFIG_BOUNDARY_RD, 0, zd_rcr, zd_rcr_p0},
-     zd_rcr_diss},
-    {{"coronary", CONFIG_COND_CORONARY, 2, {"P1", "P2mPim"},
-      CONFIG_BOUNDARY_RA | CONFIG_BOUNDARY_RAM | CONFIG_BOUNDARY_RV | CONFIG_BOUNDARY_CA | CONFIG_BOUNDARY_CIM |
-          CONFIG_BOUNDARY_PV | CONFIG_BOUNDARY_P0,
-      CONFIG_BOUNDARY_RAM | CONFIG_BOUNDARY_RV | CONFIG_BOUNDARY_CA | CONFIG_BOUNDARY_CIM, 1, zd_coronary,
-      zd_coronary_p0},
+static const fsi_zerod_kind ZD_KINDS[] = {
+    {"resistance", CONFIG_COND_RESISTANCE, 0, {NULL, NULL}, CONFIG_BOUNDARY_R | CONFIG_BOUNDARY_PD, CONFIG_BOUNDARY_R, 0,
+     zd_resistance, NULL, zd_resistance_diss},
+    {"rcr", CONFIG_COND_RCR, 1, {"Pc", NULL},
+     CONFIG_BOUNDARY_RP | CONFIG_BOUNDARY_C | CONFIG_BOUNDARY_RD | CONFIG_BOUNDARY_PD | CONFIG_BOUNDARY_P0,
+     CONFIG_BOUNDARY_C | CONFIG_BOUNDARY_RD, 0, zd_rcr, zd_rcr_p0, zd_rcr_diss},
+    {"coronary", CONFIG_COND_CORONARY, 2, {"P1", "P2mPim"},
+     CONFIG_BOUNDARY_RA | CONFIG_BOUNDARY_RAM | CONFIG_BOUNDARY_RV | CONFIG_BOUNDARY_CA | CONFIG_BOUNDARY_CIM |
+         CONFIG_BOUNDARY_PV | CONFIG_BOUNDARY_P0,
+     CONFIG_BOUNDARY_RAM | CONFIG_BOUNDARY_RV | CONFIG_BOUNDARY_CA | CONFIG_BOUNDARY_CIM, 1, zd_coronary, zd_coronary_p0,
      zd_coronary_diss},
 };
 #define ZD_NKINDS ((int)(sizeof ZD_KINDS / sizeof ZD_KINDS[0]))
 
 const fsi_zerod_kind *fsi_zerod_kind_of_condition(int condition) {
   for (int i = 0; i < ZD_NKINDS; i++)
-    if (ZD_KINDS[i].k.condition == condition) return &ZD_KINDS[i].k;
+    if (ZD_KINDS[i].condition == condition) return &ZD_KINDS[i];
   return NULL;
 }
 
 const fsi_zerod_kind *fsi_zerod_kind_find(const char *name) {
   for (int i = 0; i < ZD_NKINDS; i++)
-    if (!strcmp(ZD_KINDS[i].k.name, name)) return &ZD_KINDS[i].k;
-  return NULL;
-}
-
-static zd_diss_fn zd_diss(const fsi_zerod_kind *k) {
-  for (int i = 0; i < ZD_NKINDS; i++)
-    if (&ZD_KINDS[i].k == k) return ZD_KINDS[i].diss;
+    if (!strcmp(ZD_KINDS[i].name, name)) return &ZD_KINDS[i];
   return NULL;
 }
 
@@ -242,6 +229,5 @@ double fsi_zerod_stored(const fsi_zerod_kind *k, const fsi_zerod_params *p, doub
 }
 
 double fsi_zerod_dissipation(const fsi_zerod_kind *k, const fsi_zerod_params *p, double w, const double *x, double Q) {
-  zd_diss_fn d = zd_diss(k);
-  return d ? d(p, w, x, Q) : 0.0;
+  return k->dissipation(p, w, x, Q);
 }

@@ -53,6 +53,8 @@ typedef struct fsi_zerod_kind {
   void (*system)(const fsi_zerod_params *p, double w, fsi_zerod_system *out);
   /* x from a given initial pressure p0 (rcr: Pc = p0; coronary: P1 = P2 = p0) */
   void (*from_p0)(const fsi_zerod_params *p, double w, double *x);
+  /* the resistors' dissipation rate at state x and flow Q */
+  double (*dissipation)(const fsi_zerod_params *p, double w, const double *x, double Q);
 } fsi_zerod_kind;
 
 /* The kind of a condition, NULL if it is not a 0D outlet; by name, NULL if unknown. */
