@@ -71,6 +71,9 @@ int fsi_outlets_create(fsi_problem *P) {
   memset(o, 0, sizeof *o);
   int nb = fsi_registry_nboundary(&P->reg), n = 0;
   for (int i = 0; i < nb; i++) n += fsi_registry_condition_is_zerod(P->reg.boundary[i].condition);
+  if (n > FSI_OUTLETS_MAX)
+    return UTIL_ERROR(UTIL_ERR_INPUT, "%d face groups with a 0D condition (resistance, rcr, coronary); allowed: at most %d "
+                      "0D outlets per case", n, FSI_OUTLETS_MAX);
   UTIL_CHECK(outlets_alloc(o, n));
   for (int i = 0; i < nb; i++) {
     const fsi_registry_boundary_info *b = &P->reg.boundary[i];
@@ -122,62 +125,53 @@ int fsi_outlets_pressures(fsi_problem *P) {
 int fsi_outlets_apply(fsi_problem *P, la_vec X, la_vec Y) {
   const fsi_outlets *o = &P->zd;
   if (!o->n) return UTIL_OK;
-  double *w = util_calloc((size_t)o->n, sizeof *w);
-  if (!w) return UTIL_ERROR(UTIL_ERR_MEMORY, "outlets: no memory for %d dots", o->n);
-  int st = fsi_outlets_flow(P, fsi_state_field(P, X, FSI_U), w);
+  double w[FSI_OUTLETS_MAX];
+  UTIL_CHECK(fsi_outlets_flow(P, fsi_state_field(P, X, FSI_U), w));
   double *y = fsi_state_field(P, Y, FSI_U);
-  for (int k = 0; !st && k < o->n; k++) {
+  for (int k = 0; k < o->n; k++) {
     const double *v = la_vec_data(o->v[k]);
     for (int i = 0; i < P->field[FSI_U].nowned; i++) y[i] += o->alpha[k] * w[k] * v[i];
   }
-  free(w);
-  return st ? util_error_trace(st, __func__, __FILE__, __LINE__) : UTIL_OK;
+  return UTIL_OK;
 }
 
 int fsi_outlets_initial(const fsi_problem *P, fsi_state *S) {
   const fsi_outlets *o = &P->zd;
   if (!o->n) return UTIL_OK;
-  double *Q = util_calloc((size_t)o->n, sizeof *Q);
-  if (!Q) return UTIL_ERROR(UTIL_ERR_MEMORY, "outlets: no memory for %d flows", o->n);
-  int st = fsi_outlets_flow(P, fsi_state_field(P, S->X, FSI_U), Q);
-  for (int k = 0; !st && k < o->n; k++)
+  double Q[FSI_OUTLETS_MAX];
+  UTIL_CHECK(fsi_outlets_flow(P, fsi_state_field(P, S->X, FSI_U), Q));
+  for (int k = 0; k < o->n; k++)
     fsi_zerod_initial(o->kind[k], &o->b[k]->zerod, outlets_drive(o, k, 0.0), Q[k], S->zd[0] + o->off[k]);
-  if (!st) memcpy(S->zd[1], S->zd[0], sizeof(double) * (size_t)o->nstate);
-  free(Q);
-  return st ? util_error_trace(st, __func__, __FILE__, __LINE__) : UTIL_OK;
+  memcpy(S->zd[1], S->zd[0], sizeof(double) * (size_t)o->nstate);
+  return UTIL_OK;
 }
 
 /* After the step converged (P->bdf, P->time of that step): x^{n+1} from the flow of S->X, history shifted. */
 int fsi_outlets_advance(const fsi_problem *P, fsi_state *S) {
   const fsi_outlets *o = &P->zd;
   if (!o->n) return UTIL_OK;
-  double *Q = util_calloc((size_t)o->n + (size_t)o->nstate, sizeof *Q);
-  if (!Q) return UTIL_ERROR(UTIL_ERR_MEMORY, "outlets: no memory for %d flows", o->n);
-  double *x = Q + o->n;
-  int st = fsi_outlets_flow(P, fsi_state_field(P, S->X, FSI_U), Q);
-  for (int k = 0; !st && k < o->n; k++)
+  double Q[FSI_OUTLETS_MAX], x[FSI_OUTLETS_MAX * FSI_ZEROD_MAX_STATE];
+  UTIL_CHECK(fsi_outlets_flow(P, fsi_state_field(P, S->X, FSI_U), Q));
+  for (int k = 0; k < o->n; k++)
     fsi_zerod_advance(o->kind[k], &o->b[k]->zerod, &P->bdf, outlets_drive(o, k, P->time), S->zd[0] + o->off[k],
                       S->zd[1] + o->off[k], Q[k], x + o->off[k]);
-  if (!st) timeint_shift((size_t)o->nstate, x, S->zd[0], S->zd[1]);
-  free(Q);
-  return st ? util_error_trace(st, __func__, __FILE__, __LINE__) : UTIL_OK;
+  timeint_shift((size_t)o->nstate, x, S->zd[0], S->zd[1]);
+  return UTIL_OK;
 }
 
 int fsi_outlets_energy(const fsi_problem *P, const fsi_state *S, double e[3]) {
   const fsi_outlets *o = &P->zd;
   e[0] = e[1] = e[2] = 0;
   if (!o->n) return UTIL_OK;
-  double *Q = util_calloc((size_t)o->n, sizeof *Q);
-  if (!Q) return UTIL_ERROR(UTIL_ERR_MEMORY, "outlets: no memory for %d flows", o->n);
-  int st = fsi_outlets_flow(P, la_vec_data(S->h[FSI_H_U][0]), Q);
-  for (int k = 0; !st && k < o->n; k++) {
+  double Q[FSI_OUTLETS_MAX];
+  UTIL_CHECK(fsi_outlets_flow(P, la_vec_data(S->h[FSI_H_U][0]), Q));
+  for (int k = 0; k < o->n; k++) {
     double w = outlets_drive(o, k, S->time);
     e[0] += fsi_zerod_stored(o->kind[k], &o->b[k]->zerod, w, S->zd[0] + o->off[k]);
     e[1] += fsi_zerod_dissipation(o->kind[k], &o->b[k]->zerod, w, S->zd[0] + o->off[k], Q[k]);
     e[2] += fsi_zerod_pressure(o->kind[k], &o->b[k]->zerod, w, S->zd[0] + o->off[k], Q[k]) * Q[k];
   }
-  free(Q);
-  return st ? util_error_trace(st, __func__, __FILE__, __LINE__) : UTIL_OK;
+  return UTIL_OK;
 }
 
 /* ---- steps.csv columns: P0d_<name> and the states <STATE>_<name> per outlet ---------------------------- */
@@ -200,14 +194,12 @@ int fsi_outlets_header(const fsi_problem *P, char *buf, size_t size) {
 int fsi_outlets_row(const fsi_problem *P, const fsi_state *S, double *vals) {
   const fsi_outlets *o = &P->zd;
   if (!o->n) return UTIL_OK;
-  double *Q = util_calloc((size_t)o->n, sizeof *Q);
-  if (!Q) return UTIL_ERROR(UTIL_ERR_MEMORY, "outlets: no memory for %d flows", o->n);
-  int st = fsi_outlets_flow(P, la_vec_data(S->h[FSI_H_U][0]), Q);
-  for (int k = 0, c = 0; !st && k < o->n; k++) {
+  double Q[FSI_OUTLETS_MAX];
+  UTIL_CHECK(fsi_outlets_flow(P, la_vec_data(S->h[FSI_H_U][0]), Q));
+  for (int k = 0, c = 0; k < o->n; k++) {
     const double *x = S->zd[0] + o->off[k];
     vals[c++] = fsi_zerod_pressure(o->kind[k], &o->b[k]->zerod, outlets_drive(o, k, S->time), x, Q[k]);
     for (int j = 0; j < o->kind[k]->nstate; j++) vals[c++] = x[j];
   }
-  free(Q);
-  return st ? util_error_trace(st, __func__, __FILE__, __LINE__) : UTIL_OK;
+  return UTIL_OK;
 }

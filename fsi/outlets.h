@@ -14,6 +14,8 @@
 #include "registry.h"
 #include "zerod.h"
 
+#define FSI_OUTLETS_MAX 16 /* 0D outlets per case (= FACSI_LOWRANK_MAX, checked in solver/linsys.c) */
+
 typedef struct fsi_outlets {
   int n;                                  /* 0D outlets, in registry order */
   const fsi_registry_boundary_info **b;   /* their registry entries */

@@ -55,6 +55,7 @@ int solver_block_system(const fsi_problem *P, facsi_system *sys, int **lid, int6
   sys->coupled_u_gid = *gid;
   sys->structure_coords = dof_field_owned_xyz(&P->field[FSI_DS]);
   sys->shape_derivatives = P->shape_derivatives;
+  _Static_assert(FSI_OUTLETS_MAX <= FACSI_LOWRANK_MAX, "every 0D outlet fits FaCSI's low-rank term");
   sys->nlowrank = P->zd.n; /* the 0D outlets' alpha_k v_k v_k^T (fsi/outlets.h) */
   sys->lowrank_v = P->zd.v;
   sys->lowrank_alpha = P->zd.alpha;

@@ -74,7 +74,7 @@ static int direct_lowrank(solver *s, la_vec dX) {
   fsi_problem *P = s->P;
   int k = P->zd.n;
   if (!k) return UTIL_OK;
-  if (k > FACSI_LOWRANK_MAX) return UTIL_ERROR(UTIL_ERR_INPUT, "%d 0D outlets; allowed: at most %d", k, FACSI_LOWRANK_MAX);
+  _Static_assert(FSI_OUTLETS_MAX <= FACSI_LOWRANK_MAX, "fsi_outlets_create bounds the outlets");
   la_vec Z[FACSI_LOWRANK_MAX] = {NULL}, U = NULL;
   double W[FACSI_LOWRANK_MAX * FACSI_LOWRANK_MAX], w[FACSI_LOWRANK_MAX], c[FACSI_LOWRANK_MAX];
   int st = la_vec_create(P->mono.map, &U);
