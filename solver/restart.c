@@ -17,6 +17,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "cycles.h"
 #include "fsi/post.h"
 #include "io/checkpoint.h"
 #include "solver.h"
@@ -162,6 +163,7 @@ int solver_checkpoint_write_control(const fsi_problem *P, const fsi_state *S, co
   free(text);
   if (!st) st = state_rows(P, c, S, 0);
   if (!st && s && s->post) st = fsi_post_checkpoint_write(s->post, P, c); /* TAWSS/OSI accumulators */
+  if (!st && s && s->cycles) st = solver_cycles_checkpoint_write(s->cycles, c); /* time.cycles (cycles.h) */
   if (st) {
     io_ckpt_discard(&c);
     return util_error_trace(st, __func__, __FILE__, __LINE__);

@@ -18,6 +18,7 @@
 #include "io/provenance.h"
 #include "io/xdmf.h"
 #include "solver.h"
+#include "cycles.h"
 #include "timings.h"
 #include "util/usignal.h"
 #include "util/util.h"
@@ -298,6 +299,10 @@ typedef struct run_ctx {
   solver_timings tm;  /* per-phase seconds of this invocation (timings.csv) */
   fsi_post post;      /* derived outputs and the TAWSS/OSI accumulators (fsi/post.h) */
   int have_post;
+  solver_cycles cyc;  /* time.cycles: the periodic-state tracker (cycles.h) */
+  int have_cyc;
+  io_csv *cycles_csv; /* cycles.csv: the change of every completed cycle */
+  int periodic;       /* the periodic state was reached: the loop ends */
 } run_ctx;
 
 static const char STEPS_HEADER[] =
@@ -474,6 +479,130 @@ static int run_after_step(run_ctx *r, int *stop) {
   return UTIL_OK;
 }
 
+/* ---- the periodic state: time.cycles (docs/running.md "Periodic state", cycles.h) -------------------- */
+/* The radial displacement u_r at every node of probe line pr, in the line's global node order (collective; the
+ * same values on every rank). */
+static int probe_ur(fsi_problem *P, const fsi_state *S, const probe *pr, double *ur) {
+  memset(ur, 0, (size_t)pr->ntotal * sizeof *ur);
+  const dof_field *fs = &P->field[FSI_DS];
+  for (int k = 0; k < pr->n; k++) {
+    int i = pr->node[k];
+    const double *x = &fs->owned_xyz[3 * i], *d = la_vec_data(S->h[FSI_H_DS][0]) + 3 * i;
+    double th = atan2(x[1], x[0]);
+    ur[pr->offset + k] = cos(th) * d[0] + sin(th) * d[1];
+  }
+  UTIL_CHECK(util_allreduce_sum_double(ur, (int)pr->ntotal));
+  return UTIL_OK;
+}
+
+/* The signals of one step: Q and p of every fluid face group (r->flux of the step's outputs), then u_r of every
+ * probe line's nodes. v = NULL: only the count into *n (and the groups into group, if given). */
+static int run_cycles_values(run_ctx *r, double *v, int *group, int *n) {
+  int k = 0;
+  for (int g = 0; g < r->flux.n; g++) {
+    if (group) group[k] = SOLVER_CYCLES_FLOW, group[k + 1] = SOLVER_CYCLES_PRESSURE;
+    if (v) v[k] = r->flux.Q[g], v[k + 1] = r->flux.pmean[g];
+    k += 2;
+  }
+  for (int p = 0; p < r->npr; p++) {
+    for (int64_t j = 0; group && j < r->pr[p].ntotal; j++) group[k + j] = SOLVER_CYCLES_DISPLACEMENT;
+    if (v) UTIL_CHECK(probe_ur(r->P, &r->S, &r->pr[p], v + k));
+    k += (int)r->pr[p].ntotal;
+  }
+  *n = k;
+  return UTIL_OK;
+}
+
+/* The tracker's accounting from the checkpoint a restart continues (cycles.h). */
+static int run_cycles_restore(run_ctx *r) {
+  io_ckpt *c = NULL;
+  UTIL_CHECK(io_ckpt_open(r->restart_path, &c));
+  int st = solver_cycles_checkpoint_read(&r->cyc, c, r->S.step);
+  io_ckpt_close(&c);
+  UTIL_CHECK(st);
+  return UTIL_OK;
+}
+
+/* time.cycles > 0: the tracker, cycles.csv (continued after the restart step's time) and the run's last step
+ * cycles x output.cycle. */
+static int run_cycles_setup(run_ctx *r) {
+  const config *c = &r->P->cfg;
+  if (c->time.cycles <= 0) return UTIL_OK;
+  int n = 0;
+  UTIL_CHECK(run_cycles_values(r, NULL, NULL, &n));
+  int *group = util_calloc((size_t)n + 1, sizeof *group);
+  if (!group) return UTIL_ERROR(UTIL_ERR_MEMORY, "periodic state: no memory for %d signals", n);
+  int st = run_cycles_values(r, NULL, group, &n);
+  if (!st) st = solver_cycles_create(r->post.cycle_steps, n, group, &r->cyc);
+  free(group);
+  UTIL_CHECK(st);
+  r->have_cyc = 1;
+  r->s.cycles = &r->cyc; /* stored with every checkpoint (solver_checkpoint_write_control) */
+  if (r->restarted) UTIL_CHECK(run_cycles_restore(r));
+  char path[CONFIG_PATH_MAX + 32];
+  snprintf(path, sizeof path, "%s/cycles.csv", c->output.directory);
+  if (r->restarted) UTIL_CHECK(io_csv_truncate_after(path, r->S.time));
+  UTIL_CHECK(io_csv_open(path, "time,cycle,change_flow,change_pressure,change_displacement,change,periodic",
+                         r->restarted, &r->cycles_csv));
+  r->nsteps = (int64_t)c->time.cycles * r->post.cycle_steps;
+  util_log(UTIL_LOG_INFO, "periodic state: at most %d cycles of %g s (%lld steps each), ending at the first cycle "
+           "whose change from the previous one is <= %g (%d signals: Q, p of %d face groups, u_r of %d probe node(s))",
+           c->time.cycles, c->output.cycle, (long long)r->post.cycle_steps, c->time.periodicity, n, r->flux.n,
+           n - 2 * r->flux.n);
+  return UTIL_OK;
+}
+
+/* The change of the cycle step S.step completed: the log line, a cycles.csv row, run.json. */
+static int run_cycles_report(run_ctx *r) {
+  const config *c = &r->P->cfg;
+  const solver_cycles *cy = &r->cyc;
+  int periodic = solver_cycles_periodic(cy, c->time.periodicity);
+  double row[7] = {r->S.time, (double)cy->completed, cy->change[0], cy->change[1], cy->change[2], cy->change_max,
+                   periodic};
+  UTIL_CHECK(io_csv_row(r->cycles_csv, 7, row));
+  if (cy->change_max < 0)
+    util_log(UTIL_LOG_INFO, "cycle %lld of at most %d done (t = %.6g s): no previous cycle to compare",
+             (long long)cy->completed, c->time.cycles, r->S.time);
+  else
+    util_log(UTIL_LOG_INFO, "cycle %lld of at most %d done (t = %.6g s): change from cycle %lld: flow %.3g %%, "
+             "pressure %.3g %%, displacement %.3g %% (periodic at <= %g %%)%s", (long long)cy->completed,
+             c->time.cycles, r->S.time, (long long)cy->completed - 1, 100 * cy->change[0], 100 * cy->change[1],
+             100 * cy->change[2], 100 * c->time.periodicity, periodic ? ": periodic, the run ends here" : "");
+  if (r->prov) {
+    UTIL_CHECK(io_prov_set_int(r->prov, "cycles.completed", cy->completed));
+    UTIL_CHECK(io_prov_set_double(r->prov, "cycles.change", cy->change_max));
+    UTIL_CHECK(io_prov_set_int(r->prov, "cycles.periodic", periodic));
+    UTIL_CHECK(io_prov_write(r->prov));
+  }
+  if (!periodic && cy->completed >= c->time.cycles && c->time.periodicity > 0)
+    util_log(UTIL_LOG_WARN, "not periodic after the %d cycles of time.cycles: the last change is %.3g %% > %g %% "
+             "(raise time.cycles and restart with --restart latest)", c->time.cycles, 100 * cy->change_max,
+             100 * c->time.periodicity);
+  r->periodic = periodic;
+  return UTIL_OK;
+}
+
+/* After the outputs of step S.step: sample the signals; at a cycle end report the change. */
+static int run_cycles_step(run_ctx *r) {
+  if (!r->have_cyc) return UTIL_OK;
+  int n = r->cyc.nsig, done = 0;
+  double *v = util_calloc((size_t)n + 1, sizeof *v);
+  if (!v) return UTIL_ERROR(UTIL_ERR_MEMORY, "periodic state: no memory for %d signals", n);
+  int st = run_cycles_values(r, v, NULL, &n);
+  if (!st) st = solver_cycles_sample(&r->cyc, r->S.step, v, &done);
+  free(v);
+  UTIL_CHECK(st);
+  if (done) UTIL_CHECK(run_cycles_report(r));
+  return UTIL_OK;
+}
+
+static int run_cycles_free(run_ctx *r) {
+  int st = r->cycles_csv ? io_csv_close(&r->cycles_csv) : UTIL_OK;
+  if (r->have_cyc) solver_cycles_free(&r->cyc), r->have_cyc = 0;
+  r->s.cycles = NULL;
+  return st;
+}
+
 /* ---- robust stepping: retries and sub-steps (docs/running.md "Robust solves") ---------------------- */
 /* A time.dt step in units of the smallest sub-step, time.dt / 2^time.max_cuts. */
 static int run_ticks(const config *c) { return 1 << c->time.max_cuts; }
@@ -623,6 +752,7 @@ static int run_one_step(run_ctx *r, solver_newton_result *sum, int *retries, dou
 
 static int run_loop(run_ctx *r) {
   const config *c = &r->P->cfg;
+  UTIL_CHECK(run_cycles_setup(r)); /* time.cycles: the last step is cycles x output.cycle */
   int64_t last = r->nsteps;
   if (r->opt->max_steps > 0 && r->first + r->opt->max_steps < last) last = r->first + r->opt->max_steps;
   r->t_start = r->t_ckpt = util_wtime();
@@ -637,6 +767,7 @@ static int run_loop(run_ctx *r) {
     solver_timings_step(&r->tm, &nr);
     double t_out = util_wtime();
     UTIL_CHECK(run_step_outputs(r, &nr, t_out - t0, retries, dt_min, substeps));
+    UTIL_CHECK(run_cycles_step(r));
     r->tm.io += util_wtime() - t_out;
     int stop = 0;
     UTIL_CHECK(run_after_step(r, &stop));
@@ -645,6 +776,7 @@ static int run_loop(run_ctx *r) {
       r->tm.total = util_wtime() - r->t_start;
       return UTIL_OK;
     }
+    if (r->periodic) break; /* time.cycles: the periodic state is reached */
   }
   int final = (c->checkpoint.every > 0 || c->checkpoint.seconds > 0) && r->ckpt_step != r->S.step;
   if (final) UTIL_CHECK(run_checkpoint(r));
@@ -773,6 +905,8 @@ int solver_run(fsi_problem *P, const solver_run_options *opt) {
   if (st == UTIL_OK && r->prov) st = io_prov_set_double(r->prov, "peak_rss_bytes_max", (double)mem.peak_max);
   if (st == UTIL_OK && r->prov) st = io_prov_set_double(r->prov, "peak_rss_bytes_sum", (double)mem.peak_sum);
   int cst = run_close_outputs(r);
+  if (!st) st = cst;
+  cst = run_cycles_free(r);
   if (!st) st = cst;
   int pst = run_provenance_end(r, st);
   if (!st) st = pst;

@@ -100,6 +100,7 @@ typedef struct solver {
   /* scaled-norm workspace: per field, on the field's owned map */
   la_vec wx[FSI_NFIELDS], wy[FSI_NFIELDS], wt[FSI_NFIELDS], wa[FSI_NFIELDS];
   struct fsi_post *post;      /* TAWSS/OSI accumulators the checkpoint stores (fsi/post.h; NULL: none; not owned) */
+  struct solver_cycles *cycles; /* time.cycles accounting the checkpoint stores (cycles.h; NULL: none; not owned) */
 } solver;
 
 /* ---- linsys.c ---------------------------------------------------------------------------------- */

@@ -266,6 +266,15 @@ static const key_entry KEYS[] = {
      .offset = OFF(time.regrow_after),
      .doc = "Good sub-steps of a cut time step before it is doubled again (where the doubled sub-step stays "
             "aligned with the time.dt grid)."},
+    {.section = "time", .key = "cycles", .type = K_INT, .unit = "", .def = "0", .flags = GE, .min = 0,
+     .offset = OFF(time.cycles),
+     .doc = "Run cardiac cycles of period output.cycle until the periodic state: at most this many (the end time is "
+            "cycles x output.cycle; leave time.end unset), ending early at the first cycle whose change from the "
+            "previous one is at most time.periodicity (docs/running.md \"Periodic state\"); 0 = off."},
+    {.section = "time", .key = "periodicity", .type = K_DOUBLE, .unit = "", .def = "0.01", .flags = GE | LE,
+     .min = 0, .max = 1, .offset = OFF(time.periodicity),
+     .doc = "Relative cycle-to-cycle change of the flow rates, section pressures and probe displacements that ends a "
+            "time.cycles run (0 = run every cycle)."},
     /* [output] */
     {.section = "output", .key = "directory", .type = K_STRING, .unit = "", .def = "out",
      .flags = F_NONEMPTY, .offset = OFF(output.directory), .size = CAP(output.directory),
@@ -1684,6 +1693,27 @@ static int config_validate_steps(const config *c) {
   return UTIL_OK;
 }
 
+/* time.cycles needs the period output.cycle, at most CONFIG_MAX_STEPS steps of cycles x output.cycle, and does not
+ * contradict a time.end given with it (docs/running.md "Periodic state"; solver/cycles.h). */
+static int config_validate_cycles(const config *c) {
+  if (c->time.cycles <= 0) return UTIL_OK;
+  if (!(c->output.cycle > 0))
+    return UTIL_ERROR(UTIL_ERR_INPUT, "invalid configuration: [time] cycles = %d needs the cardiac period [output] "
+                      "cycle; allowed: output.cycle = T > 0 (a whole multiple of time.dt) with time.cycles > 0",
+                      c->time.cycles);
+  double end = c->time.cycles * c->output.cycle, steps = end / c->time.dt;
+  if (!(steps <= (double)CONFIG_MAX_STEPS))
+    return UTIL_ERROR(UTIL_ERR_INPUT, "invalid configuration: [time] cycles = %d of [output] cycle = %g s gives %.3g "
+                      "time steps of %g s; allowed: at most %.0f steps", c->time.cycles, c->output.cycle, steps,
+                      c->time.dt, (double)CONFIG_MAX_STEPS);
+  const double def_end = 0.01; /* the table default of time.end: not given */
+  if (c->time.end != def_end && fabs(c->time.end - end) > 1e-9 * end)
+    return UTIL_ERROR(UTIL_ERR_INPUT, "invalid configuration: [time] end = %g contradicts [time] cycles = %d x [output] "
+                      "cycle = %g s = %g s; allowed: give one of them (with time.cycles the end is cycles x output.cycle, "
+                      "or earlier at the periodic state)", c->time.end, c->time.cycles, c->output.cycle, end);
+  return UTIL_OK;
+}
+
 int config_validate(const config *c) {
   value *v;
   UTIL_ALLOC(v, 1);
@@ -1699,6 +1729,7 @@ int config_validate(const config *c) {
   free(v);
   UTIL_CHECK(fam_validate(c));
   UTIL_CHECK(config_validate_steps(c));
+  UTIL_CHECK(config_validate_cycles(c));
   char a[32], b[32];
   if (!(c->time.end >= c->time.dt)) {
     format_double(c->time.end, a, sizeof a);

@@ -178,6 +178,9 @@ typedef struct config_time {
   int scheme;                      /* CONFIG_TIME_BDF2 | CONFIG_TIME_BDF1 */
   int max_cuts;                    /* failed-step retries halve dt down to dt / 2^max_cuts (0 = no cut) */
   int regrow_after;                /* good sub-steps before a cut dt is doubled again */
+  int cycles;                      /* at most this many cycles of output.cycle, ending at the periodic state;
+                                      0 = off (time.end decides; solver/cycles.h) */
+  double periodicity;              /* cycle-to-cycle change that ends a time.cycles run (0 = run all cycles) */
 } config_time;
 
 typedef struct config_output {
