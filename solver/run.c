@@ -146,6 +146,21 @@ static int xdmf_setup(fsi_problem *P, int64_t first, xdmf_out *o) {
   return UTIL_OK;
 }
 
+/* Restart: remove the step files of the three series after the checkpoint's XDMF steps (0..first-1 are
+ * kept; the index already lists only those, xdmf_setup), so the .h5 data agree with the index. */
+static int xdmf_prune(fsi_problem *P, int64_t first) {
+  static const char *const names[3] = {"fluid", "wall", "interface"};
+  int64_t removed = 0, n;
+  for (int k = 0; k < 3; k++) {
+    UTIL_CHECK(io_xdmf_restart_prune(P->cfg.output.directory, names[k], first, &n));
+    removed += n;
+  }
+  if (removed)
+    util_log(UTIL_LOG_INFO, "restart: removed %lld XDMF step file(s) after the checkpoint's step %lld of the series",
+             (long long)removed, (long long)first - 1);
+  return UTIL_OK;
+}
+
 /* Close the three series (the first failure is returned; every writer is freed). */
 static int xdmf_free(xdmf_out *o) {
   int st = UTIL_OK, s;
@@ -330,11 +345,9 @@ static int run_open_outputs(run_ctx *r) {
   snprintf(path, sizeof path, "%s/steps.csv", c->output.directory);
   if (r->restarted) UTIL_CHECK(io_csv_truncate_after(path, last));
   UTIL_CHECK(run_open_steps(r, path));
-  if (c->solver.type == CONFIG_SOLVER_FACSI) {
-    snprintf(path, sizeof path, "%s/newton.csv", c->output.directory);
-    if (r->restarted) UTIL_CHECK(io_csv_truncate_after(path, last));
-    UTIL_CHECK(io_csv_open(path, NEWTON_HEADER, r->restarted, &r->newton));
-  }
+  snprintf(path, sizeof path, "%s/newton.csv", c->output.directory);
+  if (r->restarted) UTIL_CHECK(io_csv_truncate_after(path, last)); /* also when the restart changed the solver */
+  if (c->solver.type == CONFIG_SOLVER_FACSI) UTIL_CHECK(io_csv_open(path, NEWTON_HEADER, r->restarted, &r->newton));
   for (int k = 0; k < c->probe.n_angles; k++) {
     UTIL_CHECK(probe_setup(r->P, c->probe.angles[k], r->restarted, r->S.time, &r->pr[k]));
     r->npr++;
@@ -675,7 +688,139 @@ static int remove_newer_checkpoints(const char *dir, int64_t step) {
   return UTIL_OK;
 }
 
-/* --restart PATH | latest: the state of the checkpoint and the XDMF steps it had written. */
+/* ---- restart: the outputs it continues (docs/running.md "Checkpoint and restart") ------------------ */
+/* " or restart from DIR/checkpoint_<s>.h5, the newest checkpoint at or before step `upto`" (empty if none). */
+static void restart_older_hint(const char *dir, int64_t upto, char *buf, size_t n) {
+  long long best = -1;
+  DIR *d = opendir(dir);
+  struct dirent *e;
+  while (d && (e = readdir(d))) {
+    long long s = -1;
+    char tail[8] = "";
+    if (sscanf(e->d_name, "checkpoint_%lld.%7s", &s, tail) == 2 && !strcmp(tail, "h5") && s <= upto && s > best)
+      best = s;
+  }
+  if (d) closedir(d);
+  buf[0] = '\0';
+  if (best > 0) snprintf(buf, n, ", or restart from the checkpoint it covers: --restart %s/checkpoint_%08lld.h5", dir, best);
+}
+
+/* The refusal of a restart whose output `path` cannot continue: what is wrong, the checkpoint's step and
+ * what to do (an input error, exit status 2). */
+static int restart_refuse(const run_ctx *r, const char *path, const char *what, int64_t upto) {
+  char older[CONFIG_PATH_MAX + 128];
+  restart_older_hint(r->P->cfg.output.directory, upto, older, sizeof older);
+  return UTIL_ERROR(UTIL_ERR_INPUT,
+                    "restart from '%s' (step %lld, t = %.6g s): '%s' %s, so the outputs would disagree about what "
+                    "the run contains; restore the file%s, or create it empty (: > %s) to start it anew after step "
+                    "%lld (docs/running.md \"Checkpoint and restart\")",
+                    r->restart_path, (long long)r->S.step, r->S.time, path, what, older, path, (long long)r->S.step);
+}
+
+/* A CSV log against the step (or time) `need` it must reach: missing or ending before it is refused (upto:
+ * the newest step it covers, for the hint); an empty file starts anew, with a warning. */
+static int restart_check_csv(const run_ctx *r, const char *path, const io_csv_tail *t, double need, int by_time) {
+  char what[256];
+  if (!t->exists) return restart_refuse(r, path, "is missing", 0);
+  if (t->bytes == 0) {
+    util_log(UTIL_LOG_WARN, "restart: '%s' is empty: it starts anew after step %lld (no rows before)", path,
+             (long long)r->S.step);
+    return UTIL_OK;
+  }
+  if (!t->header) return restart_refuse(r, path, "has no complete header line", 0);
+  double slack = 1e-9 * fabs(need) + 1e-300;
+  if (!(t->last_value >= need - slack)) {
+    double dt = r->P->cfg.time.dt;
+    int64_t upto = t->rows ? (int64_t)floor((by_time ? t->last_value / dt : t->last_value) + 1e-6) : 0;
+    if (!t->rows) snprintf(what, sizeof what, "has no row, while the checkpoint's run wrote rows up to %s %.6g", by_time ? "t =" : "step", need);
+    else if (by_time)
+      snprintf(what, sizeof what, "ends at t = %.6g s (step %lld), before the last output time t = %.6g s of the "
+               "checkpoint's step %lld", t->last_value, (long long)upto, need, (long long)r->S.step);
+    else
+      snprintf(what, sizeof what, "ends at step %lld, before the checkpoint's step %lld", (long long)upto,
+               (long long)need);
+    return restart_refuse(r, path, what, upto);
+  }
+  if (t->torn) util_log(UTIL_LOG_INFO, "restart: '%s': its torn last line is dropped", path);
+  return UTIL_OK;
+}
+
+/* steps.csv: one row per step, consecutive, up to the checkpoint's step. */
+static int restart_check_steps(const run_ctx *r, const char *path, io_csv_tail *t) {
+  const int linear_col = 3; /* linear_iterations: > 0 in the steps FaCSI solved (newton.csv rows) */
+  UTIL_CHECK(io_csv_scan(path, (double)r->S.step, linear_col, t));
+  UTIL_CHECK(restart_check_csv(r, path, t, (double)r->S.step, 0));
+  if (t->bytes == 0 || t->kept == 0) return UTIL_OK;
+  if (!t->increasing || t->kept_last != (double)r->S.step || t->kept_last - t->kept_first + 1 != (double)t->kept) {
+    char what[256];
+    snprintf(what, sizeof what, "has %lld rows from step %.0f to step %.0f up to the checkpoint's step (a gap or a "
+             "duplicate step)", (long long)t->kept, t->kept_first, t->kept_last);
+    return restart_refuse(r, path, what, 0);
+  }
+  return UTIL_OK;
+}
+
+/* XDMF series: the steps 0..X-1 the checkpoint counts must be there; a missing or short index is rebuilt. */
+static int restart_check_xdmf(const run_ctx *r, int64_t x, double *last_time) {
+  static const char *const names[3] = {"fluid", "wall", "interface"};
+  const char *dir = r->P->cfg.output.directory;
+  for (int k = 0; k < 3; k++) {
+    io_xdmf_restart_info in;
+    UTIL_CHECK(io_xdmf_restart_scan(dir, names[k], x, &in));
+    if (in.missing >= 0) {
+      char what[1024];
+      snprintf(what, sizeof what, "(XDMF step %lld of the %lld steps the checkpoint's run wrote) cannot be read: %s",
+               (long long)in.missing, (long long)x, in.why);
+      return restart_refuse(r, in.step_path, what, 0);
+    }
+    if (k == 0) *last_time = in.last_time;
+    if (in.index_steps < x)
+      util_log(UTIL_LOG_WARN, "restart: '%s' %s; rebuilt from its step files 0..%lld", in.index_path,
+               in.index_steps < 0 ? "is missing" : "lists fewer steps than the checkpoint's run wrote",
+               (long long)x - 1);
+  }
+  return UTIL_OK;
+}
+
+/* Rank 0: every output the restart continues against the checkpoint (steps.csv, newton.csv, probes, XDMF). */
+static int restart_check_local(const run_ctx *r, int64_t xdmf_steps) {
+  const config *c = &r->P->cfg;
+  const char *dir = c->output.directory;
+  char path[CONFIG_PATH_MAX + 64];
+  io_csv_tail t;
+  snprintf(path, sizeof path, "%s/steps.csv", dir);
+  UTIL_CHECK(restart_check_steps(r, path, &t));
+  double gmres_last = t.col_last; /* the last step with newton.csv rows */
+  double probe_time = -HUGE_VAL;  /* the last probe time, where the XDMF says (probes with every XDMF step) */
+  if (r->opt->write_xdmf && xdmf_steps > 0) {
+    double tx = 0;
+    UTIL_CHECK(restart_check_xdmf(r, xdmf_steps, &tx));
+    if (xdmf_steps >= 2 && c->output.cycle == 0) probe_time = tx;
+  }
+  if (c->solver.type == CONFIG_SOLVER_FACSI && gmres_last > 0) {
+    snprintf(path, sizeof path, "%s/newton.csv", dir);
+    UTIL_CHECK(io_csv_scan(path, (double)r->S.step, -1, &t));
+    UTIL_CHECK(restart_check_csv(r, path, &t, gmres_last, 0));
+  }
+  for (int k = 0; k < c->probe.n_angles; k++) {
+    snprintf(path, sizeof path, "%s/probe_theta%g.csv", dir, c->probe.angles[k]);
+    UTIL_CHECK(io_csv_scan(path, r->S.time, -1, &t));
+    if (!t.exists) return restart_refuse(r, path, "is missing (if probe.angles gained this angle at the restart, "
+                                         "create the file empty)", 0);
+    UTIL_CHECK(restart_check_csv(r, path, &t, probe_time > 0 ? probe_time : -HUGE_VAL, 1));
+  }
+  return UTIL_OK;
+}
+
+/* Collective: the outputs of the run the restart continues, checked before anything is changed. */
+static int restart_check_outputs(const run_ctx *r, int64_t xdmf_steps) {
+  int st = util_rank() == 0 && r->S.step > 0 ? restart_check_local(r, xdmf_steps) : UTIL_OK;
+  UTIL_CHECK(util_agree(st));
+  return UTIL_OK;
+}
+
+/* --restart PATH | latest: the state of the checkpoint and the XDMF steps it had written; the outputs it
+ * continues are checked (restart_check_outputs) before the newer checkpoints are removed. */
 static int run_restart(run_ctx *r, int64_t *xdmf_steps) {
   const config *c = &r->P->cfg;
   if (!strcmp(r->opt->restart, "latest"))
@@ -689,6 +834,7 @@ static int run_restart(run_ctx *r, int64_t *xdmf_steps) {
   UTIL_CHECK(solver_checkpoint_read_control(r->P, &r->S, r->restart_path, xdmf_steps, &r->ctl, &r->s));
   r->restarted = 1;
   r->ckpt_step = r->S.step;
+  UTIL_CHECK(restart_check_outputs(r, *xdmf_steps));
   UTIL_CHECK(remove_newer_checkpoints(c->output.directory, r->S.step));
   util_log(UTIL_LOG_INFO, "restart from %s: step %lld, t = %.6g s (read in %.2f s)", r->restart_path,
            (long long)r->S.step, r->S.time, util_wtime() - t0);
@@ -710,6 +856,7 @@ static int run_body(run_ctx *r) {
   r->nsteps = (int64_t)floor(c->time.end / c->time.dt + 1e-9);
   UTIL_CHECK(run_open_outputs(r));
   if (r->opt->write_xdmf) UTIL_CHECK(xdmf_setup(r->P, xdmf_steps, &r->xo));
+  if (r->opt->write_xdmf && r->restarted) UTIL_CHECK(xdmf_prune(r->P, xdmf_steps));
   r->xo.post = &r->post;
   if (r->opt->write_xdmf && !r->restarted) UTIL_CHECK(xdmf_write(r->P, &r->S, &r->xo)); /* t = 0 */
   if (r->S.step >= r->nsteps)

@@ -182,3 +182,65 @@ int io_csv_truncate_after(const char *path, double last) {
   UTIL_CHECK(util_agree(st));
   return UTIL_OK;
 }
+
+/* ---- restart: what a log holds up to the checkpoint (docs/running.md "Checkpoint and restart") ---- */
+/* The first value of a complete row, and the value of column col (col < 0: none) into *cv. 0 if the first
+ * value does not parse. */
+static int io_csv_row_values(const char *line, int col, double *first, double *cv) {
+  char *end = NULL;
+  *first = strtod(line, &end);
+  if (end == line) return 0;
+  *cv = 0;
+  const char *p = line;
+  for (int k = 0; col >= 0 && k < col && p; k++) {
+    p = strchr(p, ',');
+    if (p) p++;
+  }
+  if (col >= 0 && p) *cv = strtod(p, NULL);
+  return 1;
+}
+
+/* Fold one complete data row into t (rows after `last` only move last_value). */
+static void io_csv_scan_row(io_csv_tail *t, const char *line, double last, double slack, int col) {
+  double v, cv;
+  if (!io_csv_row_values(line, col, &v, &cv)) {
+    t->unparsed++;
+    return;
+  }
+  t->rows++;
+  t->last_value = v;
+  if (!(v <= last + slack)) return;
+  if (t->kept > 0 && !(v > t->kept_last)) t->increasing = 0;
+  if (t->kept == 0) t->kept_first = v;
+  t->kept++;
+  t->kept_last = v;
+  if (cv > 0) t->col_last = v;
+}
+
+int io_csv_scan(const char *path, double last, int col, io_csv_tail *t) {
+  memset(t, 0, sizeof *t);
+  t->last_value = t->kept_last = t->kept_first = t->col_last = -HUGE_VAL;
+  t->increasing = 1;
+  FILE *in = fopen(path, "r");
+  if (!in) {
+    if (errno == ENOENT) return UTIL_OK;
+    return UTIL_ERROR(UTIL_ERR_IO, "restart: cannot read '%s': %s", path, strerror(errno));
+  }
+  t->exists = 1;
+  char line[16384];
+  double slack = 1e-12 * fabs(last) + 1e-300;
+  for (int k = 0; fgets(line, sizeof line, in); k++) {
+    size_t n = strlen(line);
+    t->bytes += (int64_t)n;
+    if (line[n - 1] != '\n') { /* a torn last line (or one longer than any row lamina writes) */
+      t->torn = 1;
+      continue;
+    }
+    if (k == 0) t->header = 1;
+    else io_csv_scan_row(t, line, last, slack, col);
+  }
+  int bad = ferror(in);
+  fclose(in);
+  if (bad) return UTIL_ERROR(UTIL_ERR_IO, "restart: cannot read '%s': %s", path, strerror(errno));
+  return UTIL_OK;
+}

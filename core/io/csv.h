@@ -12,6 +12,8 @@
 #ifndef LAMINA_IO_CSV_H
 #define LAMINA_IO_CSV_H
 
+#include <stdint.h>
+
 typedef struct io_csv io_csv;
 
 /* Collective. Open `path` (its parent directories are created). append = 0: truncate and write
@@ -33,5 +35,23 @@ int io_csv_ncols(const io_csv *f);
 
 /* Close and free (sets *f = NULL; no-op for NULL). */
 __attribute__((warn_unused_result)) int io_csv_close(io_csv **f);
+
+/* Restart (rank 0 only, read-only): what the log `path` holds, for the checks of solver/run.c before
+ * io_csv_truncate_after (docs/running.md "Checkpoint and restart"). A missing file gives exists = 0 and
+ * UTIL_OK; a file that cannot be read, UTIL_ERR_IO naming it. Rows are the complete (newline-terminated)
+ * lines after the header whose first value parses; `kept` of them have a first value <= last (relative
+ * slack 1e-12). col >= 0: col_last is the first value of the last kept row whose column col is > 0. */
+typedef struct {
+  int exists, header;  /* the file exists; its first line is complete */
+  int torn;            /* an incomplete last line (a run killed in the middle of a row) */
+  int increasing;      /* the kept rows' first values strictly increase */
+  int64_t bytes;       /* bytes read */
+  int64_t rows, kept;  /* complete data rows; those with first value <= last */
+  int64_t unparsed;    /* complete lines after the header whose first value is not a number */
+  double last_value;   /* first value of the last complete row (-HUGE_VAL: none) */
+  double kept_first, kept_last; /* first values of the first and last kept rows (-HUGE_VAL: none) */
+  double col_last;     /* see above (-HUGE_VAL: none) */
+} io_csv_tail;
+__attribute__((warn_unused_result)) int io_csv_scan(const char *path, double last, int col, io_csv_tail *t);
 
 #endif

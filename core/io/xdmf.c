@@ -7,6 +7,7 @@
 #include "io/xdmf.h"
 
 #include <errno.h>
+#include <dirent.h>
 #include <fcntl.h>
 #include <hdf5.h>
 #include <mpi.h>
@@ -728,4 +729,102 @@ int io_xdmf_close(io_xdmf **pw) {
   io_writer_free(w);
   *pw = NULL;
   return util_agree(st);
+}
+
+/* ---- restart: check and prune the series a restart continues (docs/running.md "Checkpoint and restart") */
+/* Entries (Uniform grids) listed in the index file, -1 if it cannot be read. */
+static int64_t io_index_count(const char *path) {
+  FILE *fp = fopen(path, "r");
+  if (!fp) return -1;
+  char line[1024];
+  int64_t n = 0;
+  while (fgets(line, sizeof line, fp)) n += strstr(line, "GridType=\"Uniform\"") != NULL;
+  fclose(fp);
+  return n;
+}
+
+/* Step file k: readable HDF5 with its time and the mesh file it refers to, and that mesh file present;
+ * else a cause in why (returns 0). */
+static int io_step_file_ok(const char *dir, const char *path, double *time, char *why, size_t n) {
+  if (access(path, R_OK)) {
+    snprintf(why, n, "%s", strerror(errno));
+    return 0;
+  }
+  hid_t fid = H5Fopen(path, H5F_ACC_RDONLY, H5P_DEFAULT);
+  if (fid < 0) {
+    snprintf(why, n, "not a readable HDF5 file (%s)", io_h5_cause());
+    return 0;
+  }
+  char mesh[IO_FILE_MAX], mpath[IO_PATH_MAX + IO_FILE_MAX];
+  int st = io_h5_read_attr(fid, "time", H5T_NATIVE_DOUBLE, time, path);
+  if (!st) st = io_h5_read_attr_str(fid, "mesh_file", mesh, sizeof mesh, path);
+  H5Fclose(fid);
+  if (st) {
+    snprintf(why, n, "%s", util_error_cause());
+    util_error_clear();
+    return 0;
+  }
+  snprintf(mpath, sizeof mpath, "%s/%s", dir, mesh);
+  if (access(mpath, R_OK)) {
+    snprintf(why, n, "its mesh file %s is missing (%s)", mesh, strerror(errno));
+    return 0;
+  }
+  return 1;
+}
+
+int io_xdmf_restart_scan(const char *dir, const char *name, int64_t first_step, io_xdmf_restart_info *info) {
+  memset(info, 0, sizeof *info);
+  info->missing = -1;
+  H5Eset_auto2(H5E_DEFAULT, NULL, NULL); /* errors are reported through util */
+  if (!io_name_ok(name, 0) || strlen(dir) > IO_PATH_MAX - 2 * IO_FILE_MAX)
+    return UTIL_ERROR(UTIL_ERR_INPUT, "xdmf restart: bad block name '%s' or directory '%s'", name, dir);
+  snprintf(info->index_path, sizeof info->index_path, "%s/%s.xdmf", dir, name);
+  info->index_steps = io_index_count(info->index_path);
+  for (int64_t k = 0; k < first_step; k++) {
+    snprintf(info->step_path, sizeof info->step_path, "%s/%s_%06lld.h5", dir, name, (long long)k);
+    if (!io_step_file_ok(dir, info->step_path, &info->last_time, info->why, sizeof info->why)) {
+      info->missing = k;
+      return UTIL_OK;
+    }
+  }
+  return UTIL_OK;
+}
+
+/* Which file of block `name` d_name is: 1 = step file (*k its step), 2 = restart mesh file, 0 = neither. */
+static int io_series_file(const char *d_name, const char *name, long long *k) {
+  size_t ln = strlen(name);
+  char tail[8] = "";
+  if (strncmp(d_name, name, ln) || d_name[ln] != '_') return 0;
+  const char *s = d_name + ln + 1;
+  if (strlen(s) == 9 && sscanf(s, "%6lld.%2s", k, tail) == 2 && !strcmp(tail, "h5")) return 1;
+  if (strlen(s) == 14 && sscanf(s, "mesh.%6lld.%2s", k, tail) == 2 && !strcmp(tail, "h5")) return 2;
+  return 0;
+}
+
+/* Rank 0: remove the step files >= first_step and the restart mesh files > first_step of block name. */
+static int io_prune_local(const char *dir, const char *name, int64_t first_step, int64_t *removed) {
+  DIR *d = opendir(dir);
+  if (!d) return UTIL_ERROR(UTIL_ERR_IO, "restart: cannot list '%s': %s", dir, strerror(errno));
+  struct dirent *e;
+  char path[IO_PATH_MAX + 300];
+  int st = UTIL_OK;
+  while (!st && (e = readdir(d))) {
+    long long k = -1;
+    int kind = io_series_file(e->d_name, name, &k);
+    if (!kind || (kind == 1 && k < first_step) || (kind == 2 && k <= first_step)) continue;
+    snprintf(path, sizeof path, "%s/%s", dir, e->d_name);
+    if (unlink(path) && errno != ENOENT)
+      st = UTIL_ERROR(UTIL_ERR_IO, "restart: cannot remove '%s' (after the checkpoint's XDMF step %lld): %s", path,
+                      (long long)first_step - 1, strerror(errno));
+    else (*removed)++;
+  }
+  closedir(d);
+  return st;
+}
+
+int io_xdmf_restart_prune(const char *dir, const char *name, int64_t first_step, int64_t *removed) {
+  *removed = 0;
+  int st = util_rank() == 0 ? io_prune_local(dir, name, first_step, removed) : UTIL_OK;
+  UTIL_CHECK(util_agree(st));
+  return UTIL_OK;
 }

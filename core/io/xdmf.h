@@ -91,4 +91,24 @@ int64_t io_xdmf_num_nodes(const io_xdmf *w);
 int64_t io_xdmf_num_cells(const io_xdmf *w);
 const char *io_xdmf_index_path(const io_xdmf *w);
 
+/* Restart (docs/running.md "Checkpoint and restart"). io_xdmf_restart_scan, rank 0 only and read-only:
+ * whether the steps 0..first_step-1 of block <name> in <dir> are there for io_xdmf_create_restart: missing
+ * is the first step whose file is absent, not readable HDF5, without its time or mesh_file attribute, or
+ * whose mesh file is absent (-1: none; why says which), last_time the time of step first_step-1;
+ * index_steps the steps the index <name>.xdmf lists (-1: no index; io_xdmf_create_restart rewrites it from
+ * the step files). UTIL_ERR_INPUT for a bad name. */
+typedef struct {
+  int64_t index_steps, missing;
+  double last_time;
+  char index_path[4200], step_path[4200], why[512];
+} io_xdmf_restart_info;
+__attribute__((warn_unused_result)) int io_xdmf_restart_scan(const char *dir, const char *name, int64_t first_step,
+                                                             io_xdmf_restart_info *info);
+
+/* Collective: remove <dir>/<name>_<k:06d>.h5 for k >= first_step (the steps of the run after the checkpoint)
+ * and <name>_mesh.<k:06d>.h5 for k > first_step (meshes of later restarts); *removed counts them (rank 0).
+ * UTIL_ERR_IO naming a file that cannot be removed. */
+__attribute__((warn_unused_result)) int io_xdmf_restart_prune(const char *dir, const char *name, int64_t first_step,
+                                                              int64_t *removed);
+
 #endif
