@@ -708,13 +708,18 @@ static void restart_older_hint(const char *dir, int64_t upto, char *buf, size_t 
 /* The refusal of a restart whose output `path` cannot continue: what is wrong, the checkpoint's step and
  * what to do (an input error, exit status 2). */
 static int restart_refuse(const run_ctx *r, const char *path, const char *what, int64_t upto) {
-  char older[CONFIG_PATH_MAX + 128];
+  char older[CONFIG_PATH_MAX + 128], anew[CONFIG_PATH_MAX + 128] = "";
   restart_older_hint(r->P->cfg.output.directory, upto, older, sizeof older);
+  size_t n = strlen(path);
+  if (n > 4 && !strcmp(path + n - 4, ".csv")) /* a CSV log may start anew; an XDMF step cannot be rebuilt */
+    snprintf(anew, sizeof anew, ", or create it empty (: > %s) to start it anew after step %lld", path,
+             (long long)r->S.step);
+  else
+    snprintf(anew, sizeof anew, ", or restart from an older checkpoint written before that XDMF step");
   return UTIL_ERROR(UTIL_ERR_INPUT,
                     "restart from '%s' (step %lld, t = %.6g s): '%s' %s, so the outputs would disagree about what "
-                    "the run contains; restore the file%s, or create it empty (: > %s) to start it anew after step "
-                    "%lld (docs/running.md \"Checkpoint and restart\")",
-                    r->restart_path, (long long)r->S.step, r->S.time, path, what, older, path, (long long)r->S.step);
+                    "the run contains; restore the file%s%s (docs/running.md \"Checkpoint and restart\")",
+                    r->restart_path, (long long)r->S.step, r->S.time, path, what, older, anew);
 }
 
 /* A CSV log against the step (or time) `need` it must reach: missing or ending before it is refused (upto:
