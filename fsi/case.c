@@ -28,9 +28,11 @@ int fsi_case_build_mesh(const config *c, mesh *m) {
                         "Gmsh mesh '%s'; allowed: 1 (the default); re-mesh finer with Gmsh (e.g. gmsh -3 -format msh41 "
                         "-clscale 0.5 CASE.geo, or Mesh.CharacteristicLengthMax in the .geo)", c->mesh.refinement,
                         c->mesh.file);
+    UTIL_CHECK(io_mesh_check_keys(c)); /* no tube or plaque key is silently ignored (docs/mesh.md) */
     UTIL_CHECK(mesh_read_msh_checked(c->mesh.file, fsi_mem_check_msh, (void *)c, m)); /* memcheck.h */
     return UTIL_OK;
   }
+  UTIL_CHECK(io_mesh_check_keys(c)); /* type = tube: no plaque key (docs/mesh.md "Keys of each mesh type") */
   UTIL_CHECK(fsi_mem_check_tube(c)); /* before generating: docs/running.md "Memory check" */
   /* mesh.type = stenosis / stented: the tube keys plus the plaque keys (docs/mesh.md "Stenosis and stented
    * generators"); plaque_center < 0 means length / 2 (io/mesh_config.h). */
@@ -113,9 +115,20 @@ int fsi_case_dof_mesh(const config *c, dof_mesh *dm, fsi_mesh_info *info) {
   return st ? util_error_trace(st, __func__, __FILE__, __LINE__) : UTIL_OK;
 }
 
-/* Rank 0: warn about every [mesh] / [partition] key of this case that differs from the case that was
- * partitioned (the manifest's source_keys): they do not apply to a partitioned mesh. */
-static void case_warn_keys(const config *c, const dof_part_info *pi) {
+/* A [mesh] key a generator reads (docs/mesh.md "Keys of each mesh type"). */
+static int case_generator_key(const char *key) {
+  static const char *const gen[] = {"mesh.radius", "mesh.length", "mesh.wall_thickness", "mesh.n_circ", "mesh.n_axial",
+                                    "mesh.n_radial_lumen", "mesh.n_radial_layer", "mesh.refinement",
+                                    "mesh.n_radial_plaque"};
+  for (size_t i = 0; i < sizeof gen / sizeof *gen; i++)
+    if (!strcmp(key, gen[i])) return 1;
+  return !strncmp(key, "mesh.plaque_", 12);
+}
+
+/* Rank 0: a generator key of this case that differs from the case that was partitioned (the manifest's
+ * source_keys) is an input error: it would be ignored (docs/mesh.md "Keys of each mesh type"); every other
+ * [mesh] / [partition] key that differs is warned about: they do not apply to a partitioned mesh. */
+static int case_warn_keys(const config *c, const dof_part_info *pi) {
   static const char *const skip[] = {"mesh.type", "mesh.file", "mesh.memory_check", "mesh.stats"};
   int nwarn = 0;
   char line[CONFIG_PATH_MAX + 256], cur[CONFIG_PATH_MAX + 64];
@@ -135,6 +148,13 @@ static void case_warn_keys(const config *c, const dof_part_info *pi) {
       util_error_clear();
       continue;
     }
+    if (strcmp(cur, eq + 1) && case_generator_key(line))
+      return UTIL_ERROR(UTIL_ERR_INPUT, "[mesh] %s = %s: the partitioned mesh '%s' was built with %s = %s (%s), and %s "
+                        "would be ignored (mesh.type = partitioned); allowed: %s = %s or leave it out of the -s "
+                        "overrides; for another mesh partition again: lamina partition %s -s %s=%s --parts %d "
+                        "--write DIR", line + 5, cur, c->mesh.file, line + 5, eq + 1,
+                        pi->source[0] ? pi->source : "no data file", line + 5, line + 5, eq + 1,
+                        pi->command[0] ? pi->command : "CASE", line, cur, util_size());
     if (strcmp(cur, eq + 1)) {
       util_log(UTIL_LOG_WARN, "partitioned mesh: %s = %s here, %s in the partitioned case", line, cur, eq + 1);
       nwarn++;
@@ -144,6 +164,7 @@ static void case_warn_keys(const config *c, const dof_part_info *pi) {
     util_log(UTIL_LOG_WARN, "partitioned mesh: %d [mesh]/[partition] key(s) differ from the case that was partitioned "
              "(%s); they do not apply: the mesh and the partition are those of '%s'", nwarn,
              pi->source[0] ? pi->source : "no data file", c->mesh.file);
+  return UTIL_OK;
 }
 
 /* The memory check (docs/running.md "Memory check") of a partitioned mesh, from the manifest: DoFs from
@@ -180,7 +201,8 @@ int fsi_case_read_parts(const config *c, dof_mesh *dm, fsi_mesh_info *info) {
                     "the rank count must equal the part count; run on %d ranks (mpiexec -n %d) or partition again for "
                     "%d ranks: lamina partition %s --parts %d", dir, pi.nparts, util_size(), pi.nparts, pi.nparts,
                     util_size(), pi.command[0] ? pi.command : "CASE --write DIR", util_size());
-  if (!st && util_rank() == 0) case_warn_keys(c, &pi);
+  if (!st && util_rank() == 0) st = case_warn_keys(c, &pi);
+  st = util_agree(st);
   if (!st) st = case_mem_check_parts(c, &pi);
   st = util_agree(st);
   if (!st) st = util_agree(dof_part_read(dir, &pi, util_rank(), dm)); /* this rank's part only */

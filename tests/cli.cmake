@@ -30,7 +30,7 @@ lamina_cli_test(cli_exit_run_bad_key ${LAMINA_CLI_STATUS} 2 "unknown key"
   $<TARGET_FILE:lamina> run ${LAMINA_TUBE} -s time.colour=red)
 lamina_cli_test(cli_exit_unknown_command ${LAMINA_CLI_STATUS} 2 "unknown command" $<TARGET_FILE:lamina> frobnicate)
 lamina_cli_test(cli_exit_missing_mesh_2ranks ${LAMINA_CLI_STATUS} 2 "^lamina: error: cannot open the mesh file .*nonexistent\\.msh"
-  ${LAMINA_MPIRUN} -n 2 $<TARGET_FILE:lamina> mesh ${LAMINA_TUBE} -s mesh.type=gmsh -s mesh.file=nonexistent.msh
+  ${LAMINA_MPIRUN} -n 2 $<TARGET_FILE:lamina> mesh ${CMAKE_CURRENT_SOURCE_DIR}/cli/gmsh.ini -s mesh.file=nonexistent.msh
   -s output.directory=cli_exit_missing_mesh)
 lamina_cli_test(cli_debug_trace env LAMINA_LOG_LEVEL=debug ${LAMINA_CLI_STATUS} 2
   "from lamina_cmd_load_config [(].*cmd_mesh\\.c:[0-9]+[)]" $<TARGET_FILE:lamina> mesh ${LAMINA_TUBE} -s mesh.colour=red)
@@ -46,12 +46,12 @@ lamina_cli_test(cli_negative_thickness ${LAMINA_CLI_FAIL} "thickness.*-0\\.01"
 lamina_cli_test(cli_dt_zero ${LAMINA_CLI_FAIL} "dt.*0"
   $<TARGET_FILE:lamina> mesh ${LAMINA_TUBE} -s time.dt=0)
 lamina_cli_test(cli_missing_mesh ${LAMINA_CLI_FAIL} "nonexistent\\.msh"
-  ${LAMINA_MPIRUN} -n 2 $<TARGET_FILE:lamina> mesh ${LAMINA_TUBE} -s mesh.type=gmsh -s mesh.file=nonexistent.msh)
+  ${LAMINA_MPIRUN} -n 2 $<TARGET_FILE:lamina> mesh ${CMAKE_CURRENT_SOURCE_DIR}/cli/gmsh.ini -s mesh.file=nonexistent.msh)
 lamina_cli_test(cli_truncated_mesh ${LAMINA_CLI_FAIL} "truncated\\.msh"
-  ${LAMINA_MPIRUN} -n 2 $<TARGET_FILE:lamina> mesh ${LAMINA_TUBE} -s mesh.type=gmsh
+  ${LAMINA_MPIRUN} -n 2 $<TARGET_FILE:lamina> mesh ${CMAKE_CURRENT_SOURCE_DIR}/cli/gmsh.ini
   -s mesh.file=${CMAKE_CURRENT_SOURCE_DIR}/cli/truncated.msh)
 lamina_cli_test(cli_inverted_element ${LAMINA_CLI_FAIL} "negative volume|inverted"
-  ${LAMINA_MPIRUN} -n 2 $<TARGET_FILE:lamina> mesh ${LAMINA_TUBE} -s mesh.type=gmsh
+  ${LAMINA_MPIRUN} -n 2 $<TARGET_FILE:lamina> mesh ${CMAKE_CURRENT_SOURCE_DIR}/cli/gmsh.ini
   -s mesh.file=${CMAKE_CURRENT_SOURCE_DIR}/cli/inverted.msh)
 foreach(np 1 2)
   lamina_cli_test(cli_mesh_np${np} ${LAMINA_MPIRUN} -n ${np} $<TARGET_FILE:lamina> mesh ${LAMINA_TUBE}

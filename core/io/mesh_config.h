@@ -17,4 +17,12 @@ void io_mesh_tube_params(const config *c, mesh_tube_params *p);
  * plaque_center < 0 means length / 2. */
 void io_mesh_stenosis_params(const config *c, mesh_stenosis_params *p);
 
+/* A generator key is never silently ignored (docs/mesh.md "Keys of each mesh type"): with mesh.type = gmsh
+ * every tube and plaque key ([mesh] radius, length, wall_thickness, n_circ, n_axial, n_radial_lumen,
+ * n_radial_layer, refinement, plaque_*, n_radial_plaque; radius is allowed with [stent] enabled, whose
+ * lumen radius it is), with mesh.type = tube every plaque key, whose value differs from its default, is
+ * UTIL_ERR_INPUT naming the key, its value, the mesh type and what to do. stenosis / stented read every
+ * key; partitioned meshes are checked against their manifest (fsi/case.c). */
+__attribute__((warn_unused_result)) int io_mesh_check_keys(const config *c);
+
 #endif

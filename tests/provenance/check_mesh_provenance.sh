@@ -27,7 +27,9 @@ PY
 run "$lamina" mesh "$d1/run.ini" -s output.directory="$d2" -s output.log_level=warn || fail "lamina mesh $d1/run.ini failed"
 diff <(grep -v '^; source:' "$d1/run.ini" | sed "s#$d1#DIR#") <(grep -v '^; source:' "$d2/run.ini" | sed "s#$d2#DIR#") \
   || fail "run.ini of the rerun differs"
-run "$lamina" mesh "$data" -s output.directory="$d3" -s mesh.type=gmsh -s mesh.file=nonexistent.msh >/dev/null 2>&1
+# a Gmsh case without the tube keys of $data (they do not apply to a Gmsh mesh: refused, docs/mesh.md)
+printf '[mesh]\ntype = gmsh\n' > "$d3.ini"
+run "$lamina" mesh "$d3.ini" -s output.directory="$d3" -s mesh.file=nonexistent.msh >/dev/null 2>&1
 rc=$?
 [ "$rc" -eq 2 ] || fail "missing mesh: exit status $rc, expected 2 (an input error, docs/running.md)"
 /usr/bin/python3 - "$d3/run.json" <<'PY' || exit 1
