@@ -20,3 +20,17 @@ if(TARGET lamina)
       WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR} PROCESSORS 2 TIMEOUT 900)
   endforeach()
 endif()
+# A restart checks the outputs it continues (docs/running.md "Checkpoint and restart", issue 21): refuse =
+# a missing or short steps.csv / newton.csv / probe, a missing or non-HDF5 XDMF step file: exit status 2
+# naming the file and the checkpoint's step, nothing changed; continue = torn rows, a missing index, a stale
+# step file: the outputs equal the uninterrupted run's; sigkill = a 2-rank run SIGKILLed 3 times and
+# restarted with --restart latest: every output one run's (no gap, no duplicate, XDMF = probe times).
+if(TARGET lamina)
+  foreach(mode refuse continue sigkill)
+    add_test(NAME restart_outputs_${mode} COMMAND /usr/bin/python3
+             ${CMAKE_CURRENT_SOURCE_DIR}/restart/check_restart_outputs.py $<TARGET_FILE:lamina> ${mode})
+    set_tests_properties(restart_outputs_${mode} PROPERTIES ENVIRONMENT
+      "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1"
+      WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR} PROCESSORS 2 TIMEOUT 900)
+  endforeach()
+endif()
