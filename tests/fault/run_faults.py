@@ -61,6 +61,24 @@ def C(name, ranks, ini, args=(), files=None, env=None, status=2, regex="", limit
                 regex=regex, limit=limit, data=data)
 
 
+# --- restart outputs (issue 21): the set-up of the cases of that block ---
+def restart_setup(damage):
+    """A first run of the tiny tube (3 steps, a checkpoint after each, XDMF every step) in {dir}/out, then
+    damage(out) to one of its outputs; the case restarts it with --restart latest."""
+    def setup(d):
+        out = os.path.join(d, "out")
+        subprocess.run([LAMINA, "run", os.path.join(d, "case.ini"), "-s", "output.directory=" + out, "-s",
+                        "time.end=1.5e-3", "-s", "checkpoint.every=1", "-s", "checkpoint.keep=0"], cwd=d,
+                       stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, timeout=120, check=True)
+        damage(out)
+    return setup
+
+
+def cut_rows(path, last):
+    lines = open(path).read().splitlines(True)
+    open(path, "w").writelines(lines[:1] + [l for l in lines[1:] if float(l.split(",")[0]) <= last])
+
+
 CASES = [
     # --- the data file ---
     C("data_dev_zero", 1, None, data="/dev/zero",
@@ -120,6 +138,14 @@ CASES = [
     C("gmsh_refinement_2ranks", 2, gmsh_ini("small.msh"), files={"small.msh": open(SMALL_MSH).read()},
       args=["-s", "mesh.refinement=7"],
       regex=r"\[mesh\] refinement = 7: refinement applies to the generated tube, not to the Gmsh mesh .*small\.msh"),
+    # every other generator key is refused where the mesh type does not read it (docs/mesh.md "Keys of each mesh type")
+    C("gmsh_tube_key_2ranks", 2, gmsh_ini("small.msh"), files={"small.msh": open(SMALL_MSH).read()},
+      args=["-s", "mesh.n_circ=24"],
+      regex=r"\[mesh\] n_circ = 24: n_circ applies to the generated tube, not to the Gmsh mesh '.*small\.msh' "
+            r"\(mesh\.type = gmsh\), and would be ignored; allowed: leave it out \(default 16\)"),
+    C("tube_plaque_key", 1, TINY, args=["-s", "mesh.plaque_angle=180"],
+      regex=r"\[mesh\] plaque_angle = 180: plaque_angle applies to mesh\.type = stenosis or stented, not to "
+            r"mesh\.type = tube"),
     C("gmsh_name_with_space", 1, gmsh_ini("m.msh"), files={"m.msh": msh_variant('"wall"', '"arterial wall"')},
       regex=r'm\.msh:\d+: physical group "arterial wall" \(dimension 3, tag \d+\): character \' \' cannot be used in '
             r'\[region NAME\] / \[boundary NAME\]; rename the physical group in the \.geo, e.g\. to "arterial_wall"'),
@@ -131,6 +157,20 @@ CASES = [
       regex=r"cannot open the mesh file '.*nosuch\.msh': No such file or directory"),
     C("gmsh_syntax", 1, gmsh_ini(os.path.join(SRC, "tests", "mesh", "bad_nonnumeric.msh")),
       regex=r"bad_nonnumeric\.msh:38: node coordinate: expected a number, found 'x1'"),
+    # --- restart outputs (issue 21) ---
+    # a restart checks the outputs it continues against the checkpoint (docs/running.md "Checkpoint and restart")
+    dict(C("restart_steps_missing_2ranks", 2, TINY, args=["--restart", "latest", "-s", "time.end=2e-3"],
+           regex=r"restart from '.*checkpoint_00000003\.h5' \(step 3, t = 0\.0015 s\): '.*steps\.csv' is missing, so "
+                 r"the outputs would disagree", limit=60),
+         setup=restart_setup(lambda out: os.remove(os.path.join(out, "steps.csv")))),
+    dict(C("restart_steps_short", 1, TINY, args=["--restart", "latest", "-s", "time.end=2e-3"],
+           regex=r"steps\.csv' ends at step 1, before the checkpoint's step 3.*--restart .*checkpoint_00000001\.h5",
+           limit=60),
+         setup=restart_setup(lambda out: cut_rows(os.path.join(out, "steps.csv"), 1))),
+    dict(C("restart_xdmf_step_missing_2ranks", 2, TINY, args=["--restart", "latest", "-s", "time.end=2e-3"],
+           regex=r"'.*wall_000002\.h5' \(XDMF step 2 of the 4 steps the checkpoint's run wrote\) cannot be read",
+           limit=60),
+         setup=restart_setup(lambda out: os.remove(os.path.join(out, "wall_000002.h5")))),
     # --- boundaries and waveforms ---
     C("unknown_boundary", 1, TINY + "[boundary nosuch]\npressure = 0\n",
       regex=r"\[boundary nosuch\].*the mesh has no boundary group 'nosuch'"),
@@ -250,6 +290,8 @@ def run_case(case):
     subprocess.run(["rm", "-rf", d], check=True)
     os.makedirs(d)
     write_files(d, case)
+    if case.get("setup"):  # a custom set-up (the restart outputs cases)
+        case["setup"](d)
     data = case["data"].replace("{dir}", d)
     if data == "case.ini":
         data = os.path.join(d, "case.ini")
