@@ -151,10 +151,10 @@ static int case_warn_keys(const config *c, const dof_part_info *pi) {
     if (strcmp(cur, eq + 1) && case_generator_key(line))
       return UTIL_ERROR(UTIL_ERR_INPUT, "[mesh] %s = %s: the partitioned mesh '%s' was built with %s = %s (%s), and %s "
                         "would be ignored (mesh.type = partitioned); allowed: %s = %s or leave it out of the -s "
-                        "overrides; for another mesh partition again: lamina partition %s -s %s=%s --parts %d "
-                        "--write DIR", line + 5, cur, c->mesh.file, line + 5, eq + 1,
+                        "overrides; for another mesh partition again: lamina partition %s -s %s=%s --parts %d",
+                        line + 5, cur, c->mesh.file, line + 5, eq + 1,
                         pi->source[0] ? pi->source : "no data file", line + 5, line + 5, eq + 1,
-                        pi->command[0] ? pi->command : "CASE", line, cur, util_size());
+                        pi->command[0] ? pi->command : "CASE --write DIR", line, cur, util_size());
     if (strcmp(cur, eq + 1)) {
       util_log(UTIL_LOG_WARN, "partitioned mesh: %s = %s here, %s in the partitioned case", line, cur, eq + 1);
       nwarn++;
