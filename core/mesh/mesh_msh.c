@@ -401,12 +401,15 @@ static const char *msh_phys_name(const msh_ctx *c, int dim, int tag) {
 }
 
 /* Re-raise the current error with the file name in front (post-read checks do not know the file). */
+/* A defect of the file's mesh (UTIL_ERR_MESH from the checks of core/mesh) is bad input: UTIL_ERR_INPUT, exit status
+ * 2 (docs/running.md "Exit status"); a generated mesh keeps UTIL_ERR_MESH (exit 1: a bug, not the user's input). */
 static int msh_prefix_error(int st, const char *path, const char *what) {
+  int code = st == UTIL_ERR_MESH ? UTIL_ERR_INPUT : st;
   char *msg = strdup(util_error_message());
   if (!msg) return st;
-  util_error(st, __func__, __FILE__, __LINE__, "%s: %s: %s", path, what, msg);
+  util_error(code, __func__, __FILE__, __LINE__, "%s: %s: %s", path, what, msg);
   free(msg);
-  return st;
+  return code;
 }
 
 /* Kind of a Gmsh region by its name: fluid for "fluid", "fluid..." and "lumen...", else solid. */
@@ -514,13 +517,14 @@ static double msh_det(const double *x[4], double *lmax) {
          a[0][2] * (a[1][0] * a[2][1] - a[1][1] * a[2][0]);
 }
 
+/* An inverted or flat tetrahedron of the file: an input error naming the line (exit 2). */
 static int msh_tet_volume_check(msh_ctx *c, int64_t gtag, const int64_t *v, long line) {
   const double *x[4];
   double lmax;
   for (int k = 0; k < 4; k++) x[k] = c->node_xyz + 3 * v[k];
   double d = msh_det(x, &lmax);
   if (!(d > 1e-10 * lmax * lmax * lmax))
-    return UTIL_ERROR(UTIL_ERR_MESH, "%s:%ld: element %lld: %s volume %.3e (tetrahedron nodes %lld %lld %lld %lld)",
+    return UTIL_ERROR(UTIL_ERR_INPUT, "%s:%ld: element %lld: %s volume %.3e (tetrahedron nodes %lld %lld %lld %lld)",
                       c->in.path, line, (long long)gtag, d < 0 ? "negative" : "zero (degenerate)", d / 6,
                       (long long)c->node_tag[v[0]], (long long)c->node_tag[v[1]], (long long)c->node_tag[v[2]],
                       (long long)c->node_tag[v[3]]);

@@ -466,7 +466,7 @@ static void test_bad_inputs(void) {
   expect_read_fails("bad_truncated_nodes.msh", UTIL_ERR_INPUT, "bad_truncated_nodes.msh:30:",
                     "number of nodes in block = 5, but the rest of the file (34 bytes) holds at most 4");
   expect_read_fails("bad_unknown_name.msh", UTIL_ERR_INPUT, "element 5:", "'lumen_end'");
-  expect_read_fails("bad_inverted.msh", UTIL_ERR_MESH, "bad_inverted.msh:58:", "element 8: negative volume");
+  expect_read_fails("bad_inverted.msh", UTIL_ERR_INPUT, "bad_inverted.msh:58:", "element 8: negative volume");
   expect_read_fails("bad_nonnumeric.msh", UTIL_ERR_INPUT, "bad_nonnumeric.msh:38:", "'x1'");
   expect_read_fails("bad_no_physical.msh", UTIL_ERR_INPUT, "element 9:", "no physical group");
 }
