@@ -10,3 +10,4 @@ target_sources(lamina_io PRIVATE provenance.c) # run.ini/run.json (io_prov_*); n
 target_link_libraries(lamina_io PUBLIC lamina_config)
 target_sources(lamina_io PRIVATE mesh_config.c) # [mesh] keys -> core/mesh generator parameters (io_mesh_*)
 target_link_libraries(lamina_io PUBLIC lamina_mesh)
+target_sources(lamina_io PRIVATE outlock.c) # output-directory lock (io_lock_*, docs/running.md "Output-directory lock")
