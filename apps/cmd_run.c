@@ -6,12 +6,14 @@
 #include <string.h>
 
 #include "apps/lamina_cmd.h"
+#include "io/outlock.h"
 #include "solver/solver.h"
+#include "util/usignal.h"
 #include "util/util.h"
 
 void lamina_cmd_run_usage(FILE *f) {
   fprintf(f,
-          "usage: lamina run CASE.ini [--restart PATH|latest] [-s section.key=value ...]\n"
+          "usage: lamina run CASE.ini [--restart PATH|latest] [--force] [-s section.key=value ...]\n"
           "\n"
           "Run the fluid-structure simulation of the case, fully monolithic: each time step (BDF2 with a\n"
           "BDF1 first step, [time]) is one Newton solve of the coupled residual of all five fields\n"
@@ -38,8 +40,15 @@ void lamina_cmd_run_usage(FILE *f) {
           "                         in output.directory ('latest'), on any number of ranks; the mesh, the\n"
           "                         DoF counts, time.dt and time.scheme must match the checkpoint's run\n"
           "                         (time.end, output, solver, Newton, FaCSI, checkpoint keys may change)\n"
+          "  --force                take over a stale lock of output.directory (its run was killed or\n"
+          "                         crashed: its PID is gone from this host, or on another host its lock\n"
+          "                         has had no heartbeat for 600 s); never the lock of a running process\n"
           "  -s section.key=value   override a data-file key (repeatable), e.g. -s mesh.refinement=2\n"
           "  -h, --help             this text\n"
+          "\n"
+          "output-directory lock: a run holds <output.directory>/lamina.lock (host, PID, start time,\n"
+          "command) while it runs; a second run in the same directory is refused (exit status 2) naming\n"
+          "the first, and so is a stale lock without --force (docs/running.md, \"Output-directory lock\").\n"
           "\n"
           "signals: SIGTERM, SIGINT or SIGUSR1 stop the run after the current time step with a checkpoint\n"
           "(exit status 3); a second SIGTERM/SIGINT exits at once (status 4). Under Open MPI's mpiexec send\n"
@@ -48,16 +57,21 @@ void lamina_cmd_run_usage(FILE *f) {
           "(docs/running.md, \"Signals\").\n"
           "\n"
           "exit status: 0 success, 1 failure (Newton or GMRES divergence, inverted element, I/O, ...),\n"
-          "2 usage or input error (command line, data file, -s override), 3 stopped by a signal after\n"
+          "2 usage or input error (command line, data file, -s override, output directory locked by another\n"
+          "run), 3 stopped by a signal after\n"
           "writing a checkpoint, 4 second signal (no checkpoint).\n");
 }
 
-/* Split "--restart PATH" (or --restart=PATH) off the arguments; the rest goes to lamina_cmd_load_config. */
-static int run_split_args(int argc, char **argv, char **rest, int *nrest, const char **restart) {
+/* Split "--restart PATH" (or --restart=PATH) and --force off the arguments; the rest goes to
+ * lamina_cmd_load_config (docs/running.md "Checkpoint and restart", "Output-directory lock"). */
+static int run_split_args(int argc, char **argv, char **rest, int *nrest, const char **restart, int *force) {
   *nrest = 0;
   *restart = NULL;
+  *force = 0;
   for (int i = 0; i < argc; i++) {
-    if (!strcmp(argv[i], "--restart")) {
+    if (!strcmp(argv[i], "--force")) {
+      *force = 1;
+    } else if (!strcmp(argv[i], "--restart")) {
       if (i + 1 >= argc) {
         lamina_usage_error = 1;
         return UTIL_ERROR(UTIL_ERR_INPUT, "option --restart needs an argument: a checkpoint file or 'latest'");
@@ -76,13 +90,31 @@ static int run_split_args(int argc, char **argv, char **rest, int *nrest, const 
   return UTIL_OK;
 }
 
+/* The problem and the time loop of a loaded, checked configuration whose output directory is locked. */
+static int run_simulation(config *c, const char *restart) {
+  double t0 = util_wtime();
+  fsi_problem *P = util_calloc(1, sizeof *P);
+  if (!P) return UTIL_ERROR(UTIL_ERR_MEMORY, "no memory for the problem");
+  int st = fsi_problem_create(c, P);
+  if (!st) util_log(UTIL_LOG_INFO, "set-up: %.2f s", util_wtime() - t0);
+  solver_run_options opt = {.quiet = 0, .write_xdmf = 1, .max_steps = 0, .restart = restart, .argc = 0, .argv = NULL};
+  if (!st) st = solver_run(P, &opt);
+  fsi_problem_free(P);
+  free(P);
+  if (!st) util_log(UTIL_LOG_INFO, "total %.2f s", util_wtime() - t0);
+  return st ? util_error_trace(st, __func__, __FILE__, __LINE__) : UTIL_OK;
+}
+
 int lamina_cmd_run(int argc, char **argv) {
+  /* the handlers first: a SIGTERM during set-up is then recorded and handled after the first step, and a
+   * second one exits with status 4 (docs/running.md "Signals"), instead of the default action */
+  UTIL_CHECK(util_signal_install());
   char **rest = util_malloc((size_t)argc + 1, sizeof *rest);
   if (!rest) return UTIL_ERROR(UTIL_ERR_MEMORY, "no memory for the argument list");
-  int nrest = 0;
+  int nrest = 0, force = 0;
   const char *restart = NULL;
   config c;
-  int st = run_split_args(argc, argv, rest, &nrest, &restart);
+  int st = run_split_args(argc, argv, rest, &nrest, &restart, &force);
   if (!st) st = lamina_cmd_load_config(nrest, rest, &c);
   free(rest);
   UTIL_CHECK(st);
@@ -93,16 +125,10 @@ int lamina_cmd_run(int argc, char **argv) {
       return util_error_trace(st, __func__, __FILE__, __LINE__);
     }
   }
-  double t0 = util_wtime();
-  fsi_problem *P = util_calloc(1, sizeof *P);
-  if (!P) return UTIL_ERROR(UTIL_ERR_MEMORY, "no memory for the problem");
-  st = fsi_problem_create(&c, P);
-  if (!st) util_log(UTIL_LOG_INFO, "set-up: %.2f s", util_wtime() - t0);
-  solver_run_options opt = {.quiet = 0, .write_xdmf = 1, .max_steps = 0, .restart = restart, .argc = 0, .argv = NULL};
-  if (!st) st = solver_run(P, &opt);
-  fsi_problem_free(P);
-  free(P);
-  if (!st) util_log(UTIL_LOG_INFO, "total %.2f s", util_wtime() - t0);
-  if (st == UTIL_ERR_INPUT) lamina_usage_error = 1; /* bad input found while running (e.g. a refused checkpoint): 2 */
+  io_lock *lock = NULL; /* one run per output directory (docs/running.md "Output-directory lock") */
+  st = io_lock_acquire(c.output.directory, force, &lock);
+  if (!st) st = run_simulation(&c, restart);
+  io_lock_release(&lock);
+  if (st == UTIL_ERR_INPUT) lamina_usage_error = 1; /* a refused lock, a refused checkpoint, ...: exit status 2 */
   return st ? util_error_trace(st, __func__, __FILE__, __LINE__) : UTIL_OK;
 }

@@ -93,7 +93,9 @@ static int lamina_exit_status(int st) {
 
 /* Start MPI, run the command on every rank, report a failure on rank 0, stop MPI. */
 static int lamina_run_command(const lamina_command *cmd, int argc, char **argv) {
-  int st = util_init(&argc, &argv);
+  /* lamina run records SIGTERM/SIGINT/SIGUSR1 from the start, MPI_Init included (docs/running.md "Signals") */
+  int st = cmd->run == lamina_cmd_run ? util_signal_install() : UTIL_OK;
+  if (!st) st = util_init(&argc, &argv);
   if (st) {
     util_report_failure(st);
     return UTIL_EXIT_FAILURE;
