@@ -14,6 +14,7 @@
 #include "apps/lamina_cmd.h"
 #include "dof/dof.h"
 #include "fsi/fsi.h"
+#include "io/outlock.h"
 #include "io/provenance.h"
 #include "io/xdmf.h"
 #include "mesh/mesh.h"
@@ -24,7 +25,7 @@ int lamina_usage_error = 0;
 
 void lamina_cmd_mesh_usage(FILE *f) {
   fprintf(f,
-          "usage: lamina mesh CASE.ini [-s section.key=value ...]\n"
+          "usage: lamina mesh CASE.ini [--force] [-s section.key=value ...]\n"
           "\n"
           "Build the mesh of the case ([mesh] type = tube: the structured straight-tube generator with\n"
           "the lumen and the wall layers; type = stenosis / stented: the same with the plaque of the\n"
@@ -42,11 +43,17 @@ void lamina_cmd_mesh_usage(FILE *f) {
           "areas per face tag and element quality. No simulation is run (see lamina run).\n"
           "\n"
           "options:\n"
+          "  --force                take over a stale lock of output.directory (its run was killed or\n"
+          "                         crashed); never the lock of a running process\n"
           "  -s section.key=value   override a data-file key (repeatable), e.g. -s mesh.refinement=2\n"
           "  -h, --help             this text\n"
           "\n"
+          "Like lamina run, lamina mesh holds <output.directory>/lamina.lock while it writes there: a run or\n"
+          "mesh in the same directory is refused (exit status 2) naming it (docs/running.md,\n"
+          "\"Output-directory lock\").\n"
+          "\n"
           "exit status: 0 success, 1 failure (e.g. unreadable or inverted mesh), 2 usage or input error\n"
-          "(command line, data file, -s override). Data-file keys: docs/data-file.md.\n");
+          "(command line, data file, -s override, output directory locked). Data-file keys: docs/data-file.md.\n");
 }
 
 int lamina_cmd_load_config(int argc, char **argv, config *c) {
@@ -244,18 +251,40 @@ static int lamina_mesh_prov_start(const config *c, io_prov **prov) {
   return st ? util_error_trace(st, __func__, __FILE__, __LINE__) : UTIL_OK;
 }
 
-int lamina_cmd_mesh(int argc, char **argv) {
-  config c;
-  UTIL_CHECK(lamina_cmd_load_config(argc, argv, &c));
+/* Remove --force from argv (in place; *argc shrinks); *force = 1 if it was there. */
+static void lamina_mesh_split_force(int *argc, char **argv, int *force) {
+  int n = 0;
+  *force = 0;
+  for (int i = 0; i < *argc; i++) {
+    if (!strcmp(argv[i], "--force")) *force = 1;
+    else argv[n++] = argv[i];
+  }
+  *argc = n;
+}
+
+/* Provenance, the mesh statistics and the mesh files, with output.directory locked. */
+static int lamina_mesh_locked(const config *c) {
   io_prov *prov = NULL;
-  UTIL_CHECK(lamina_mesh_prov_start(&c, &prov));
-  int st = lamina_mesh_stats(&c);
-  if (!st) st = lamina_mesh_distribute_write(&c, prov);
+  UTIL_CHECK(lamina_mesh_prov_start(c, &prov));
+  int st = lamina_mesh_stats(c);
+  if (!st) st = lamina_mesh_distribute_write(c, prov);
   st = util_agree(st);
-  if (st == UTIL_ERR_INPUT) lamina_usage_error = 1; /* a bad mesh file, the memory check: exit 2 (as lamina run) */
   int wst = io_prov_finish(prov, st ? (st == UTIL_ERR_INPUT ? UTIL_EXIT_USAGE : UTIL_EXIT_FAILURE) : UTIL_EXIT_OK,
                            NULL);
   io_prov_free(&prov);
   if (!st) st = wst;
+  return st ? util_error_trace(st, __func__, __FILE__, __LINE__) : UTIL_OK;
+}
+
+int lamina_cmd_mesh(int argc, char **argv) {
+  int force = 0;
+  lamina_mesh_split_force(&argc, argv, &force);
+  config c;
+  UTIL_CHECK(lamina_cmd_load_config(argc, argv, &c));
+  io_lock *lock = NULL; /* one run or mesh per output directory (docs/running.md "Output-directory lock") */
+  int st = io_lock_acquire(c.output.directory, force, &lock);
+  if (!st) st = lamina_mesh_locked(&c);
+  io_lock_release(&lock);
+  if (st == UTIL_ERR_INPUT) lamina_usage_error = 1; /* a bad mesh file, the memory check, a refused lock: exit 2 */
   return st ? util_error_trace(st, __func__, __FILE__, __LINE__) : UTIL_OK;
 }

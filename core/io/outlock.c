@@ -18,6 +18,7 @@
 
 #define IO_LOCK_PATH_MAX 4400
 #define IO_LOCK_FILE_MAX 8192 /* a lock file is a few hundred bytes; more is not a lamina lock */
+#define IO_LOCK_DIR_MAX 4000 /* output.directory: room for "/checkpoint_00000001.h5.tmp" etc. within PATH_MAX */
 #define IO_LOCK_ATTEMPTS 8    /* a lock that vanishes while it is examined: look again, this often */
 
 struct io_lock {
@@ -57,7 +58,7 @@ static long long lock_process_start(long pid) {
   char *p = strrchr(buf, ')'); /* the command name may contain spaces and parentheses */
   if (!p) return -1;
   p++;
-  for (int field = 2; field < 22 && p; field++) p = strchr(p + 1, ' ');
+  for (int field = 3; field < 22 && p; field++) p = strchr(p + 1, ' '); /* p: the space before field 3 */
   return p ? strtoll(p + 1, NULL, 10) : -1;
 }
 
@@ -341,6 +342,11 @@ static int lock_paths(lock_ctx *x) {
 
 /* Rank 0: create dir, write the temporary file, link it to the lock (or examine the lock in the way). */
 static int lock_try(lock_ctx *x) {
+  size_t len = strlen(x->dir);
+  if (!len || len > IO_LOCK_DIR_MAX)
+    return UTIL_ERROR(UTIL_ERR_INPUT, "[output] directory = '%.200s%s' is %zu bytes long (path too long); allowed: "
+                      "1 to %d bytes, so that the names of the files in it fit the system's limit of 4096",
+                      x->dir, len > 200 ? "..." : "", len, IO_LOCK_DIR_MAX);
   UTIL_CHECK(util_mkdir_p(x->dir));
   UTIL_CHECK(lock_paths(x));
   UTIL_CHECK(lock_write_file(x->tmp, &x->me));

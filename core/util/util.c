@@ -366,23 +366,42 @@ void util_sort3_int64(int64_t *v) {
   if (v[0] > v[1]) t = v[0], v[0] = v[1], v[1] = t;
 }
 
-/* mkdir of one component; a file or device in the way is an input error (the user gave a path that
- * cannot be a directory: exit status 2, docs/running.md "Exit status"); other failures are I/O errors. */
+/* The input error for a directory component that is a symbolic link which does not resolve: a loop (ELOOP)
+ * or a missing target (docs/running.md "Exit status": a path the user gave that cannot be a directory). */
+static int util_mkdir_bad_link(const char *dir, const char *path, int err) {
+  if (err == ELOOP)
+    return UTIL_ERROR(UTIL_ERR_INPUT, "cannot create directory '%s': '%s' is a symbolic-link loop (ELOOP: %s); "
+                      "allowed: a directory, a link to one, or a path that does not exist yet", path, dir, strerror(err));
+  return UTIL_ERROR(UTIL_ERR_INPUT, "cannot create directory '%s': '%s' is a symbolic link whose target cannot be "
+                    "resolved (%s); allowed: a directory, a link to one, or a path that does not exist yet", path, dir,
+                    strerror(err));
+}
+
+/* mkdir of one component; a file or device in the way, a symbolic-link loop or a component longer than
+ * NAME_MAX is an input error (the user gave a path that cannot be a directory: exit status 2,
+ * docs/running.md "Exit status"); other failures are I/O errors. */
 static int util_mkdir_one(const char *dir, const char *path) {
   if (!mkdir(dir, 0777)) return UTIL_OK;
   int err = errno;
   struct stat st;
   if (err == EEXIST && !stat(dir, &st) && S_ISDIR(st.st_mode)) return UTIL_OK;
+  if (err == ELOOP) return util_mkdir_bad_link(dir, path, ELOOP);
+  if (err == EEXIST && !lstat(dir, &st) && S_ISLNK(st.st_mode) && stat(dir, &st))
+    return util_mkdir_bad_link(dir, path, errno);
   if (err == EEXIST || err == ENOTDIR)
     return UTIL_ERROR(UTIL_ERR_INPUT, "cannot create directory '%s': '%s' exists and is not a directory; allowed: "
                       "a directory or a path that does not exist yet", path, dir);
+  if (err == ENAMETOOLONG)
+    return UTIL_ERROR(UTIL_ERR_INPUT, "cannot create directory '%s': path too long (%s); allowed: components of at "
+                      "most 255 bytes, paths of at most 4095", path, strerror(err));
   return UTIL_ERROR(UTIL_ERR_IO, "cannot create directory '%s': %s", dir, strerror(err));
 }
 
 int util_mkdir_p(const char *path) {
   char buf[4096];
   if (snprintf(buf, sizeof buf, "%s", path) >= (int)sizeof buf)
-    return UTIL_ERROR(UTIL_ERR_IO, "path too long: %s", path);
+    return UTIL_ERROR(UTIL_ERR_INPUT, "cannot create directory '%.200s...': path too long (%zu bytes); allowed: at "
+                      "most %zu bytes", path, strlen(path), sizeof buf - 1);
   for (char *p = buf + 1; *p; p++) {
     if (*p != '/') continue;
     *p = 0;
