@@ -4,6 +4,8 @@
 # SIGKILL of a 2-rank run while it writes XDMF/HDF5 steps (CI: about 2-3 minutes on 2 cores).
 lamina_test(NAME fault_ufile EXE test_ufile SOURCES fault/test_ufile.c LIBS lamina_util LABELS serial)
 lamina_test(NAME fault_memcheck EXE test_memcheck SOURCES fault/test_memcheck.c LIBS lamina_fsi LABELS serial)
+# The output-directory lock (core/io/outlock.c, docs/running.md "Output-directory lock"): no MPI, forks
+lamina_test(NAME fault_outlock EXE test_outlock SOURCES fault/test_outlock.c LIBS lamina_io LABELS serial)
 # h5_readback: reads back every dataset an XDMF file lists (the SIGKILL case of run_faults.py)
 lamina_add_exe(h5_readback SOURCES fault/h5_readback.c LIBS lamina_io)
 if(TARGET lamina AND EXISTS /usr/bin/python3)
