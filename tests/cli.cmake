@@ -19,40 +19,40 @@ lamina_cli_test(cli_help_main sh -c "$<TARGET_FILE:lamina> --help | grep -q 'sol
 # the cause alone (no C trace) unless the log level is debug.
 set(LAMINA_CLI_STATUS ${CMAKE_CURRENT_SOURCE_DIR}/provenance/expect_status.sh)
 lamina_cli_test(cli_exit_unknown_option ${LAMINA_CLI_STATUS} 2 "^lamina: error: unknown option '-x'"
-  $<TARGET_FILE:lamina> mesh ${LAMINA_TUBE} -x)
+  $<TARGET_FILE:lamina> mesh ${LAMINA_TUBE} -x -s output.directory=cli_exit_unknown_option)
 lamina_cli_test(cli_exit_no_datafile ${LAMINA_CLI_STATUS} 2 "no data file" $<TARGET_FILE:lamina> mesh)
 lamina_cli_test(cli_exit_missing_datafile ${LAMINA_CLI_STATUS} 2 "nonexistent\\.ini" $<TARGET_FILE:lamina> mesh nonexistent.ini)
 lamina_cli_test(cli_exit_unknown_key ${LAMINA_CLI_STATUS} 2 "^lamina: error: -s mesh.colour=red: .*unknown key"
-  $<TARGET_FILE:lamina> mesh ${LAMINA_TUBE} -s mesh.colour=red)
+  $<TARGET_FILE:lamina> mesh ${LAMINA_TUBE} -s mesh.colour=red -s output.directory=cli_exit_unknown_key)
 lamina_cli_test(cli_exit_bad_value_2ranks ${LAMINA_CLI_STATUS} 2 "poisson.*0\\.5"
-  ${LAMINA_MPIRUN} -n 2 $<TARGET_FILE:lamina> mesh ${LAMINA_TUBE} -s wall.poisson=0.5)
+  ${LAMINA_MPIRUN} -n 2 $<TARGET_FILE:lamina> mesh ${LAMINA_TUBE} -s wall.poisson=0.5 -s output.directory=cli_exit_bad_value_2ranks)
 lamina_cli_test(cli_exit_run_bad_key ${LAMINA_CLI_STATUS} 2 "unknown key"
-  $<TARGET_FILE:lamina> run ${LAMINA_TUBE} -s time.colour=red)
+  $<TARGET_FILE:lamina> run ${LAMINA_TUBE} -s time.colour=red -s output.directory=cli_exit_run_bad_key)
 lamina_cli_test(cli_exit_unknown_command ${LAMINA_CLI_STATUS} 2 "unknown command" $<TARGET_FILE:lamina> frobnicate)
 lamina_cli_test(cli_exit_missing_mesh_2ranks ${LAMINA_CLI_STATUS} 2 "^lamina: error: cannot open the mesh file .*nonexistent\\.msh"
   ${LAMINA_MPIRUN} -n 2 $<TARGET_FILE:lamina> mesh ${LAMINA_TUBE} -s mesh.type=gmsh -s mesh.file=nonexistent.msh
   -s output.directory=cli_exit_missing_mesh)
 lamina_cli_test(cli_debug_trace env LAMINA_LOG_LEVEL=debug ${LAMINA_CLI_STATUS} 2
-  "from lamina_cmd_load_config [(].*cmd_mesh\\.c:[0-9]+[)]" $<TARGET_FILE:lamina> mesh ${LAMINA_TUBE} -s mesh.colour=red)
+  "from lamina_cmd_load_config [(].*cmd_mesh\\.c:[0-9]+[)]" $<TARGET_FILE:lamina> mesh ${LAMINA_TUBE} -s mesh.colour=red -s output.directory=cli_debug_trace)
 lamina_cli_test(cli_no_command ${LAMINA_CLI_FAIL} "usage: lamina" $<TARGET_FILE:lamina>)
 lamina_cli_test(cli_unknown_command ${LAMINA_CLI_FAIL} "unknown command 'frobnicate'" $<TARGET_FILE:lamina> frobnicate)
 lamina_cli_test(cli_missing_datafile ${LAMINA_CLI_FAIL} "nonexistent.ini" $<TARGET_FILE:lamina> mesh nonexistent.ini)
 lamina_cli_test(cli_unknown_key ${LAMINA_CLI_FAIL} "unknown key.*colour"
-  $<TARGET_FILE:lamina> mesh ${LAMINA_TUBE} -s mesh.colour=red)
+  $<TARGET_FILE:lamina> mesh ${LAMINA_TUBE} -s mesh.colour=red -s output.directory=cli_unknown_key)
 lamina_cli_test(cli_poisson_half ${LAMINA_CLI_FAIL} "poisson.*0\\.5"
-  ${LAMINA_MPIRUN} -n 2 $<TARGET_FILE:lamina> mesh ${LAMINA_TUBE} -s wall.poisson=0.5)
+  ${LAMINA_MPIRUN} -n 2 $<TARGET_FILE:lamina> mesh ${LAMINA_TUBE} -s wall.poisson=0.5 -s output.directory=cli_poisson_half)
 lamina_cli_test(cli_negative_thickness ${LAMINA_CLI_FAIL} "thickness.*-0\\.01"
-  $<TARGET_FILE:lamina> mesh ${LAMINA_TUBE} -s membrane.thickness=-0.01)
+  $<TARGET_FILE:lamina> mesh ${LAMINA_TUBE} -s membrane.thickness=-0.01 -s output.directory=cli_negative_thickness)
 lamina_cli_test(cli_dt_zero ${LAMINA_CLI_FAIL} "dt.*0"
-  $<TARGET_FILE:lamina> mesh ${LAMINA_TUBE} -s time.dt=0)
+  $<TARGET_FILE:lamina> mesh ${LAMINA_TUBE} -s time.dt=0 -s output.directory=cli_dt_zero)
 lamina_cli_test(cli_missing_mesh ${LAMINA_CLI_FAIL} "nonexistent\\.msh"
-  ${LAMINA_MPIRUN} -n 2 $<TARGET_FILE:lamina> mesh ${LAMINA_TUBE} -s mesh.type=gmsh -s mesh.file=nonexistent.msh)
+  ${LAMINA_MPIRUN} -n 2 $<TARGET_FILE:lamina> mesh ${LAMINA_TUBE} -s mesh.type=gmsh -s mesh.file=nonexistent.msh -s output.directory=cli_missing_mesh)
 lamina_cli_test(cli_truncated_mesh ${LAMINA_CLI_FAIL} "truncated\\.msh"
   ${LAMINA_MPIRUN} -n 2 $<TARGET_FILE:lamina> mesh ${LAMINA_TUBE} -s mesh.type=gmsh
-  -s mesh.file=${CMAKE_CURRENT_SOURCE_DIR}/cli/truncated.msh)
+  -s mesh.file=${CMAKE_CURRENT_SOURCE_DIR}/cli/truncated.msh -s output.directory=cli_truncated_mesh)
 lamina_cli_test(cli_inverted_element ${LAMINA_CLI_FAIL} "negative volume|inverted"
   ${LAMINA_MPIRUN} -n 2 $<TARGET_FILE:lamina> mesh ${LAMINA_TUBE} -s mesh.type=gmsh
-  -s mesh.file=${CMAKE_CURRENT_SOURCE_DIR}/cli/inverted.msh)
+  -s mesh.file=${CMAKE_CURRENT_SOURCE_DIR}/cli/inverted.msh -s output.directory=cli_inverted_element)
 foreach(np 1 2)
   lamina_cli_test(cli_mesh_np${np} ${LAMINA_MPIRUN} -n ${np} $<TARGET_FILE:lamina> mesh ${LAMINA_TUBE}
     -s output.directory=cli_mesh_np${np} -s mesh.stats=true)

@@ -23,12 +23,12 @@ set_tests_properties(mesh_stenosis_run_1rank mesh_stenosis_run_2ranks mesh_stent
 set(LAMINA_STEN_STATUS ${CMAKE_CURRENT_SOURCE_DIR}/provenance/expect_status.sh)
 add_test(NAME mesh_stenosis_bad_plaque COMMAND ${LAMINA_STEN_STATUS} 2
   "plaque_center = 5\\.5 with plaque_length = 2 puts the plaque outside the tube \\(length = 6\\); allowed"
-  ${LAMINA_MPIEXEC} -n 2 $<TARGET_FILE:lamina> mesh ${LAMINA_STENOSIS_RUN} -s mesh.plaque_center=5.5)
+  ${LAMINA_MPIEXEC} -n 2 $<TARGET_FILE:lamina> mesh ${LAMINA_STENOSIS_RUN} -s mesh.plaque_center=5.5 -s output.directory=mesh_stenosis_bad_plaque)
 add_test(NAME mesh_stenosis_bad_thickness COMMAND ${LAMINA_STEN_STATUS} 2
   "type = stenosis: plaque_thickness = 0\\.2 closes the lumen \\(radius = 0\\.18\\); allowed: plaque_thickness < radius"
-  $<TARGET_FILE:lamina> mesh ${LAMINA_STENOSIS_RUN} -s mesh.plaque_thickness=0.2)
+  $<TARGET_FILE:lamina> mesh ${LAMINA_STENOSIS_RUN} -s mesh.plaque_thickness=0.2 -s output.directory=mesh_stenosis_bad_thickness)
 add_test(NAME mesh_stenosis_bad_angle COMMAND ${LAMINA_STEN_STATUS} 2 "plaque_angle.*400"
-  $<TARGET_FILE:lamina> mesh ${LAMINA_STENOSIS_RUN} -s mesh.plaque_angle=400)
+  $<TARGET_FILE:lamina> mesh ${LAMINA_STENOSIS_RUN} -s mesh.plaque_angle=400 -s output.directory=mesh_stenosis_bad_angle)
 set_tests_properties(mesh_stenosis_bad_plaque mesh_stenosis_bad_thickness mesh_stenosis_bad_angle PROPERTIES ENVIRONMENT
   "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1"
   WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
