@@ -61,6 +61,11 @@ def C(name, ranks, ini, args=(), files=None, env=None, status=2, regex="", limit
                 regex=regex, limit=limit, data=data)
 
 
+def P(name, ranks, proc, status=2, limit=60):
+    """A case run by the function named proc (a custom procedure: several processes, signals, set-up)."""
+    return dict(C(name, ranks, None, status=status, limit=limit), proc=proc)
+
+
 CASES = [
     # --- the data file ---
     C("data_dev_zero", 1, None, data="/dev/zero",
@@ -87,6 +92,21 @@ CASES = [
     C("data_long_line", 1, "[output]\ndirectory = " + "a" * 300 + "\n", regex=r"case\.ini:2: line longer than"),
     C("output_dir_is_file_2ranks", 2, TINY, args=["-s", "output.directory={dir}/case.ini"],
       regex=r"cannot create directory '.*case\.ini': '.*case\.ini' exists and is not a directory"),
+    # --- output-directory lock and smaller items (issue 21) ---
+    # docs/running.md "Output-directory lock": a second run in a directory is refused naming the first, a
+    # stale lock (SIGKILL) is refused without --force and taken with it (removing the dead PID's tmp files);
+    # a symbolic-link loop and a too long output.directory are input errors; a second SIGTERM exits 4.
+    P("lock_concurrent", 1, "lock_concurrent", limit=240),
+    P("lock_concurrent_2ranks", 2, "lock_concurrent", limit=240),
+    P("lock_stale_sigkill", 1, "lock_stale_sigkill", limit=240),
+    P("output_dir_symlink_loop", 1, "lock_symlink_loop"),
+    C("output_dir_too_long", 1, TINY, args=["-s", "output.directory={dir}/" + "a" * 4000],
+      regex=r"\[output\] directory = '.*' is 40\d\d bytes long \(path too long\); allowed: 1 to 4000 bytes"),
+    C("output_dir_name_too_long_2ranks", 2, TINY, args=["-s", "output.directory={dir}/" + "b" * 300],
+      regex=r"cannot create directory '.*bbbb': path too long \(File name too long\); allowed: components of at "
+            r"most 255 bytes"),
+    P("second_sigterm", 1, "lock_second_sigterm", status=4, limit=120),
+    P("second_sigterm_2ranks", 2, "lock_second_sigterm", status=4, limit=120),
     # --- time steps ---
     C("dt_1e-12", 1, TINY, args=["-s", "time.dt=1e-12"],
       regex=r"\[time\] end = 0\.0005 with \[time\] dt = 1e-12 gives 5e\+08 time steps; allowed: at most 100000000 "
@@ -246,6 +266,8 @@ def first_message(err):
 
 
 def run_case(case):
+    if case.get("proc"):
+        return globals()[case["proc"]](case)
     d = os.path.join(WORK, case["name"])
     subprocess.run(["rm", "-rf", d], check=True)
     os.makedirs(d)
@@ -405,6 +427,200 @@ def run_sigkill():
     return dict(name=name, ranks=2, status=-9, status_got=p.returncode, secs=secs, message=msg, problems=problems,
                 input="tiny tube, FaCSI, 100 steps, output.every = 1; SIGKILL to mpiexec and both ranks after 3 "
                       "XDMF steps")
+
+
+# --- output-directory lock and smaller items (issue 21) -------------------------------------------
+TUBE = os.path.join(SRC, "data", "tube.ini")
+
+
+def lock_start(case, d, args, ranks=None):
+    """Popen of `lamina run` with args in case directory d (a new session: the group can be killed)."""
+    cmd = mpi(ranks or case["ranks"]) + [LAMINA, "run"] + args
+    return subprocess.Popen(cmd, cwd=d, stdout=subprocess.PIPE, stderr=subprocess.PIPE, start_new_session=True)
+
+
+def lock_wait(p, limit):
+    try:
+        out, err = p.communicate(timeout=limit)
+        return p.returncode, out.decode(errors="replace"), err.decode(errors="replace")
+    except subprocess.TimeoutExpired:
+        kill_group(p)
+        out, err = p.communicate()
+        return "timeout", out.decode(errors="replace"), err.decode(errors="replace")
+
+
+def lock_until(cond, limit):
+    t0 = time.time()
+    while time.time() - t0 < limit and not cond():
+        time.sleep(0.05)
+    return cond()
+
+
+def lock_fresh(case):
+    d = os.path.join(WORK, case["name"])
+    subprocess.run(["rm", "-rf", d], check=True)
+    os.makedirs(d)
+    return d
+
+
+def lock_ranks(d):
+    """PIDs of the lamina processes (not mpiexec) whose command line names d."""
+    pids = []
+    for pid in leftovers(d):
+        try:
+            exe = open("/proc/%d/cmdline" % pid, "rb").read().split(b"\0")[0].decode(errors="replace")
+        except OSError:
+            continue
+        if exe == LAMINA:
+            pids.append(pid)
+    return pids
+
+
+def lock_result(case, t0, status, err, problems, what):
+    return dict(case, status_got=status, secs=time.time() - t0, message=first_message(err), problems=problems,
+                input=what)
+
+
+def lock_concurrent(case):
+    """The issue's repro: two runs of data/tube.ini at once in one directory, the second with another
+    amplitude. The second is refused (exit 2) naming the first; the first completes, steps.csv has every
+    step once, run.json/run.ini are the first run's, the lock is gone at the end."""
+    d = lock_fresh(case)
+    out = os.path.join(d, "d")
+    common = [TUBE, "-s", "output.directory=" + out, "-s", "time.end=0.004", "-s", "checkpoint.every=2"]
+    t0 = time.time()
+    first = lock_start(case, d, common)
+    problems = []
+    if not lock_until(lambda: os.path.exists(os.path.join(out, "lamina.lock")), 60):
+        problems.append("the first run made no lamina.lock in 60 s")
+    t1 = time.time()
+    second = lock_start(case, d, common + ["-s", "inlet.amplitude=2e4"])
+    st2, _, err2 = lock_wait(second, case["limit"])
+    secs2 = time.time() - t1
+    st1, _, err1 = lock_wait(first, case["limit"])
+    if st2 != 2:
+        problems.append("second run: exit status %s, expected 2" % st2)
+    want = r"output directory '.*' is in use by another run: .*lamina\.lock is held by host \S+, PID \d+, started " \
+           r"\d{4}-\d\d-\d\dT[\d:]+Z, command '.*lamina run .*tube\.ini .*checkpoint\.every=2'"
+    if not re.search(want, err2):
+        problems.append("second run's message does not name the first: %r" % first_message(err2)[:200])
+    if st1 != 0:
+        problems.append("first run: exit status %s, expected 0: %s" % (st1, first_message(err1)[:200]))
+    steps = [r.split(",")[0] for r in open(os.path.join(out, "steps.csv")).read().split("\n")[1:] if r] \
+        if os.path.exists(os.path.join(out, "steps.csv")) else []
+    if steps != [str(i) for i in range(1, 9)]:
+        problems.append("steps.csv steps %s, expected 1..8 once each" % steps)
+    ini = open(os.path.join(out, "run.ini")).read() if os.path.exists(os.path.join(out, "run.ini")) else ""
+    if "20000" in ini or "2e+04" in ini or "2e4" in ini:
+        problems.append("run.ini holds the second run's amplitude")
+    if os.path.exists(os.path.join(out, "lamina.lock")):
+        problems.append("lamina.lock left after the first run ended")
+    with open(os.path.join(d, "stderr.txt"), "w") as f:
+        f.write(err2)
+    r = lock_result(case, t1, st2, err2, problems, "2 x data/tube.ini -s time.end=0.004 -s checkpoint.every=2 at "
+                    "once in one directory, the second with -s inlet.amplitude=2e4; status and message of the second")
+    r["secs"] = secs2
+    return r
+
+
+def lock_stale_sigkill(case):
+    """A run killed by SIGKILL leaves its lock: the next run is refused (exit 2, 'stale', --force), with
+    --force it runs (exit 0) and removes the dead PID's run.json.tmp.<pid>, saying so."""
+    d = lock_fresh(case)
+    out = os.path.join(d, "out")
+    with open(os.path.join(d, "case.ini"), "w") as f:
+        f.write(TINY.replace("end = 5e-4", "end = 0.05"))
+    args = [os.path.join(d, "case.ini"), "-s", "output.directory=" + out]
+    t0 = time.time()
+    p = lock_start(case, d, args)
+    problems = []
+    if not lock_until(lambda: os.path.exists(os.path.join(out, "steps.csv")), 120):
+        problems.append("no steps.csv after 120 s")
+    pid = p.pid
+    kill_group(p)
+    p.communicate()
+    if not os.path.exists(os.path.join(out, "lamina.lock")):
+        problems.append("no lamina.lock after SIGKILL")
+    tmp = os.path.join(out, "run.json.tmp.%d" % pid)
+    open(tmp, "w").write("{")  # what a SIGKILL during a run.json write leaves
+    t1 = time.time()
+    st, _, err = lock_wait(lock_start(case, d, args + ["-s", "time.end=5e-4"]), case["limit"])
+    secs = time.time() - t1
+    want = r"output directory '.*' has a stale lock: .*lamina\.lock of host \S+, PID %d, started .*, and PID %d is " \
+           r"not running on this host .*run again with --force" % (pid, pid)
+    if st != 2:
+        problems.append("without --force: exit status %s, expected 2" % st)
+    if not re.search(want, err):
+        problems.append("without --force: message %r" % first_message(err)[:200])
+    if not os.path.exists(tmp):
+        problems.append("the refused run removed %s" % tmp)
+    stf, outf, errf = lock_wait(lock_start(case, d, args + ["-s", "time.end=5e-4", "--force"]), case["limit"])
+    if stf != 0:
+        problems.append("with --force: exit status %s, expected 0: %s" % (stf, first_message(errf)[:200]))
+    if not re.search(r"taking over the stale lock .* PID %d is not running on this host \(--force\)" % pid, errf):
+        problems.append("with --force: no 'taking over the stale lock' warning")
+    if os.path.exists(tmp) or not re.search(r"removed the stale temporary file .*run\.json\.tmp\.%d" % pid, errf):
+        problems.append("with --force: %s not removed or not logged" % os.path.basename(tmp))
+    with open(os.path.join(d, "stderr.txt"), "w") as f:
+        f.write(err + errf)
+    r = lock_result(case, t0, st, err, problems, "tiny tube killed by SIGKILL after its first step; run again "
+                    "without, then with --force (a run.json.tmp.<pid> of the killed PID left in the directory)")
+    r["secs"] = secs
+    return r
+
+
+def lock_symlink_loop(case):
+    """output.directory a symbolic link to itself: exit 2, 'symbolic-link loop (ELOOP'."""
+    d = lock_fresh(case)
+    with open(os.path.join(d, "case.ini"), "w") as f:
+        f.write(TINY)
+    os.symlink("loop", os.path.join(d, "loop"))
+    t0 = time.time()
+    st, _, err = lock_wait(lock_start(case, d, [os.path.join(d, "case.ini"), "-s", "output.directory=loop/out"]),
+                           case["limit"])
+    problems = [] if st == 2 else ["exit status %s, expected 2" % st]
+    if not re.search(r"cannot create directory 'loop/out': 'loop' is a symbolic-link loop \(ELOOP", err):
+        problems.append("message %r" % first_message(err)[:200])
+    return lock_result(case, t0, st, err, problems, "output.directory=loop/out, loop -> loop")
+
+
+def lock_second_sigterm(case):
+    """SIGTERM to every rank process, a second one 0.3 s later: exit status 4 (docs/running.md "Signals").
+    On 2 ranks once the time loop runs (after METIS, which reset the handler to SA_RESETHAND); on 1 rank
+    0.4 s after the start (during MPI_Init / set-up)."""
+    d = lock_fresh(case)
+    out = os.path.join(d, "out")
+    with open(os.path.join(d, "case.ini"), "w") as f:
+        f.write(TINY.replace("end = 5e-4", "end = 0.05"))
+    t0 = time.time()
+    p = lock_start(case, d, [os.path.join(d, "case.ini"), "-s", "output.directory=" + out])
+    problems = []
+    if case["ranks"] > 1:
+        if not lock_until(lambda: os.path.exists(os.path.join(out, "steps.csv")), 90):
+            problems.append("no steps.csv after 90 s")
+        pids = lock_ranks(d)
+    else:
+        time.sleep(0.4)
+        pids = [p.pid]
+    for _ in range(2):
+        for pid in pids:
+            try:
+                os.kill(pid, signal.SIGTERM)
+            except ProcessLookupError:
+                pass
+        time.sleep(0.3)
+    st, _, err = lock_wait(p, case["limit"])
+    if st != 4:
+        problems.append("exit status %s, expected 4" % st)
+    if "second termination signal: exiting immediately" not in err:
+        problems.append("no 'second termination signal' message")
+    left = lock_ranks(d)
+    if left:
+        problems.append("processes left running: %s" % left)
+        for pid in left:
+            os.kill(pid, signal.SIGKILL)
+    return lock_result(case, t0, st, err, problems, "SIGTERM to %s, again 0.3 s later" % (
+        "both ranks in the time loop" if case["ranks"] > 1 else "the process 0.4 s after its start"))
 
 
 def table(results):
