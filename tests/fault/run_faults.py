@@ -592,12 +592,15 @@ def lock_second_sigterm(case):
     out = os.path.join(d, "out")
     with open(os.path.join(d, "case.ini"), "w") as f:
         f.write(TINY.replace("end = 5e-4", "end = 0.05"))
+    # 2 ranks: data/tube.ini with FaCSI, whose substructured Cholesky set-up calls METIS (as the run)
+    args = [TUBE, "-s", "time.end=0.02"] if case["ranks"] > 1 else [os.path.join(d, "case.ini")]
     t0 = time.time()
-    p = lock_start(case, d, [os.path.join(d, "case.ini"), "-s", "output.directory=" + out])
+    p = lock_start(case, d, args + ["-s", "output.directory=" + out])
     problems = []
     if case["ranks"] > 1:
-        if not lock_until(lambda: os.path.exists(os.path.join(out, "steps.csv")), 90):
-            problems.append("no steps.csv after 90 s")
+        steps = os.path.join(out, "steps.csv")  # a row: step 1 (and FaCSI's set-up) done
+        if not lock_until(lambda: os.path.exists(steps) and open(steps).read().count("\n") >= 2, 90):
+            problems.append("no step in steps.csv after 90 s")
         pids = lock_ranks(d)
     else:
         time.sleep(0.4)
@@ -612,8 +615,10 @@ def lock_second_sigterm(case):
     st, _, err = lock_wait(p, case["limit"])
     if st != 4:
         problems.append("exit status %s, expected 4" % st)
-    if "second termination signal: exiting immediately" not in err:
-        problems.append("no 'second termination signal' message")
+    if err.count("second termination signal: exiting immediately") != case["ranks"] or "exited on signal" in err:
+        problems.append("%d 'second termination signal' message(s) for %d rank(s)%s" % (
+            err.count("second termination signal"), case["ranks"], "; a rank was killed by the signal"
+            if "exited on signal" in err else ""))
     left = lock_ranks(d)
     if left:
         problems.append("processes left running: %s" % left)
