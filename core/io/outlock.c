@@ -62,11 +62,26 @@ static long long lock_process_start(long pid) {
   return p ? strtoll(p + 1, NULL, 10) : -1;
 }
 
-/* 1 if process pid exists on this host (kill(pid, 0) succeeds or is refused for permission). */
+/* The state letter of /proc/<pid>/stat (field 3: R, S, D, Z zombie, X dead, ...), 0 if unknown. */
+static char lock_process_state(long pid) {
+  char path[64], buf[1024];
+  snprintf(path, sizeof path, "/proc/%ld/stat", pid);
+  FILE *f = fopen(path, "r");
+  if (!f) return 0;
+  size_t n = fread(buf, 1, sizeof buf - 1, f);
+  fclose(f);
+  buf[n] = 0;
+  const char *p = strrchr(buf, ')'); /* "pid (comm) S ..." */
+  return p && p[1] == ' ' ? p[2] : 0;
+}
+
+/* 1 if process pid exists on this host (kill(pid, 0) succeeds or is refused for permission) and has not exited:
+ * a zombie (killed, its parent gone and nobody reaping it, as in a container without an init) is dead. */
 static int lock_pid_alive(long pid) {
   if (pid <= 0) return 0;
-  if (!kill((pid_t)pid, 0)) return 1;
-  return errno != ESRCH;
+  if (kill((pid_t)pid, 0) && errno == ESRCH) return 0;
+  char state = lock_process_state(pid);
+  return state != 'Z' && state != 'X';
 }
 
 static void lock_hostname(char *buf, size_t n) {

@@ -232,6 +232,8 @@ def mode_sigkill():
         if os.path.isdir(d) and any(re.fullmatch(r"checkpoint_\d{8}\.h5", f) for f in os.listdir(d)):
             cmd += ["--restart", "latest"]
             restarts += 1
+        if kills:
+            cmd += ["--force"]  # the killed run's lock is stale (docs/running.md "Output-directory lock")
         p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, start_new_session=True)
         if kills < 3:
             target = rnd.randint(4, 12) + 12 * kills  # a step count to kill at, spread over the run
