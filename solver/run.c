@@ -249,12 +249,13 @@ static int log_memory(const fsi_problem *P, const char *when, int peak, util_rss
 /* newton.csv: one row per Newton correction (solver.type = facsi); a failed attempt also gets the row of
  * its last residual (no GMRES columns), so the iterations of a failed step are recorded. */
 static int newton_rows(io_csv *f, int64_t n, const solver_newton_result *nr, int attempt, int substep, double dt) {
-  int last = nr->converged ? nr->iterations : nr->iterations + 1;
-  for (int k = 0; k < last && k < SOLVER_NEWTON_HIST; k++) { /* GMRES columns are 0 where no solve ran */
+  int last = nr->converged ? nr->iterations : nr->iterations + 1, st = UTIL_OK;
+  for (int k = 0; !st && k < last && k < SOLVER_NEWTON_HIST; k++) { /* GMRES columns are 0 where no solve ran */
     double row[13] = {(double)n, k, nr->hist[k], nr->gmres_its[k], nr->gmres_res[k], nr->gmres_rtol[k],
                       nr->prec_setup[k], nr->gmres_sec[k], nr->rho[k], nr->rho_field[k], attempt, substep, dt};
-    UTIL_CHECK(io_csv_row(f, 13, row));
+    st = io_csv_row(f, 13, row);
   }
+  UTIL_CHECK(util_agree(st)); /* rank 0 writes: every rank leaves on its failure (docs/running.md "I/O errors") */
   return UTIL_OK;
 }
 
@@ -353,7 +354,7 @@ static int run_close_outputs(run_ctx *r) {
   if ((s = io_csv_close(&r->steps)) && !st) st = s;
   fsi_flux_free(&r->flux);
   if (r->newton && (s = io_csv_close(&r->newton)) && !st) st = s;
-  return st;
+  return util_agree(st); /* the CSV files are rank 0's: every rank returns its status */
 }
 
 /* Write the checkpoint of S.step to output.directory and keep the checkpoint.keep newest. */
@@ -410,7 +411,7 @@ static int run_step_outputs(run_ctx *r, const solver_newton_result *nr, double w
   int st = fsi_outlets_row(P, &r->S, row + nb + nf);
   if (!st) st = io_csv_row(r->steps, nb + nf + nz, row);
   free(row);
-  UTIL_CHECK(st);
+  UTIL_CHECK(util_agree(st)); /* rank 0 writes: every rank leaves on its failure (docs/running.md "I/O errors") */
   char gl[256] = "", rt[128] = "";
   if (c->solver.type == CONFIG_SOLVER_FACSI) {
     char its[200];
@@ -772,8 +773,12 @@ int solver_run(fsi_problem *P, const solver_run_options *opt) {
   if (st == UTIL_OK) st = log_memory(P, "of the run", 1, &mem);
   if (st == UTIL_OK && r->prov) st = io_prov_set_double(r->prov, "peak_rss_bytes_max", (double)mem.peak_max);
   if (st == UTIL_OK && r->prov) st = io_prov_set_double(r->prov, "peak_rss_bytes_sum", (double)mem.peak_sum);
+  /* closing after a failure may fail too (a full disk): the first cause is the one reported and recorded */
+  char *cause = st ? strdup(util_error_message()) : NULL;
   int cst = run_close_outputs(r);
   if (!st) st = cst;
+  else if (cause) util_error_set_message(cause);
+  free(cause);
   int pst = run_provenance_end(r, st);
   if (!st) st = pst;
   solver_free(&r->s);

@@ -280,11 +280,28 @@ static int ck_write_header(io_ckpt *c) {
   return UTIL_OK;
 }
 
-/* Collective: close the file if open, remove the temporary file of a checkpoint being written
- * (rank 0, then a barrier so nobody races a later create of the same path), free c. */
+/* Collective: close the HDF5 file of a checkpoint being given up after a failed write (docs/running.md
+ * "I/O errors"). The content is discarded, so rank 0 first truncates the temporary file to nothing: on a
+ * full disk that frees its blocks, and the metadata HDF5 still writes while closing (at its old offsets,
+ * a sparse file now) then succeeds on every rank. Closing without the free space fails the close's own
+ * flush on the rank that writes, which then skips collective steps the others wait in (the 2-rank hang
+ * of issue 21) or leaves a half-closed file that HDF5 tries to close again in MPI_Finalize (the 1-rank
+ * crash). Every rank waits for the truncation before it closes. */
+static void ck_close_discarded(io_ckpt *c) {
+  if (c->fid < 0) return;
+  if (c->writing && util_rank() == 0 && truncate(c->tmp, 0) && errno != ENOENT)
+    util_log(UTIL_LOG_WARN, "cannot truncate the abandoned checkpoint '%s': %s", c->tmp, strerror(errno));
+  MPI_Barrier(ck_comm());
+  if (H5Fclose(c->fid) < 0)
+    util_log_all(UTIL_LOG_WARN, "closing the abandoned checkpoint '%s' failed: %s", c->tmp, ck_h5_cause());
+  c->fid = -1;
+}
+
+/* Collective: close the file if open (ck_close_discarded), remove the temporary file of a checkpoint
+ * being written (rank 0, then a barrier so nobody races a later create of the same path), free c. */
 static void ck_abandon(io_ckpt *c) {
   if (!c) return;
-  if (c->fid >= 0) H5Fclose(c->fid);
+  ck_close_discarded(c);
   H5Eclear2(H5E_DEFAULT);
   if (c->writing) {
     if (util_rank() == 0) unlink(c->tmp);
@@ -313,16 +330,23 @@ fail:
 }
 
 /* Collective: complete=1 (the last object written), flush (MPI_File_sync), close. */
+/* A failure leaves the file open for ck_abandon, which closes it on the path every rank shares. */
 static int ck_finish_file(io_ckpt *c) {
   int64_t one = 1;
-  int st = ck_attr_scalar(c->fid, "complete", H5T_STD_I64LE, H5T_NATIVE_INT64, &one, c->tmp);
-  if (!st && H5Fflush(c->fid, H5F_SCOPE_GLOBAL) < 0)
-    st = UTIL_ERROR(UTIL_ERR_IO, "cannot flush checkpoint '%s': %s", c->tmp, ck_h5_cause());
-  st = util_agree(st);
+  UTIL_CHECK(util_agree(
+      ck_attr_scalar(c->fid, "complete", H5T_STD_I64LE, H5T_NATIVE_INT64, &one, c->tmp)));
+  errno = 0;
+  int st = UTIL_OK;
+  if (H5Fflush(c->fid, H5F_SCOPE_GLOBAL) < 0)
+    st = UTIL_ERROR(UTIL_ERR_IO, "cannot flush checkpoint '%s': %s (%s)", c->tmp,
+                    strerror(util_io_errno(c->tmp, errno, 0)), ck_h5_cause());
+  UTIL_CHECK(util_agree(st));
+  errno = 0;
   herr_t e = H5Fclose(c->fid);
-  c->fid = -1;
-  if (!st && e < 0)
-    st = UTIL_ERROR(UTIL_ERR_IO, "cannot close checkpoint '%s': %s", c->tmp, ck_h5_cause());
+  c->fid = -1; /* closed or not, HDF5 owns what is left of it */
+  if (e < 0)
+    st = UTIL_ERROR(UTIL_ERR_IO, "cannot close checkpoint '%s': %s (%s)", c->tmp,
+                    strerror(util_io_errno(c->tmp, errno, 0)), ck_h5_cause());
   return util_agree(st);
 }
 
@@ -334,9 +358,10 @@ static int ck_publish(const io_ckpt *c) {
   int bad = fsync(fd), err = errno;
   close(fd);
   if (bad) return UTIL_ERROR(UTIL_ERR_IO, "cannot fsync '%s': %s", c->tmp, strerror(err));
-  if (rename(c->tmp, c->path))
+  int fe = util_fault_io("ckpt_rename"); /* docs/running.md "I/O errors" */
+  if (fe || rename(c->tmp, c->path))
     return UTIL_ERROR(UTIL_ERR_IO, "cannot rename '%s' to '%s': %s", c->tmp, c->path,
-                      strerror(errno));
+                      strerror(fe ? fe : errno));
   char dir[CK_PATH_MAX];
   ck_dirname(c->path, dir, sizeof dir);
   ck_sync_dir(dir);
@@ -670,11 +695,16 @@ static int ck_block_io(hid_t dset, const ck_blocks *p, double *block, int write,
   CK_H5(st, dxpl = H5Pcreate(H5P_DATASET_XFER), path, "H5Pcreate", done);
   CK_H5(st, H5Pset_dxpl_mpio(dxpl, H5FD_MPIO_COLLECTIVE), path, "H5Pset_dxpl_mpio", done);
   void *buf = p->cnt > 0 ? (void *)block : (void *)dummy;
+  errno = 0;
   herr_t e = write ? H5Dwrite(dset, H5T_NATIVE_DOUBLE, mspace, fspace, dxpl, buf)
                    : H5Dread(dset, H5T_NATIVE_DOUBLE, mspace, fspace, dxpl, buf);
-  if (e < 0)
-    st = UTIL_ERROR(UTIL_ERR_IO, "cannot %s dataset '%s' of checkpoint '%s': %s",
-                    write ? "write" : "read", name, path, ck_h5_cause());
+  int64_t bytes = 8 * p->cnt * p->ncomp;
+  int err = e >= 0 ? (write ? util_fault_io("ckpt_data") : 0) /* docs/running.md "I/O errors" */
+                   : write ? util_io_errno(path, errno, bytes) : errno;
+  if (e < 0 || err)
+    st = UTIL_ERROR(UTIL_ERR_IO, "cannot %s dataset '%s' of checkpoint '%s': %s (%s)",
+                    write ? "write" : "read", name, path, err ? strerror(err) : "I/O error",
+                    e < 0 ? ck_h5_cause() : "LAMINA_FAULT_IO");
 done:
   if (dxpl >= 0) H5Pclose(dxpl);
   if (mspace >= 0) H5Sclose(mspace);
@@ -709,10 +739,11 @@ static int ck_write_dataset(io_ckpt *c, const ck_rows *r, const ck_blocks *p, do
                     c->tmp, ck_h5_cause());
     goto done;
   }
-  if (p->n > 0) st = ck_block_io(dset, p, block, 1, c->tmp, r->name);
+  if (p->n > 0) st = util_agree(ck_block_io(dset, p, block, 1, c->tmp, r->name));
   if (!st) st = ck_attr_scalar(dset, "checksum", H5T_STD_U64LE, H5T_NATIVE_UINT64, &sum, c->tmp);
   if (!st)
     st = ck_attr_scalar(dset, "rows_written", H5T_STD_I64LE, H5T_NATIVE_INT64, &written, c->tmp);
+  st = util_agree(st);
 done:
   if (dset >= 0) H5Dclose(dset);
   if (dcpl >= 0) H5Pclose(dcpl);

@@ -17,6 +17,8 @@
 struct io_csv {
   FILE *fp; /* rank 0 only */
   int ncol;
+  long good_end; /* file size after the last complete row (rank 0) */
+  int failed;    /* a row could not be written: the close cuts the file back to good_end */
   char path[IO_CSV_PATH_MAX];
 };
 
@@ -86,6 +88,7 @@ static int io_csv_open_local(io_csv *f, const char *header, int append) {
   if (!has_header && fprintf(f->fp, "%s\n", header) < 0)
     return UTIL_ERROR(UTIL_ERR_IO, "cannot write the header of '%s'", f->path);
   if (fflush(f->fp)) return UTIL_ERROR(UTIL_ERR_IO, "cannot write '%s': %s", f->path, strerror(errno));
+  f->good_end = ftell(f->fp);
   return UTIL_OK;
 }
 
@@ -132,8 +135,12 @@ int io_csv_row(io_csv *f, int n, const double *vals) {
     if (i && fputc(',', f->fp) == EOF) bad = 1;
     if (io_csv_value(f->fp, vals[i]) < 0) bad = 1;
   }
-  if (fputc('\n', f->fp) == EOF || fflush(f->fp) || bad)
-    return UTIL_ERROR(UTIL_ERR_IO, "cannot write a row to '%s': %s", f->path, strerror(errno));
+  int err = fputc('\n', f->fp) == EOF || fflush(f->fp) || bad ? errno : util_fault_io("csv");
+  if (err || bad) { /* docs/running.md "I/O errors": the close drops the torn row */
+    f->failed = 1;
+    return UTIL_ERROR(UTIL_ERR_IO, "cannot write a row to '%s': %s", f->path, strerror(err ? err : EIO));
+  }
+  f->good_end = ftell(f->fp);
   return UTIL_OK;
 }
 
@@ -141,8 +148,13 @@ int io_csv_close(io_csv **pf) {
   if (!pf || !*pf) return UTIL_OK;
   io_csv *f = *pf;
   int st = UTIL_OK;
-  if (f->fp && fclose(f->fp))
+  if (f->fp && f->failed) { /* after a failed row: keep the complete rows only (the error is reported) */
+    fclose(f->fp);
+    if (f->good_end >= 0 && truncate(f->path, f->good_end))
+      util_log(UTIL_LOG_WARN, "cannot cut '%s' back to its complete rows: %s", f->path, strerror(errno));
+  } else if (f->fp && fclose(f->fp)) {
     st = UTIL_ERROR(UTIL_ERR_IO, "cannot close '%s': %s", f->path, strerror(errno));
+  }
   free(f);
   *pf = NULL;
   return st;

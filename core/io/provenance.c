@@ -89,24 +89,57 @@ static void io_prov_sync_dir(const char *path) {
   close(fd);
 }
 
-/* Write path atomically: fill "<path>.tmp.<pid>" with write_fn, fflush, fsync, rename over path. */
-static int io_prov_atomic_write(const char *path, int (*write_fn)(FILE *, const void *), const void *ctx) {
+/* Rewrite an existing path in place (open, write, cut to the new length, fsync): the fallback of a full
+ * disk, where no temporary file can be created but the blocks path holds can be rewritten
+ * (docs/running.md "I/O errors"). Not atomic: a crash in between leaves a torn file. */
+static int io_prov_inplace_write(const char *path, int (*write_fn)(FILE *, const void *), const void *ctx) {
+  FILE *f = fopen(path, "r+");
+  if (!f) return UTIL_ERROR(UTIL_ERR_IO, "cannot open '%s': %s", path, strerror(errno));
+  int st = write_fn(f, ctx);
+  long end = ftell(f);
+  if (!st && (fflush(f) || ferror(f) || end < 0 || ftruncate(fileno(f), end) || fsync(fileno(f))))
+    st = UTIL_ERROR(UTIL_ERR_IO, "cannot rewrite '%s' in place: %s", path, strerror(errno));
+  if (fclose(f) && !st) st = UTIL_ERROR(UTIL_ERR_IO, "cannot close '%s': %s", path, strerror(errno));
+  return st;
+}
+
+/* Write path atomically: fill "<path>.tmp.<pid>" with write_fn, fflush, fsync, rename over path. On a
+ * full disk (ENOSPC, EDQUOT) an existing path is rewritten in place instead, with a warning. fault: the
+ * LAMINA_FAULT_IO kind of this write (NULL: none), which fails both ways (docs/running.md "I/O errors"). */
+static int io_prov_atomic_write(const char *path, int (*write_fn)(FILE *, const void *), const void *ctx,
+                                const char *fault) {
   UTIL_CHECK(io_prov_mkdir_parent(path));
   char tmp[4200];
   if (snprintf(tmp, sizeof tmp, "%s.tmp.%ld", path, (long)getpid()) >= (int)sizeof tmp)
     return UTIL_ERROR(UTIL_ERR_IO, "path too long: %s", path);
-  FILE *f = fopen(tmp, "w");
-  if (!f) return UTIL_ERROR(UTIL_ERR_IO, "cannot create '%s': %s", tmp, strerror(errno));
-  int st = write_fn(f, ctx);
-  if (!st && (fflush(f) || ferror(f) || fsync(fileno(f))))
-    st = UTIL_ERROR(UTIL_ERR_IO, "cannot write '%s': %s", tmp, strerror(errno));
-  if (fclose(f) && !st) st = UTIL_ERROR(UTIL_ERR_IO, "cannot close '%s': %s", tmp, strerror(errno));
-  if (!st && rename(tmp, path))
-    st = UTIL_ERROR(UTIL_ERR_IO, "cannot rename '%s' to '%s': %s", tmp, path, strerror(errno));
-  if (st) {
-    remove(tmp);
-    return util_error_trace(st, __func__, __FILE__, __LINE__);
+  int fe = fault ? util_fault_io(fault) : 0, st = UTIL_OK, err = 0;
+  FILE *f = fe ? NULL : fopen(tmp, "w");
+  if (!f) {
+    err = fe ? fe : errno;
+    st = UTIL_ERROR(UTIL_ERR_IO, "cannot write '%s': cannot create '%s': %s", path, tmp, strerror(err));
   }
+  if (f) {
+    st = write_fn(f, ctx);
+    if (!st && (fflush(f) || ferror(f) || fsync(fileno(f))))
+      err = errno, st = UTIL_ERROR(UTIL_ERR_IO, "cannot write '%s': writing '%s': %s", path, tmp, strerror(errno));
+    if (fclose(f) && !st)
+      err = errno, st = UTIL_ERROR(UTIL_ERR_IO, "cannot write '%s': closing '%s': %s", path, tmp, strerror(errno));
+    if (!st && rename(tmp, path))
+      st = UTIL_ERROR(UTIL_ERR_IO, "cannot rename '%s' to '%s': %s", tmp, path, strerror(errno));
+    if (st) remove(tmp);
+  }
+  if (st && !fe && (err == ENOSPC || err == EDQUOT) && access(path, F_OK) == 0) {
+    char cause[1024];
+    snprintf(cause, sizeof cause, "%s", util_error_cause());
+    if (!io_prov_inplace_write(path, write_fn, ctx)) {
+      util_log(UTIL_LOG_WARN, "%s; rewrote '%s' in place instead", cause, path);
+      util_error_clear();
+      st = UTIL_OK;
+    } else {
+      util_error_set_message(cause);
+    }
+  }
+  if (st) return util_error_trace(st, __func__, __FILE__, __LINE__);
   io_prov_sync_dir(path);
   return UTIL_OK;
 }
@@ -119,7 +152,7 @@ static int io_prov_ini_writer(FILE *f, const void *ctx) {
 }
 
 int io_prov_write_ini(const config *c, const char *path) {
-  int st = util_rank() == 0 ? io_prov_atomic_write(path, io_prov_ini_writer, c) : UTIL_OK;
+  int st = util_rank() == 0 ? io_prov_atomic_write(path, io_prov_ini_writer, c, NULL) : UTIL_OK;
   st = util_agree(st);
   return st ? util_error_trace(st, __func__, __FILE__, __LINE__) : UTIL_OK;
 }
@@ -468,7 +501,7 @@ int io_prov_set_string(io_prov *p, const char *key, const char *value) {
 
 int io_prov_write(io_prov *p) {
   p->elapsed = util_wtime() - p->t_start;
-  int st = util_rank() == 0 ? io_prov_atomic_write(p->path, io_prov_json_writer, p) : UTIL_OK;
+  int st = util_rank() == 0 ? io_prov_atomic_write(p->path, io_prov_json_writer, p, "run_json") : UTIL_OK;
   st = util_agree(st);
   return st ? util_error_trace(st, __func__, __FILE__, __LINE__) : UTIL_OK;
 }

@@ -159,11 +159,32 @@ done:
   return st;
 }
 
+/* Collective: close an HDF5 file whose content is given up after a failed write and remove it (docs/running.md
+ * "I/O errors"). Rank 0 first truncates it to nothing, so on a full disk the metadata HDF5 still writes while
+ * closing finds free blocks on every rank: a close whose own flush fails leaves the ranks in different
+ * collective steps (a hang) or a half-closed file that MPI_Finalize trips over (io/checkpoint.c does the
+ * same for a checkpoint). */
+static void io_h5_discard(MPI_Comm comm, int rank, hid_t *fid, const char *path) {
+  if (*fid < 0) return;
+  if (rank == 0 && truncate(path, 0) && errno != ENOENT)
+    util_log(UTIL_LOG_WARN, "cannot truncate the unfinished '%s': %s", path, strerror(errno));
+  MPI_Barrier(comm);
+  if (H5Fclose(*fid) < 0)
+    util_log_all(UTIL_LOG_WARN, "closing the unfinished '%s' failed: %s", path, io_h5_cause());
+  *fid = -1;
+  if (rank == 0 && unlink(path) && errno != ENOENT)
+    util_log(UTIL_LOG_WARN, "cannot remove the unfinished '%s': %s", path, strerror(errno));
+  MPI_Barrier(comm);
+}
+
 static int io_h5_close_file(hid_t *fid, const char *path) {
   if (*fid < 0) return UTIL_OK;
+  errno = 0;
   herr_t e = H5Fclose(*fid);
   *fid = -1;
-  if (e < 0) return UTIL_ERROR(UTIL_ERR_IO, "cannot close HDF5 file '%s': %s", path, io_h5_cause());
+  if (e < 0)
+    return UTIL_ERROR(UTIL_ERR_IO, "cannot close HDF5 file '%s': %s (%s)", path,
+                      strerror(util_io_errno(path, errno, 0)), io_h5_cause());
   return UTIL_OK;
 }
 
@@ -230,11 +251,12 @@ static int io_h5_write_array(hid_t fid, const char *path, const io_h5_array *a) 
   }
   IO_H5(st, dxpl = H5Pcreate(H5P_DATASET_XFER), path, "H5Pcreate", done);
   IO_H5(st, H5Pset_dxpl_mpio(dxpl, H5FD_MPIO_COLLECTIVE), path, "H5Pset_dxpl_mpio", done);
-  if (H5Dwrite(dset, a->mtype, mspace, fspace, dxpl, a->nloc > 0 ? a->buf : dummy) < 0) {
-    st = UTIL_ERROR(UTIL_ERR_IO, "cannot write dataset '%s' in '%s': %s", a->dname, path,
-                    io_h5_cause());
-    goto done;
-  }
+  errno = 0;
+  if (H5Dwrite(dset, a->mtype, mspace, fspace, dxpl, a->nloc > 0 ? a->buf : dummy) < 0)
+    st = UTIL_ERROR(UTIL_ERR_IO, "cannot write dataset '%s' in '%s': %s (%s)", a->dname, path,
+                    strerror(util_io_errno(path, errno, 8 * a->nloc * a->ncomp)), io_h5_cause());
+  /* the write may fail on one rank only: agree before the attribute, which every rank must create */
+  if ((st = util_agree(st))) goto done;
   if (a->center) st = io_h5_attr_str(dset, "center", a->center, path);
 done:
   io_h5_close_all(dset, fspace, mspace, dcpl, dxpl);
@@ -400,8 +422,12 @@ static int io_write_mesh(io_xdmf *w, const double *xyz, const int64_t *conn) {
   if (!st) st = io_h5_attr_str(fid, "topology", io_topology_names[w->cell_type], path);
   if (!st) st = io_h5_attr(fid, "nnodes", H5T_STD_I64LE, H5T_NATIVE_INT64, &w->nnodes, path);
   if (!st) st = io_h5_attr(fid, "ncells", H5T_STD_I64LE, H5T_NATIVE_INT64, &w->ncells, path);
-  int st2 = io_h5_close_file(&fid, path);
-  return st ? st : st2;
+  if ((st = util_agree(st))) {
+    io_h5_discard(w->comm, w->rank, &fid, path);
+    return st;
+  }
+  UTIL_CHECK(io_h5_close_file(&fid, path));
+  return UTIL_OK;
 }
 
 static int io_writer_alloc(const char *dir, const char *name, int cell_type, int64_t nn,
@@ -600,7 +626,7 @@ int io_xdmf_begin_step(io_xdmf *w, double time) {
   if (!st) st = io_write_step_attrs(w);
   st = util_agree(st);
   if (st) {
-    io_h5_close_file(&w->step_fid, w->step_path);
+    io_h5_discard(w->comm, w->rank, &w->step_fid, w->step_path);
     return util_error_trace(st, __func__, __FILE__, __LINE__);
   }
   return UTIL_OK;
@@ -669,6 +695,10 @@ static int io_field(io_xdmf *w, const char *fname, int center, int ncomp, int is
                    cell ? "Cell" : "Node",
                    vals};
   int st = io_h5_write_array(w->step_fid, w->step_path, &a);
+  int fe = st ? 0 : util_fault_io("xdmf"); /* docs/running.md "I/O errors" */
+  if (fe)
+    st = UTIL_ERROR(UTIL_ERR_IO, "cannot write dataset '%s' in '%s': %s (LAMINA_FAULT_IO)", f.name,
+                    w->step_path, strerror(fe));
   UTIL_CHECK(util_agree(st));
   UTIL_CHECK(io_step_add_field(&w->cur, &f));
   return UTIL_OK;
@@ -709,10 +739,18 @@ static int io_push_step(io_xdmf *w) {
 
 int io_xdmf_end_step(io_xdmf *w) {
   if (!w) return UTIL_ERROR(UTIL_ERR_INPUT, "xdmf: NULL writer");
-  int st = w->step_fid < 0 ? UTIL_ERROR(UTIL_ERR_INPUT, "xdmf '%s': end_step without begin_step",
-                                        w->name)
-                           : io_h5_close_file(&w->step_fid, w->step_path);
-  UTIL_CHECK(util_agree(st));
+  if (w->step_fid < 0)
+    return UTIL_ERROR(UTIL_ERR_INPUT, "xdmf '%s': end_step without begin_step", w->name);
+  errno = 0;
+  int st = H5Fflush(w->step_fid, H5F_SCOPE_GLOBAL) < 0
+               ? UTIL_ERROR(UTIL_ERR_IO, "cannot write '%s': %s (%s)", w->step_path,
+                            strerror(util_io_errno(w->step_path, errno, 0)), io_h5_cause())
+               : UTIL_OK;
+  if ((st = util_agree(st))) { /* the step is not listed: drop its file (every rank) */
+    io_h5_discard(w->comm, w->rank, &w->step_fid, w->step_path);
+    return util_error_trace(st, __func__, __FILE__, __LINE__);
+  }
+  UTIL_CHECK(util_agree(io_h5_close_file(&w->step_fid, w->step_path)));
   /* the step file is complete and closed on every rank (H5Fclose is collective and the agree
    * above synchronises): only now list it */
   UTIL_CHECK(io_push_step(w));
@@ -724,8 +762,9 @@ int io_xdmf_end_step(io_xdmf *w) {
 int io_xdmf_close(io_xdmf **pw) {
   if (!pw || !*pw) return UTIL_OK;
   io_xdmf *w = *pw;
-  int st = io_h5_close_file(&w->step_fid, w->step_path);
+  /* a step still open was not completed (a failed write): its file is not listed, drop it */
+  io_h5_discard(w->comm, w->rank, &w->step_fid, w->step_path);
   io_writer_free(w);
   *pw = NULL;
-  return util_agree(st);
+  return UTIL_OK;
 }

@@ -175,4 +175,15 @@ void util_rss(int64_t *rss, int64_t *peak);
 __attribute__((warn_unused_result)) int util_rss_summary(util_rss_stats *m);
 __attribute__((warn_unused_result)) int util_node_ranks_init(void); /* collective; called by util_init */
 
+/* ---- fault injection for tests (ufault.c; docs/running.md "I/O errors") --------------------------
+ * util_fault_io(kind): ENOSPC if the environment variable LAMINA_FAULT_IO=KIND:N[:RANK] names kind and
+ * this is the N-th call of util_fault_io(kind) on this rank (on rank RANK only if given), else 0. The
+ * write sites call it after the real write and treat a non-zero result as that write's errno. Kinds:
+ * xdmf (a dataset of an XDMF step file), csv (a CSV row), ckpt_data (a checkpoint dataset), ckpt_rename
+ * (the rename of a checkpoint's temporary file), run_json (a write of run.json). */
+int util_fault_io(const char *kind);
+/* util_io_errno: err if non-zero, else the likely errno of a failed write of about need bytes to path whose
+ * library lost errno: ENOSPC if path's file system has less than need + 1 MiB free, else EIO (ufault.c). */
+int util_io_errno(const char *path, int err, int64_t need);
+
 #endif
