@@ -1252,19 +1252,111 @@ static int ck_usable(const char *path) {
   return 0;
 }
 
-/* Rank 0: the newest usable checkpoint of dir into buf. */
+/* The row checksum of one dataset of an open file, read in slabs of CK_SLAB rows, against its stored
+ * "checksum" attribute (none stored: nothing to compare). */
+#define CK_SLAB 65536
+static int ck_verify_dataset(hid_t fid, const char *path, const char *name) {
+  hid_t d = H5Dopen2(fid, name, H5P_DEFAULT);
+  if (d < 0) { /* not a dataset: nothing to check */
+    H5Eclear2(H5E_DEFAULT);
+    return UTIL_OK;
+  }
+  uint64_t stored = 0, sum = 0;
+  int st = UTIL_OK, have = 0;
+  if (H5Aexists(d, "checksum") > 0) {
+    hid_t a = H5Aopen(d, "checksum", H5P_DEFAULT);
+    have = a >= 0 && H5Aread(a, H5T_NATIVE_UINT64, &stored) >= 0;
+    if (a >= 0) H5Aclose(a);
+  }
+  hid_t fs = H5Dget_space(d);
+  hsize_t dims[2] = {0, 0};
+  if (!have || fs < 0 || H5Sget_simple_extent_ndims(fs) != 2 || H5Sget_simple_extent_dims(fs, dims, NULL) < 0 ||
+      dims[1] == 0 || dims[1] > CK_NCOMP_MAX)
+    have = 0;
+  double *buf = have ? util_malloc(CK_SLAB * (size_t)dims[1], sizeof *buf) : NULL;
+  if (have && !buf) st = util_error_trace(UTIL_ERR_MEMORY, __func__, __FILE__, __LINE__);
+  for (hsize_t lo = 0; have && !st && lo < dims[0]; lo += CK_SLAB) {
+    hsize_t start[2] = {lo, 0}, cnt[2] = {dims[0] - lo < CK_SLAB ? dims[0] - lo : CK_SLAB, dims[1]};
+    hid_t ms = H5Screate_simple(2, cnt, NULL);
+    if (ms < 0 || H5Sselect_hyperslab(fs, H5S_SELECT_SET, start, NULL, cnt, NULL) < 0 ||
+        H5Dread(d, H5T_NATIVE_DOUBLE, ms, fs, H5P_DEFAULT, buf) < 0)
+      st = UTIL_ERROR(UTIL_ERR_INPUT, "checkpoint '%s': dataset '%s' cannot be read (%s)", path, name,
+                      ck_h5_cause());
+    for (hsize_t j = 0; !st && j < cnt[0]; j++)
+      sum += ck_row_hash((int64_t)(lo + j), buf + j * dims[1], (int)dims[1]);
+    if (ms >= 0) H5Sclose(ms);
+  }
+  if (!st && have && sum != stored)
+    st = UTIL_ERROR(UTIL_ERR_INPUT,
+                    "checkpoint '%s': dataset '%s' fails its checksum (stored %016llx, read %016llx): the file "
+                    "is corrupted",
+                    path, name, (unsigned long long)stored, (unsigned long long)sum);
+  free(buf);
+  if (fs >= 0) H5Sclose(fs);
+  H5Dclose(d);
+  H5Eclear2(H5E_DEFAULT);
+  return st;
+}
+
+typedef struct {
+  const char *path;
+  int st;
+} ck_walk_ctx;
+
+static herr_t ck_verify_link(hid_t fid, const char *name, const H5L_info_t *info, void *data) {
+  (void)info;
+  ck_walk_ctx *w = data;
+  w->st = ck_verify_dataset(fid, w->path, name);
+  return w->st ? 1 : 0; /* stop at the first failure */
+}
+
+int io_ckpt_verify_data(const char *path) {
+  UTIL_CHECK(io_ckpt_verify(path));
+  char cause[512];
+  hid_t fid = ck_open_serial(path, cause, sizeof cause);
+  if (fid < 0)
+    return UTIL_ERROR(UTIL_ERR_INPUT, "checkpoint '%s' cannot be opened (HDF5: %s)", path, cause);
+  ck_walk_ctx w = {path, UTIL_OK};
+  hsize_t idx = 0;
+  if (H5Literate(fid, H5_INDEX_NAME, H5_ITER_INC, &idx, ck_verify_link, &w) < 0 && !w.st)
+    w.st = UTIL_ERROR(UTIL_ERR_INPUT, "checkpoint '%s': its datasets cannot be listed (%s)", path, ck_h5_cause());
+  H5Fclose(fid);
+  H5Eclear2(H5E_DEFAULT);
+  return w.st;
+}
+
+/* Rank 0: the newest checkpoint of dir that passes io_ckpt_verify_data into buf; each newer one it
+ * refuses is named with its reason (a warning, and in the error if none is valid), the one chosen in an
+ * info line (docs/checkpoint-format.md "latest"). */
 static int ck_latest_local(const char *dir, char *buf, size_t n) {
   ck_entry *e;
-  int ne, found = 0;
+  int ne, found = 0, refused = 0;
+  char why[2048] = "";
+  size_t wl = 0;
   DIR *d = opendir(dir);
   if (!d)
     return UTIL_ERROR(UTIL_ERR_INPUT, "no checkpoint in '%s' (cannot list it: %s)", dir,
                       strerror(errno));
   closedir(d);
   UTIL_CHECK(ck_list(dir, &e, &ne));
-  for (int i = 0; i < ne && !found; i++)
-    found = !e[i].tmp && !ck_join(dir, e[i].name, buf, n) && ck_usable(buf);
+  for (int i = 0; i < ne && !found; i++) {
+    if (e[i].tmp || ck_join(dir, e[i].name, buf, n)) continue;
+    if (!io_ckpt_verify_data(buf)) {
+      found = 1;
+      break;
+    }
+    const char *cause = util_error_cause();
+    util_log(UTIL_LOG_WARN, "--restart latest: refused: %s", cause);
+    if (wl < sizeof why) wl += (size_t)snprintf(why + wl, sizeof why - wl, "%s%s", refused ? "; " : "", cause);
+    refused++;
+    util_error_clear();
+  }
+  if (found && refused)
+    util_log(UTIL_LOG_WARN, "--restart latest: using '%s', the newest valid checkpoint (%d newer one(s) refused)",
+             buf, refused);
   free(e);
+  if (!found && refused)
+    return UTIL_ERROR(UTIL_ERR_INPUT, "no valid checkpoint in '%s': %s", dir, why);
   if (!found) return UTIL_ERROR(UTIL_ERR_INPUT, "no checkpoint in '%s'", dir);
   return UTIL_OK;
 }

@@ -78,6 +78,11 @@ void io_ckpt_discard(io_ckpt **c);
  * format_version=1 and complete=1 (else UTIL_ERR_INPUT). Opens the file with the serial driver. */
 int io_ckpt_verify(const char *path) __attribute__((warn_unused_result));
 
+/* [local, any rank] io_ckpt_verify, then the row checksum of every dataset (reads the whole file
+ * serially): a flipped data byte is refused with "... fails its checksum ...: the file is corrupted"
+ * (UTIL_ERR_INPUT). io_ckpt_latest uses it. */
+int io_ckpt_verify_data(const char *path) __attribute__((warn_unused_result));
+
 /* [collective] Open for reading: rank 0 runs io_ckpt_verify, then every rank opens the file
  * through MPI-IO. Same status on every rank. */
 int io_ckpt_open(const char *path, io_ckpt **out) __attribute__((warn_unused_result));
@@ -114,9 +119,10 @@ void io_ckpt_close(io_ckpt **c);
 int io_ckpt_path(const char *dir, int64_t step, char *buf, size_t n)
     __attribute__((warn_unused_result));
 
-/* [collective] Newest complete checkpoint in dir (by the step number in the name; skips *.tmp
- * and files failing io_ckpt_verify, with a warning): its path into buf (same on every rank);
- * UTIL_ERR_INPUT "no checkpoint in '<dir>'" if there is none. */
+/* [collective] Newest valid checkpoint in dir (by the step number in the name; skips *.tmp and
+ * files failing io_ckpt_verify_data, each named with its reason in a warning, and then names the
+ * one chosen): its path into buf (same on every rank); UTIL_ERR_INPUT "no checkpoint in '<dir>'"
+ * if there is none, "no valid checkpoint in '<dir>': <each refusal>" if every one was refused. */
 int io_ckpt_latest(const char *dir, char *buf, size_t n) __attribute__((warn_unused_result));
 
 /* [collective] Rotation: keep the `keep` newest complete checkpoint_*.h5 of dir and remove every
