@@ -14,6 +14,7 @@ every step listed in each .xdmf reads back (H5_READBACK, tests/fault/h5_readback
 and newton.csv parse. WORK_DIR/faults.md gets a Markdown table of every case (bench/results/faults.md is
 one such table). Exit status 0 if every case passed.
 """
+import json
 import os
 import re
 import signal
@@ -51,6 +52,10 @@ def msh_variant(old, new):
 
 def gmsh_ini(file):
     return "[mesh]\ntype = gmsh\nfile = %s\n" % file
+
+
+# 3 steps with a checkpoint after each (the I/O error cases of issue 21)
+IO_ARGS = ["-s", "time.end=0.0015", "-s", "checkpoint.every=1", "-s", "checkpoint.keep=0"]
 
 
 # name, ranks, data file (str/bytes, None = none written), extra arguments (with {dir} = the case's
@@ -193,6 +198,47 @@ CASES = [
     C("rcr_with_pressure", 1, TINY + "[boundary outlet]\ncondition = rcr\nc = 1e-4\nrd = 1e3\npressure = 5\n",
       regex=r"pressure does not apply to condition = rcr; allowed: pressure only with condition normal_stress, "
             r"total_pressure or coronary"),
+    # --- I/O errors and a full disk (issue 21) ---
+    # LAMINA_FAULT_IO=KIND:N[:RANK] (docs/running.md "I/O errors") fails the N-th write of KIND with ENOSPC:
+    # 3 steps, a checkpoint after each; the failure comes after checkpoint 1 is complete. Every case: exit 1,
+    # the file and the errno text named, run.json "failed", no temporary or unlisted step file left, and the
+    # earlier checkpoint restarts (io_failure_post). run_full_disk: the issue's real 3 MB tmpfs.
+    dict(C("io_xdmf_step", 1, TINY, args=IO_ARGS, env={"LAMINA_FAULT_IO": "xdmf:30"}, status=1, limit=60,
+           regex=r"lamina: error: cannot write dataset '\w+' in '.*/wall_000002\.h5': No space left on device"),
+         post="io_failure_post"),
+    dict(C("io_xdmf_step_2ranks", 2, TINY, args=IO_ARGS, env={"LAMINA_FAULT_IO": "xdmf:30"}, status=1, limit=60,
+           regex=r"lamina: error: cannot write dataset '\w+' in '.*/wall_000002\.h5': No space left on device"),
+         post="io_failure_post"),
+    dict(C("io_xdmf_step_rank1_only", 2, TINY, args=IO_ARGS, env={"LAMINA_FAULT_IO": "xdmf:30:1"}, status=1,
+           limit=60, regex=r"lamina: error: rank 1 failed: cannot write dataset '\w+' in '.*/wall_000002\.h5': No "
+                           r"space left on device"), post="io_failure_post"),
+    dict(C("io_csv_row", 1, TINY, args=IO_ARGS, env={"LAMINA_FAULT_IO": "csv:7"}, status=1, limit=60,
+           regex=r"lamina: error: cannot write a row to '.*/steps\.csv': No space left on device"),
+         post="io_failure_post"),
+    dict(C("io_csv_row_2ranks", 2, TINY, args=IO_ARGS, env={"LAMINA_FAULT_IO": "csv:7"}, status=1, limit=60,
+           regex=r"lamina: error: cannot write a row to '.*/steps\.csv': No space left on device"),
+         post="io_failure_post"),
+    dict(C("io_ckpt_data", 1, TINY, args=IO_ARGS, env={"LAMINA_FAULT_IO": "ckpt_data:50"}, status=1, limit=60,
+           regex=r"lamina: error: cannot write dataset '[\w.]+' of checkpoint '.*/checkpoint_00000003\.h5\.tmp': No "
+                 r"space left on device"), post="io_failure_post"),
+    dict(C("io_ckpt_data_2ranks", 2, TINY, args=IO_ARGS, env={"LAMINA_FAULT_IO": "ckpt_data:50"}, status=1,
+           limit=60, regex=r"lamina: error: cannot write dataset '[\w.]+' of checkpoint "
+                           r"'.*/checkpoint_00000003\.h5\.tmp': No space left on device"), post="io_failure_post"),
+    dict(C("io_ckpt_data_rank1_only", 2, TINY, args=IO_ARGS, env={"LAMINA_FAULT_IO": "ckpt_data:50:1"}, status=1,
+           limit=60, regex=r"lamina: error: rank 1 failed: cannot write dataset '[\w.]+' of checkpoint "
+                           r"'.*/checkpoint_00000003\.h5\.tmp': No space left on device"), post="io_failure_post"),
+    dict(C("io_ckpt_rename", 1, TINY, args=IO_ARGS, env={"LAMINA_FAULT_IO": "ckpt_rename:2"}, status=1, limit=60,
+           regex=r"lamina: error: cannot rename '.*/checkpoint_00000002\.h5\.tmp' to '.*/checkpoint_00000002\.h5': No "
+                 r"space left on device"), post="io_failure_post"),
+    dict(C("io_ckpt_rename_2ranks", 2, TINY, args=IO_ARGS, env={"LAMINA_FAULT_IO": "ckpt_rename:2"}, status=1,
+           limit=60, regex=r"lamina: error: cannot rename '.*/checkpoint_00000002\.h5\.tmp' to "
+                           r"'.*/checkpoint_00000002\.h5': No space left on device"), post="io_failure_post"),
+    dict(C("io_run_json", 1, TINY, args=IO_ARGS, env={"LAMINA_FAULT_IO": "run_json:2"}, status=1, limit=60,
+           regex=r"lamina: error: cannot write '.*/run\.json': cannot create '.*/run\.json\.tmp\.\d+': No space left "
+                 r"on device"), post="io_failure_post"),
+    dict(C("io_run_json_2ranks", 2, TINY, args=IO_ARGS, env={"LAMINA_FAULT_IO": "run_json:2"}, status=1, limit=60,
+           regex=r"lamina: error: cannot write '.*/run\.json': cannot create '.*/run\.json\.tmp\.\d+': No space left "
+                 r"on device"), post="io_failure_post"),
 ]
 SIGKILL_CASE = "sigkill_hdf5"
 
@@ -280,6 +326,8 @@ def run_case(case):
         problems.append("processes left running: %s" % left)
         for pid in left:
             os.kill(pid, signal.SIGKILL)
+    if case.get("post"):  # further checks of the case's outputs (a function of this file, by name)
+        problems += globals()[case["post"]](case, d, os.path.join(d, "out"), data)
     with open(os.path.join(d, "stderr.txt"), "w") as f:
         f.write(err)
     return dict(case, status_got=status, secs=secs, message=first_message(err), problems=problems,
@@ -407,6 +455,174 @@ def run_sigkill():
                       "XDMF steps")
 
 
+# --- I/O errors and a full disk (issue 21) -------------------------------------------------------
+IO_FALLBACK_CASE = "io_restart_latest_fallback"
+IO_FULL_DISK_CASES = (("io_full_disk_tmpfs", 1), ("io_full_disk_tmpfs_2ranks", 2))
+
+
+def io_outputs_problems(out):
+    """Temporary files, and XDMF step files that no index lists, left in out."""
+    names = os.listdir(out) if os.path.isdir(out) else []
+    problems = []
+    tmp = sorted(n for n in names if ".tmp" in n)
+    if tmp:
+        problems.append("temporary files left: %s" % tmp)
+    for block in ("fluid", "wall", "interface"):
+        index = os.path.join(out, block + ".xdmf")
+        listed = set(re.findall(r"(%s_\d{6}\.h5):/" % block, open(index).read())) if os.path.exists(index) else set()
+        files = {n for n in names if re.fullmatch(r"%s_\d{6}\.h5" % block, n)}
+        if files - listed:
+            problems.append("step files not listed in %s.xdmf: %s" % (block, sorted(files - listed)))
+    return problems
+
+
+def io_run_json_status(out):
+    try:
+        with open(os.path.join(out, "run.json")) as f:
+            return json.load(f).get("status")
+    except (OSError, ValueError) as e:
+        return "unreadable (%s)" % e
+
+
+def io_restart_check(data, out, ranks=1):
+    """`--restart latest` from out up to the newest checkpoint's own time (no step): it must read that
+    checkpoint and exit 0. Returns the problems."""
+    ckpts = sorted(n for n in os.listdir(out) if re.fullmatch(r"checkpoint_\d+\.h5", n))
+    if not ckpts:
+        return ["no checkpoint left in %s" % out]
+    step = int(ckpts[-1][len("checkpoint_"):-3])
+    cmd = mpi(ranks) + [LAMINA, "run", data, "-s", "output.directory=" + out, "--restart", "latest",
+                        "-s", "time.end=%.17g" % (step * 5e-4)]
+    try:
+        r = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, timeout=60)
+    except subprocess.TimeoutExpired:
+        return ["--restart latest did not end within 60 s"]
+    text = r.stdout.decode(errors="replace")
+    if r.returncode != 0 or not re.search(r"restart from .*%s" % re.escape(ckpts[-1]), text):
+        return ["--restart latest from %s: status %d, %s" % (ckpts[-1], r.returncode, first_message(text)[:160])]
+    return []
+
+
+def io_failure_post(case, d, out, data):
+    """After a failed write: run.json says failed, nothing half-written is left, the last checkpoint restarts."""
+    problems = []
+    status = io_run_json_status(out)
+    if status != "failed":
+        problems.append("run.json status %r, expected 'failed'" % status)
+    problems += io_outputs_problems(out)
+    problems += io_restart_check(data, out)
+    return problems
+
+
+def io_result(name, ranks, status, status_got, secs, message, problems, what):
+    return dict(name=name, ranks=ranks, status=status, status_got=status_got, secs=secs, message=message,
+                problems=problems, input=what)
+
+
+def run_restart_fallback():
+    """--restart latest past a newest checkpoint that fails its checksum (one data byte flipped) and a
+    truncated one: the older valid one is used and every refused one is named with its reason."""
+    import h5py
+    name = IO_FALLBACK_CASE
+    d = os.path.join(WORK, name)
+    subprocess.run(["rm", "-rf", d], check=True)
+    os.makedirs(d)
+    data, out = os.path.join(d, "case.ini"), os.path.join(d, "out")
+    with open(data, "w") as f:
+        f.write(TINY)
+    subprocess.run([LAMINA, "run", data, "-s", "output.directory=" + out] + IO_ARGS, stdout=subprocess.DEVNULL,
+                   stderr=subprocess.DEVNULL, timeout=120)
+    c3, c2 = (os.path.join(out, "checkpoint_%08d.h5" % k) for k in (3, 2))
+    with h5py.File(c3, "r") as f:
+        off = f["X.u"].id.get_offset()
+    with open(c3, "r+b") as f:  # same size, valid HDF5: only the checksum sees it
+        f.seek(off + 8 * 5)
+        b = f.read(1)
+        f.seek(off + 8 * 5)
+        f.write(bytes([b[0] ^ 0x10]))
+    with open(c2, "r+b") as f:
+        f.truncate(3000)
+    t0 = time.time()
+    r = subprocess.run([LAMINA, "run", data, "-s", "output.directory=" + out, "--restart", "latest"] + IO_ARGS,
+                       stdout=subprocess.PIPE, stderr=subprocess.STDOUT, timeout=120)
+    secs = time.time() - t0
+    text = r.stdout.decode(errors="replace")
+    problems = [] if r.returncode == 0 else ["exit status %d, expected 0" % r.returncode]
+    for rx in (r"refused: checkpoint '.*checkpoint_00000003\.h5': dataset 'X\.u' fails its checksum",
+               r"refused: checkpoint '.*checkpoint_00000002\.h5' \(3000 bytes\) is incomplete or truncated",
+               r"using '.*checkpoint_00000001\.h5', the newest valid checkpoint \(2 newer one\(s\) refused\)",
+               r"restart from .*checkpoint_00000001\.h5: step 1"):
+        if not re.search(rx, text):
+            problems.append("output does not match /%s/" % rx)
+    msg = next((l for l in text.splitlines() if "using '" in l), first_message(text))
+    return io_result(name, 1, 0, r.returncode, secs, msg, problems,
+                     "3 checkpoints; newest with a flipped data byte, the next truncated; --restart latest")
+
+
+def run_full_disk(name, ranks):
+    """The issue's repro: a 3 MB tmpfs as output directory, a checkpoint after every step, keep all, until the
+    disk is full: exit 1 naming the file and ENOSPC, within the limit (no hang), run.json failed, no temporary
+    file, the last checkpoint restarts (from a copy: the tmpfs is full). Skipped if mount is not permitted."""
+    d = os.path.join(WORK, name)
+    subprocess.run(["rm", "-rf", d], check=True)
+    mnt = os.path.join(d, "mnt")
+    os.makedirs(mnt)
+    data, out = os.path.join(d, "case.ini"), os.path.join(mnt, "out")
+    with open(data, "w") as f:
+        f.write(TINY.replace("end = 5e-4", "end = 0.05"))
+    m = subprocess.run(["mount", "-t", "tmpfs", "-o", "size=3m", "tmpfs", mnt], stdout=subprocess.PIPE,
+                       stderr=subprocess.STDOUT)
+    what = "tiny tube, 100 steps, 3 MB tmpfs output, checkpoint.every = 1, keep = 0, output.every = 1000"
+    if m.returncode != 0:
+        why = m.stdout.decode(errors="replace").strip()
+        print("%s: skipped: mount -t tmpfs not permitted (%s)" % (name, why), flush=True)
+        return io_result(name, ranks, 1, "skipped", 0.0, "skipped: mount not permitted: " + why, [], what)
+    try:
+        cmd = mpi(ranks) + [LAMINA, "run", data, "-s", "output.directory=" + out, "-s", "output.every=1000",
+                            "-s", "checkpoint.every=1", "-s", "checkpoint.keep=0"]
+        t0 = time.time()
+        p = subprocess.Popen(cmd, cwd=d, stdout=subprocess.PIPE, stderr=subprocess.PIPE, start_new_session=True)
+        try:
+            _, err = p.communicate(timeout=120)
+            status = p.returncode
+        except subprocess.TimeoutExpired:
+            kill_group(p)
+            for pid in leftovers(d):
+                os.kill(pid, signal.SIGKILL)
+            _, err = p.communicate()
+            status = "timeout"
+        secs = time.time() - t0
+        err = err.decode(errors="replace")
+        problems = [] if status == 1 else ["exit status %s, expected 1" % status]
+        rx = (r"lamina: error: (rank \d+ failed: )?cannot \w+ [^\n]*'%s/[^']+'[^\n]*: No space left on device"
+              % re.escape(out))
+        if not re.search(rx, err):
+            problems.append("stderr does not match /%s/" % rx)
+        st = io_run_json_status(out)
+        if st != "failed":
+            problems.append("run.json status %r, expected 'failed'" % st)
+        problems += io_outputs_problems(out)
+        copy = os.path.join(d, "copy")
+        subprocess.run(["cp", "-a", out, copy], check=True)
+        problems += io_restart_check(data, copy, ranks)
+        nck = len([n for n in os.listdir(out) if re.fullmatch(r"checkpoint_\d+\.h5", n)])
+        msg = "%s (%d checkpoints kept)" % (first_message(err), nck)
+    finally:
+        subprocess.run(["umount", mnt])
+    return io_result(name, ranks, 1, status, secs, msg, problems, what)
+
+
+def io_custom_cases():
+    """The custom procedures of this block that ONLY selects, run in order."""
+    results = []
+    if not ONLY or ONLY.search(IO_FALLBACK_CASE):
+        results.append(run_restart_fallback())
+    for name, ranks in IO_FULL_DISK_CASES:
+        if not ONLY or ONLY.search(name):
+            results.append(run_full_disk(name, ranks))
+    return results
+
+
 def table(results):
     rows = ["| case | input | ranks | exit status (expected) | seconds | first line of the message | result |",
             "|---|---|---|---|---|---|---|"]
@@ -437,6 +653,12 @@ def main():
         results.append(r)
         print("%-32s %-7s %5.1f s to exit  %s" % (r["name"], "ok" if not r["problems"] else "FAILED", r["secs"],
                                                  r["message"]), flush=True)
+        for pr in r["problems"]:
+            print("    " + pr)
+    for r in io_custom_cases():  # I/O errors and a full disk (issue 21)
+        results.append(r)
+        print("%-32s %-7s status %-7s %5.1f s  %s" % (r["name"], "ok" if not r["problems"] else "FAILED",
+                                                     r["status_got"], r["secs"], r["message"][:110]), flush=True)
         for pr in r["problems"]:
             print("    " + pr)
     with open(os.path.join(WORK, "faults.md"), "w") as f:
