@@ -296,10 +296,11 @@ static void test_restart(const char *dir, const test_mesh *m) {
     EXPECT(st == 0);
     EXPECT(io_xdmf_close(&w) == 0);
   }
-  /* restart past the existing steps: the missing step file is an I/O error naming it */
+  /* restart past the existing steps: the missing step file is an I/O error naming it; the first
+   * missing one is the interrupted step's, which io_xdmf_close removed (docs/running.md "I/O errors") */
   st = io_xdmf_create_restart(dir, "restart", IO_CELL_TRI6, p.nown, p.xyz_own, p.nc, p.conn, 7, &w);
   EXPECT(st == UTIL_ERR_IO && w == NULL);
-  EXPECT(strstr(util_error_message(), "restart_000004.h5") != NULL);
+  EXPECT(strstr(util_error_message(), "restart_000003.h5") != NULL);
   free_part(&p);
 }
 
