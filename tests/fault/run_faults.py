@@ -218,6 +218,10 @@ CASES = [
     dict(C("io_csv_row_2ranks", 2, TINY, args=IO_ARGS, env={"LAMINA_FAULT_IO": "csv:7"}, status=1, limit=60,
            regex=r"lamina: error: cannot write a row to '.*/steps\.csv': No space left on device"),
          post="io_failure_post"),
+    dict(C("io_csv_newton_row_2ranks", 2, TINY.replace("type = direct", "type = facsi"), args=IO_ARGS,
+           env={"LAMINA_FAULT_IO": "csv:10"}, status=1, limit=60,
+           regex=r"lamina: error: cannot write a row to '.*/newton\.csv': No space left on device"),
+         post="io_failure_post"),
     dict(C("io_ckpt_data", 1, TINY, args=IO_ARGS, env={"LAMINA_FAULT_IO": "ckpt_data:50"}, status=1, limit=60,
            regex=r"lamina: error: cannot write dataset '[\w.]+' of checkpoint '.*/checkpoint_00000003\.h5\.tmp': No "
                  r"space left on device"), post="io_failure_post"),
