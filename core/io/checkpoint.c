@@ -280,11 +280,28 @@ static int ck_write_header(io_ckpt *c) {
   return UTIL_OK;
 }
 
-/* Collective: close the file if open, remove the temporary file of a checkpoint being written
- * (rank 0, then a barrier so nobody races a later create of the same path), free c. */
+/* Collective: close the HDF5 file of a checkpoint being given up after a failed write (docs/running.md
+ * "I/O errors"). The content is discarded, so rank 0 first truncates the temporary file to nothing: on a
+ * full disk that frees its blocks, and the metadata HDF5 still writes while closing (at its old offsets,
+ * a sparse file now) then succeeds on every rank. Closing without the free space fails the close's own
+ * flush on the rank that writes, which then skips collective steps the others wait in (the 2-rank hang
+ * of issue 21) or leaves a half-closed file that HDF5 tries to close again in MPI_Finalize (the 1-rank
+ * crash). Every rank waits for the truncation before it closes. */
+static void ck_close_discarded(io_ckpt *c) {
+  if (c->fid < 0) return;
+  if (c->writing && util_rank() == 0 && truncate(c->tmp, 0) && errno != ENOENT)
+    util_log(UTIL_LOG_WARN, "cannot truncate the abandoned checkpoint '%s': %s", c->tmp, strerror(errno));
+  MPI_Barrier(ck_comm());
+  if (H5Fclose(c->fid) < 0)
+    util_log_all(UTIL_LOG_WARN, "closing the abandoned checkpoint '%s' failed: %s", c->tmp, ck_h5_cause());
+  c->fid = -1;
+}
+
+/* Collective: close the file if open (ck_close_discarded), remove the temporary file of a checkpoint
+ * being written (rank 0, then a barrier so nobody races a later create of the same path), free c. */
 static void ck_abandon(io_ckpt *c) {
   if (!c) return;
-  if (c->fid >= 0) H5Fclose(c->fid);
+  ck_close_discarded(c);
   H5Eclear2(H5E_DEFAULT);
   if (c->writing) {
     if (util_rank() == 0) unlink(c->tmp);
@@ -313,16 +330,23 @@ fail:
 }
 
 /* Collective: complete=1 (the last object written), flush (MPI_File_sync), close. */
+/* A failure leaves the file open for ck_abandon, which closes it on the path every rank shares. */
 static int ck_finish_file(io_ckpt *c) {
   int64_t one = 1;
-  int st = ck_attr_scalar(c->fid, "complete", H5T_STD_I64LE, H5T_NATIVE_INT64, &one, c->tmp);
-  if (!st && H5Fflush(c->fid, H5F_SCOPE_GLOBAL) < 0)
-    st = UTIL_ERROR(UTIL_ERR_IO, "cannot flush checkpoint '%s': %s", c->tmp, ck_h5_cause());
-  st = util_agree(st);
+  UTIL_CHECK(util_agree(
+      ck_attr_scalar(c->fid, "complete", H5T_STD_I64LE, H5T_NATIVE_INT64, &one, c->tmp)));
+  errno = 0;
+  int st = UTIL_OK;
+  if (H5Fflush(c->fid, H5F_SCOPE_GLOBAL) < 0)
+    st = UTIL_ERROR(UTIL_ERR_IO, "cannot flush checkpoint '%s': %s (%s)", c->tmp,
+                    strerror(util_io_errno(c->tmp, errno, 0)), ck_h5_cause());
+  UTIL_CHECK(util_agree(st));
+  errno = 0;
   herr_t e = H5Fclose(c->fid);
-  c->fid = -1;
-  if (!st && e < 0)
-    st = UTIL_ERROR(UTIL_ERR_IO, "cannot close checkpoint '%s': %s", c->tmp, ck_h5_cause());
+  c->fid = -1; /* closed or not, HDF5 owns what is left of it */
+  if (e < 0)
+    st = UTIL_ERROR(UTIL_ERR_IO, "cannot close checkpoint '%s': %s (%s)", c->tmp,
+                    strerror(util_io_errno(c->tmp, errno, 0)), ck_h5_cause());
   return util_agree(st);
 }
 
@@ -334,9 +358,10 @@ static int ck_publish(const io_ckpt *c) {
   int bad = fsync(fd), err = errno;
   close(fd);
   if (bad) return UTIL_ERROR(UTIL_ERR_IO, "cannot fsync '%s': %s", c->tmp, strerror(err));
-  if (rename(c->tmp, c->path))
+  int fe = util_fault_io("ckpt_rename"); /* docs/running.md "I/O errors" */
+  if (fe || rename(c->tmp, c->path))
     return UTIL_ERROR(UTIL_ERR_IO, "cannot rename '%s' to '%s': %s", c->tmp, c->path,
-                      strerror(errno));
+                      strerror(fe ? fe : errno));
   char dir[CK_PATH_MAX];
   ck_dirname(c->path, dir, sizeof dir);
   ck_sync_dir(dir);
@@ -670,11 +695,16 @@ static int ck_block_io(hid_t dset, const ck_blocks *p, double *block, int write,
   CK_H5(st, dxpl = H5Pcreate(H5P_DATASET_XFER), path, "H5Pcreate", done);
   CK_H5(st, H5Pset_dxpl_mpio(dxpl, H5FD_MPIO_COLLECTIVE), path, "H5Pset_dxpl_mpio", done);
   void *buf = p->cnt > 0 ? (void *)block : (void *)dummy;
+  errno = 0;
   herr_t e = write ? H5Dwrite(dset, H5T_NATIVE_DOUBLE, mspace, fspace, dxpl, buf)
                    : H5Dread(dset, H5T_NATIVE_DOUBLE, mspace, fspace, dxpl, buf);
-  if (e < 0)
-    st = UTIL_ERROR(UTIL_ERR_IO, "cannot %s dataset '%s' of checkpoint '%s': %s",
-                    write ? "write" : "read", name, path, ck_h5_cause());
+  int64_t bytes = 8 * p->cnt * p->ncomp;
+  int err = e >= 0 ? (write ? util_fault_io("ckpt_data") : 0) /* docs/running.md "I/O errors" */
+                   : write ? util_io_errno(path, errno, bytes) : errno;
+  if (e < 0 || err)
+    st = UTIL_ERROR(UTIL_ERR_IO, "cannot %s dataset '%s' of checkpoint '%s': %s (%s)",
+                    write ? "write" : "read", name, path, err ? strerror(err) : "I/O error",
+                    e < 0 ? ck_h5_cause() : "LAMINA_FAULT_IO");
 done:
   if (dxpl >= 0) H5Pclose(dxpl);
   if (mspace >= 0) H5Sclose(mspace);
@@ -709,10 +739,11 @@ static int ck_write_dataset(io_ckpt *c, const ck_rows *r, const ck_blocks *p, do
                     c->tmp, ck_h5_cause());
     goto done;
   }
-  if (p->n > 0) st = ck_block_io(dset, p, block, 1, c->tmp, r->name);
+  if (p->n > 0) st = util_agree(ck_block_io(dset, p, block, 1, c->tmp, r->name));
   if (!st) st = ck_attr_scalar(dset, "checksum", H5T_STD_U64LE, H5T_NATIVE_UINT64, &sum, c->tmp);
   if (!st)
     st = ck_attr_scalar(dset, "rows_written", H5T_STD_I64LE, H5T_NATIVE_INT64, &written, c->tmp);
+  st = util_agree(st);
 done:
   if (dset >= 0) H5Dclose(dset);
   if (dcpl >= 0) H5Pclose(dcpl);
@@ -1221,19 +1252,111 @@ static int ck_usable(const char *path) {
   return 0;
 }
 
-/* Rank 0: the newest usable checkpoint of dir into buf. */
+/* The row checksum of one dataset of an open file, read in slabs of CK_SLAB rows, against its stored
+ * "checksum" attribute (none stored: nothing to compare). */
+#define CK_SLAB 65536
+static int ck_verify_dataset(hid_t fid, const char *path, const char *name) {
+  hid_t d = H5Dopen2(fid, name, H5P_DEFAULT);
+  if (d < 0) { /* not a dataset: nothing to check */
+    H5Eclear2(H5E_DEFAULT);
+    return UTIL_OK;
+  }
+  uint64_t stored = 0, sum = 0;
+  int st = UTIL_OK, have = 0;
+  if (H5Aexists(d, "checksum") > 0) {
+    hid_t a = H5Aopen(d, "checksum", H5P_DEFAULT);
+    have = a >= 0 && H5Aread(a, H5T_NATIVE_UINT64, &stored) >= 0;
+    if (a >= 0) H5Aclose(a);
+  }
+  hid_t fs = H5Dget_space(d);
+  hsize_t dims[2] = {0, 0};
+  if (!have || fs < 0 || H5Sget_simple_extent_ndims(fs) != 2 || H5Sget_simple_extent_dims(fs, dims, NULL) < 0 ||
+      dims[1] == 0 || dims[1] > CK_NCOMP_MAX)
+    have = 0;
+  double *buf = have ? util_malloc(CK_SLAB * (size_t)dims[1], sizeof *buf) : NULL;
+  if (have && !buf) st = util_error_trace(UTIL_ERR_MEMORY, __func__, __FILE__, __LINE__);
+  for (hsize_t lo = 0; have && !st && lo < dims[0]; lo += CK_SLAB) {
+    hsize_t start[2] = {lo, 0}, cnt[2] = {dims[0] - lo < CK_SLAB ? dims[0] - lo : CK_SLAB, dims[1]};
+    hid_t ms = H5Screate_simple(2, cnt, NULL);
+    if (ms < 0 || H5Sselect_hyperslab(fs, H5S_SELECT_SET, start, NULL, cnt, NULL) < 0 ||
+        H5Dread(d, H5T_NATIVE_DOUBLE, ms, fs, H5P_DEFAULT, buf) < 0)
+      st = UTIL_ERROR(UTIL_ERR_INPUT, "checkpoint '%s': dataset '%s' cannot be read (%s)", path, name,
+                      ck_h5_cause());
+    for (hsize_t j = 0; !st && j < cnt[0]; j++)
+      sum += ck_row_hash((int64_t)(lo + j), buf + j * dims[1], (int)dims[1]);
+    if (ms >= 0) H5Sclose(ms);
+  }
+  if (!st && have && sum != stored)
+    st = UTIL_ERROR(UTIL_ERR_INPUT,
+                    "checkpoint '%s': dataset '%s' fails its checksum (stored %016llx, read %016llx): the file "
+                    "is corrupted",
+                    path, name, (unsigned long long)stored, (unsigned long long)sum);
+  free(buf);
+  if (fs >= 0) H5Sclose(fs);
+  H5Dclose(d);
+  H5Eclear2(H5E_DEFAULT);
+  return st;
+}
+
+typedef struct {
+  const char *path;
+  int st;
+} ck_walk_ctx;
+
+static herr_t ck_verify_link(hid_t fid, const char *name, const H5L_info_t *info, void *data) {
+  (void)info;
+  ck_walk_ctx *w = data;
+  w->st = ck_verify_dataset(fid, w->path, name);
+  return w->st ? 1 : 0; /* stop at the first failure */
+}
+
+int io_ckpt_verify_data(const char *path) {
+  UTIL_CHECK(io_ckpt_verify(path));
+  char cause[512];
+  hid_t fid = ck_open_serial(path, cause, sizeof cause);
+  if (fid < 0)
+    return UTIL_ERROR(UTIL_ERR_INPUT, "checkpoint '%s' cannot be opened (HDF5: %s)", path, cause);
+  ck_walk_ctx w = {path, UTIL_OK};
+  hsize_t idx = 0;
+  if (H5Literate(fid, H5_INDEX_NAME, H5_ITER_INC, &idx, ck_verify_link, &w) < 0 && !w.st)
+    w.st = UTIL_ERROR(UTIL_ERR_INPUT, "checkpoint '%s': its datasets cannot be listed (%s)", path, ck_h5_cause());
+  H5Fclose(fid);
+  H5Eclear2(H5E_DEFAULT);
+  return w.st;
+}
+
+/* Rank 0: the newest checkpoint of dir that passes io_ckpt_verify_data into buf; each newer one it
+ * refuses is named with its reason (a warning, and in the error if none is valid), the one chosen in an
+ * info line (docs/checkpoint-format.md "latest"). */
 static int ck_latest_local(const char *dir, char *buf, size_t n) {
   ck_entry *e;
-  int ne, found = 0;
+  int ne, found = 0, refused = 0;
+  char why[2048] = "";
+  size_t wl = 0;
   DIR *d = opendir(dir);
   if (!d)
     return UTIL_ERROR(UTIL_ERR_INPUT, "no checkpoint in '%s' (cannot list it: %s)", dir,
                       strerror(errno));
   closedir(d);
   UTIL_CHECK(ck_list(dir, &e, &ne));
-  for (int i = 0; i < ne && !found; i++)
-    found = !e[i].tmp && !ck_join(dir, e[i].name, buf, n) && ck_usable(buf);
+  for (int i = 0; i < ne && !found; i++) {
+    if (e[i].tmp || ck_join(dir, e[i].name, buf, n)) continue;
+    if (!io_ckpt_verify_data(buf)) {
+      found = 1;
+      break;
+    }
+    const char *cause = util_error_cause();
+    util_log(UTIL_LOG_WARN, "--restart latest: refused: %s", cause);
+    if (wl < sizeof why) wl += (size_t)snprintf(why + wl, sizeof why - wl, "%s%s", refused ? "; " : "", cause);
+    refused++;
+    util_error_clear();
+  }
+  if (found && refused)
+    util_log(UTIL_LOG_WARN, "--restart latest: using '%s', the newest valid checkpoint (%d newer one(s) refused)",
+             buf, refused);
   free(e);
+  if (!found && refused)
+    return UTIL_ERROR(UTIL_ERR_INPUT, "no valid checkpoint in '%s': %s", dir, why);
   if (!found) return UTIL_ERROR(UTIL_ERR_INPUT, "no checkpoint in '%s'", dir);
   return UTIL_OK;
 }
