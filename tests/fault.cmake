@@ -15,3 +15,15 @@ if(TARGET lamina AND EXISTS /usr/bin/python3)
     "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1"
     WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR} PROCESSORS 2 TIMEOUT 600)
 endif()
+# The chaos test (issue 21; docs/running.md "Output-directory lock", "Checkpoint and restart"): a 2-rank run of
+# 200 steps SIGKILLed 20 times at random moments (half of them aimed at checkpoint writes and XDMF steps) and
+# restarted with --restart latest --force until done: its final checkpoint equals the uninterrupted run's bit for
+# bit, steps.csv / newton.csv / the probes equal the reference's rows (timing columns aside), the XDMF lists the
+# same steps and every dataset reads back, no temporary file is left (tests/fault/chaos.py).
+if(TARGET lamina AND EXISTS /usr/bin/python3)
+  add_test(NAME fault_chaos_np2 COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/fault/chaos.py
+           $<TARGET_FILE:lamina> $<TARGET_FILE:h5_readback> ${CMAKE_CURRENT_BINARY_DIR}/chaos)
+  set_tests_properties(fault_chaos_np2 PROPERTIES ENVIRONMENT
+    "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1"
+    PROCESSORS 2 TIMEOUT 1500)
+endif()

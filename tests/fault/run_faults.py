@@ -23,6 +23,9 @@ import sys
 import time
 import xml.etree.ElementTree as ET
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from xdmf_items import xdmf_items  # noqa: E402
+
 LAMINA, H5_READBACK, SRC, WORK = (os.path.abspath(a) for a in sys.argv[1:5])
 ONLY = re.compile(sys.argv[5]) if len(sys.argv) > 5 else None
 SMALL_MSH = os.path.join(SRC, "tests", "mesh", "small_ok.msh")
@@ -420,23 +423,6 @@ def describe(case, data, args):
 
 
 # --- SIGKILL while writing HDF5 steps ------------------------------------------------------------
-def xdmf_items(path):
-    """(h5 file, dataset, dims) of every HDF DataItem of every step (Grid) of an XDMF file."""
-    items = []
-    root = ET.parse(path).getroot()
-    steps = 0
-    for grid in root.iter("Grid"):
-        if grid.get("GridType") != "Uniform":
-            continue
-        steps += 1
-        for di in grid.iter("DataItem"):
-            if di.get("Format") == "HDF":
-                f, dset = di.text.strip().split(":", 1)
-                items.append("%s:%s:%s" % (os.path.join(os.path.dirname(path), f), dset,
-                                           "x".join(di.get("Dimensions").split())))
-    return steps, items
-
-
 def csv_problems(path):
     """Rows of a CSV log that do not parse: every newline-terminated row has the header's column count
     and a numeric first column (a last row cut by the kill, without newline, is allowed)."""
