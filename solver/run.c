@@ -558,7 +558,10 @@ static int run_cycles_setup(run_ctx *r) {
   if (r->restarted) UTIL_CHECK(io_csv_truncate_after(path, r->S.time));
   UTIL_CHECK(io_csv_open(path, "time,cycle,change_flow,change_pressure,change_displacement,change,periodic",
                          r->restarted, &r->cycles_csv));
-  r->nsteps = (int64_t)c->time.cycles * r->post.cycle_steps;
+  /* the end: cycles x output.cycle, or a time.end given (not its table default) that comes first */
+  int64_t end = (int64_t)c->time.cycles * r->post.cycle_steps;
+  if (c->time.end != CONFIG_TIME_END_DEFAULT && r->nsteps < end) end = r->nsteps;
+  r->nsteps = end;
   util_log(UTIL_LOG_INFO, "periodic state: at most %d cycles of %g s (%lld steps each), ending at the first cycle "
            "whose change from the previous one is <= %g (%d signals: Q, p of %d face groups, u_r of %d probe node(s))",
            c->time.cycles, c->output.cycle, (long long)r->post.cycle_steps, c->time.periodicity, n, r->flux.n,

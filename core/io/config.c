@@ -269,8 +269,8 @@ static const key_entry KEYS[] = {
     {.section = "time", .key = "cycles", .type = K_INT, .unit = "", .def = "0", .flags = GE, .min = 0,
      .offset = OFF(time.cycles),
      .doc = "Run cardiac cycles of period output.cycle until the periodic state: at most this many (the end time is "
-            "cycles x output.cycle; leave time.end unset), ending early at the first cycle whose change from the "
-            "previous one is at most time.periodicity (docs/running.md \"Periodic state\"); 0 = off."},
+            "cycles x output.cycle, or time.end if that is given and earlier), ending early at the first cycle whose "
+            "change from the previous one is at most time.periodicity (docs/running.md \"Periodic state\"); 0 = off."},
     {.section = "time", .key = "periodicity", .type = K_DOUBLE, .unit = "", .def = "0.01", .flags = GE | LE,
      .min = 0, .max = 1, .offset = OFF(time.periodicity),
      .doc = "Relative cycle-to-cycle change of the flow rates, section pressures and probe displacements that ends a "
@@ -1693,8 +1693,8 @@ static int config_validate_steps(const config *c) {
   return UTIL_OK;
 }
 
-/* time.cycles needs the period output.cycle, at most CONFIG_MAX_STEPS steps of cycles x output.cycle, and does not
- * contradict a time.end given with it (docs/running.md "Periodic state"; solver/cycles.h). */
+/* time.cycles needs the period output.cycle and at most CONFIG_MAX_STEPS steps of cycles x output.cycle (docs/running.md
+ * "Periodic state"; solver/cycles.h). */
 static int config_validate_cycles(const config *c) {
   if (c->time.cycles <= 0) return UTIL_OK;
   if (!(c->output.cycle > 0))
@@ -1706,11 +1706,6 @@ static int config_validate_cycles(const config *c) {
     return UTIL_ERROR(UTIL_ERR_INPUT, "invalid configuration: [time] cycles = %d of [output] cycle = %g s gives %.3g "
                       "time steps of %g s; allowed: at most %.0f steps", c->time.cycles, c->output.cycle, steps,
                       c->time.dt, (double)CONFIG_MAX_STEPS);
-  const double def_end = 0.01; /* the table default of time.end: not given */
-  if (c->time.end != def_end && fabs(c->time.end - end) > 1e-9 * end)
-    return UTIL_ERROR(UTIL_ERR_INPUT, "invalid configuration: [time] end = %g contradicts [time] cycles = %d x [output] "
-                      "cycle = %g s = %g s; allowed: give one of them (with time.cycles the end is cycles x output.cycle, "
-                      "or earlier at the periodic state)", c->time.end, c->time.cycles, c->output.cycle, end);
   return UTIL_OK;
 }
 

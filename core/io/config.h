@@ -172,6 +172,9 @@ typedef struct config_atheroma {   /* material of the MESH_REGION_ATHEROMA solid
   double poisson;                  /* [0, 0.5) */
 } config_atheroma;
 
+/* The table default of time.end: a time.cycles run treats it as not given (solver/cycles.h). */
+#define CONFIG_TIME_END_DEFAULT 0.01
+
 typedef struct config_time {
   double dt;                       /* time step [s] */
   double end;                      /* final time [s] */

@@ -275,17 +275,17 @@ static void test_overrides(void) {
   EXPECT(config_init(NULL, 2, ok, &c) == 0 && c.time.end == 0.5 && c.time.dt == 0.1);
   const char *bad[] = {"time.dt=0.1", "time.end=0.05"};
   EXPECT(config_init(NULL, 2, bad, &c) == UTIL_ERR_INPUT && has("[time] end = 0.05") && has("[time] dt = 0.1"));
-  /* time.cycles (docs/running.md "Periodic state"): needs output.cycle; time.end not contradicting it */
+  /* time.cycles (docs/running.md "Periodic state"): needs output.cycle, at most CONFIG_MAX_STEPS steps */
   const char *cyc_no_period[] = {"time.cycles=3"};
   EXPECT(config_init(NULL, 1, cyc_no_period, &c) == UTIL_ERR_INPUT && has("[time] cycles = 3") &&
          has("[output] cycle"));
   const char *cyc_ok[] = {"time.cycles=3", "output.cycle=0.8", "time.dt=0.01"};
   EXPECT(config_init(NULL, 3, cyc_ok, &c) == 0 && c.time.cycles == 3 && c.time.periodicity == 0.01);
-  const char *cyc_end[] = {"time.cycles=3", "output.cycle=0.8", "time.dt=0.01", "time.end=1.6"};
-  EXPECT(config_init(NULL, 4, cyc_end, &c) == UTIL_ERR_INPUT && has("[time] end = 1.6 contradicts") &&
-         has("= 2.4 s"));
-  const char *cyc_end_ok[] = {"time.cycles=3", "output.cycle=0.8", "time.dt=0.01", "time.end=2.4"};
-  EXPECT(config_init(NULL, 4, cyc_end_ok, &c) == 0);
+  config_defaults(&c);
+  EXPECT(c.time.end == CONFIG_TIME_END_DEFAULT); /* the run loop's "time.end not given" test */
+  const char *cyc_big[] = {"time.cycles=2000000", "output.cycle=1", "time.dt=0.00001"};
+  EXPECT(config_init(NULL, 3, cyc_big, &c) == UTIL_ERR_INPUT && has("[time] cycles = 2000000") &&
+         has("at most 100000000 steps"));
 }
 
 /* Input limits (docs/running.md "Input limits"): at most CONFIG_MAX_STEPS steps, dt a normal double,
