@@ -142,6 +142,88 @@ int fsi_stent_contains(const fsi_stent *st, const double x[3]) {
   return fsi_stent_contains_zs(st, z, s);
 }
 
+/* ---- exact union area (reporting) ---------------------------------------------------------------- */
+typedef struct {
+  double lo, hi;
+} stent_interval;
+
+static int stent_cmp_interval(const void *a, const void *b) {
+  const double x = ((const stent_interval *)a)->lo, y = ((const stent_interval *)b)->lo;
+  return (x > y) - (x < y);
+}
+
+/* s-range where alpha + beta s lies in [lo, hi], intersected into *I (empty: hi < lo). */
+static void stent_clip(double alpha, double beta, double lo, double hi, stent_interval *I) {
+  if (beta == 0) {
+    if (alpha < lo || alpha > hi) I->hi = -HUGE_VAL, I->lo = HUGE_VAL;
+    return;
+  }
+  double a = (lo - alpha) / beta, b = (hi - alpha) / beta;
+  if (a > b) {
+    const double t = a;
+    a = b, b = t;
+  }
+  I->lo = fmax(I->lo, a), I->hi = fmin(I->hi, b);
+}
+
+/* The chord {s : dist((z, s), g) <= r} of the capsule of segment g (convex, so an interval): the hull of
+ * the chords of its two end disks and of its rectangle. */
+static stent_interval stent_chord(const fsi_stent_segment *g, double r, double z) {
+  stent_interval out = {HUGE_VAL, -HUGE_VAL}, rect = {-HUGE_VAL, HUGE_VAL};
+  for (int e = 0; e < 2; e++) {
+    const double dz = z - g->z[e];
+    if (fabs(dz) > r) continue;
+    const double h = sqrt(r * r - dz * dz);
+    out.lo = fmin(out.lo, g->s[e] - h), out.hi = fmax(out.hi, g->s[e] + h);
+  }
+  const double tz = g->z[1] - g->z[0], ts = g->s[1] - g->s[0], L = hypot(tz, ts);
+  if (L > 0) {
+    stent_clip((z - g->z[0]) * tz / L - g->s[0] * ts / L, ts / L, 0.0, L, &rect);
+    stent_clip(-(z - g->z[0]) * ts / L - g->s[0] * tz / L, tz / L, -r, r, &rect);
+    if (rect.lo <= rect.hi) out.lo = fmin(out.lo, rect.lo), out.hi = fmax(out.hi, rect.hi);
+  }
+  return out;
+}
+
+/* Length, within one period, of the union of the capsule chords at height z (buf: 2 nseg intervals). */
+static double stent_union_length(const fsi_stent *st, double z, stent_interval *buf) {
+  const double P = st->period, r = 0.5 * st->width;
+  int n = 0;
+  for (int k = 0; k < st->nseg; k++) {
+    stent_interval I = stent_chord(&st->seg[k], r, z);
+    if (!(I.lo <= I.hi)) continue;
+    if (I.hi - I.lo >= P) return P;
+    const double shift = P * floor(I.lo / P);
+    I.lo -= shift, I.hi -= shift;
+    if (I.hi > P) buf[n++] = (stent_interval){0.0, I.hi - P}, I.hi = P;
+    buf[n++] = I;
+  }
+  qsort(buf, (size_t)n, sizeof *buf, stent_cmp_interval);
+  double len = 0, lo = -HUGE_VAL, hi = -HUGE_VAL;
+  for (int k = 0; k < n; k++) {
+    if (buf[k].lo > hi) {
+      if (hi > lo) len += hi - lo;
+      lo = buf[k].lo, hi = buf[k].hi;
+    } else hi = fmax(hi, buf[k].hi);
+  }
+  if (hi > lo) len += hi - lo;
+  return len;
+}
+
+int fsi_stent_union_area(const fsi_stent *st, int nz, double *area) {
+  *area = 0;
+  if (!st->enabled || st->nseg == 0) return UTIL_OK;
+  if (nz < 1) return UTIL_ERROR(UTIL_ERR_INPUT, "fsi_stent_union_area: nz = %d, must be >= 1", nz);
+  stent_interval *buf;
+  UTIL_ALLOC(buf, 2 * (size_t)st->nseg + 1);
+  const double dz = (st->zmax - st->zmin) / nz;
+  double a = 0;
+  for (int k = 0; k < nz; k++) a += stent_union_length(st, st->zmin + (k + 0.5) * dz, buf) * dz;
+  free(buf);
+  *area = a;
+  return UTIL_OK;
+}
+
 /* ---- problem set-up ------------------------------------------------------------------------------ */
 /* Materials of the quadrature points of the local Γ triangles and their strut fractions. */
 static int stent_fill_points(fsi_problem *P, const fe_quad *q) {

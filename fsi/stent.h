@@ -49,6 +49,12 @@ int fsi_stent_contains_zs(const fsi_stent *st, double z, double s);
 /* 1 if the reference point x (3D) is on the stent. */
 int fsi_stent_contains(const fsi_stent *st, const double x[3]);
 
+/* Exact area of the union of the strut capsules on the unrolled surface (cm^2): at each z the union of
+ * the capsule chords in s is exact (interval union, one period); integrated in z by the midpoint rule on nz
+ * cells over [zmin, zmax] (error O(nz^-2) away from the crowns' tangent points; 1e5 cells: < 1e-7 relative
+ * for the data/stented.ini pattern). 0 for a disabled pattern. docs/formulation-structure.md "Stent". */
+__attribute__((warn_unused_result)) int fsi_stent_union_area(const fsi_stent *st, int nz, double *area);
+
 /* Problem set-up (called by fsi_problem_create, after P->membrane_tri): the per-quadrature-point
  * membrane materials P->membrane_qp (strut material P->stent_material where the point is on the stent,
  * else P->membrane_tri[e]) and the per-triangle strut weight fraction P->stent_frac (NULL when the stent
