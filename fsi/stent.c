@@ -266,34 +266,24 @@ static int stent_setup_local(const config *c, fsi_problem *P) {
   return UTIL_OK;
 }
 
-/* Rank 0 logs the strut share of Γ the quadrature points see against the capsule sum of the pattern
- * (an upper bound of its area, the crown overlaps counted twice); no point on a strut is a warning. */
-static int stent_local_area(const fsi_problem *P, double a[2]) {
-  fe_quad q;
-  fe_tri_p2_table t;
-  UTIL_CHECK(membrane_quadrature(&q));
-  for (int e = 0; e < P->dm.niface; e++) {
-    double xv[3][3];
-    for (int k = 0; k < 3; k++)
-      for (int c = 0; c < 3; c++) xv[k][c] = P->dm.node_xyz[3 * P->dm.iface_lnode[6 * e + k] + c];
-    UTIL_CHECK(fe_tri_p2_eval(xv, &q, &t));
-    a[0] += P->stent_frac[e] * t.area, a[1] += t.area;
-  }
-  return UTIL_OK;
-}
-
+/* Rank 0 logs the strut area the quadrature points see against the exact union area of the pattern
+ * (fsi_stent_union_area; docs/mesh.md "Resolved stent") and the capsule sum (the crown overlaps counted
+ * twice); no point on a strut is a warning. */
+#define STENT_UNION_NZ 100000
 static int stent_report(const fsi_problem *P) {
   const fsi_stent *st = &P->stent;
-  double a[2] = {0, 0}, nominal = 0; /* strut area seen, Γ area */
+  double a[2] = {0, 0}, nominal = 0, exact = 0; /* strut area seen, Γ area */
   UTIL_CHECK(util_agree(stent_local_area(P, a)));
   UTIL_CHECK(util_allreduce_sum_double(a, 2));
+  UTIL_CHECK(util_agree(fsi_stent_union_area(st, STENT_UNION_NZ, &exact)));
   for (int k = 0; k < st->nseg; k++) {
     const fsi_stent_segment *g = &st->seg[k];
     nominal += st->width * hypot(g->z[1] - g->z[0], g->s[1] - g->s[0]) + 0.25 * M_PI * st->width * st->width;
   }
   util_log(UTIL_LOG_INFO, "stent: %d rings x %d crowns, %d links per gap, %d segments; the membrane quadrature points "
-           "put %.4g cm^2 of Gamma (%.3g %%) on struts (capsule sum of the pattern %.4g cm^2)", st->rings, st->crowns,
-           st->links, st->nseg, a[0], a[1] > 0 ? 100.0 * a[0] / a[1] : 0.0, nominal);
+           "put %.4g cm^2 of Gamma (%.3g %%) on struts; exact union area %.4g cm^2 (error %+.2f %%), capsule sum "
+           "%.4g cm^2", st->rings, st->crowns, st->links, st->nseg, a[0], a[1] > 0 ? 100.0 * a[0] / a[1] : 0.0, exact,
+           exact > 0 ? 100.0 * (a[0] - exact) / exact : 0.0, nominal);
   if (!(a[0] > 0))
     util_log(UTIL_LOG_WARN, "stent: no membrane quadrature point lies on a strut (stent.start = %g, length = %g, "
              "strut_width = %g): the stent has no effect; check its position or refine Gamma", st->start, st->length,

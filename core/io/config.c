@@ -156,6 +156,21 @@ static const key_entry KEYS[] = {
      .doc = "Maximum thickness added by the plaque (< radius for type = stenosis)."},
     {.section = "mesh", .key = "n_radial_plaque", .type = K_INT, .unit = "", .def = "2", .flags = GE, .min = 1,
      .offset = OFF(mesh.n_radial_plaque), .doc = "Cells across the plaque (multiplied by refinement)."},
+    {.section = "mesh", .key = "stent_h_axial", .type = K_DOUBLE, .unit = "cm", .def = "0", .flags = GE, .min = 0,
+     .offset = OFF(mesh.stent_h_axial),
+     .doc = "type = stenosis / stented: axial cell size (divided by refinement) over the stent's range "
+            "[stent.start - strut_width, stent.start + stent.length + strut_width], graded to length / n_axial "
+            "outside; 0: uniform axial cells (docs/mesh.md \"Resolved stent\")."},
+    {.section = "mesh", .key = "stent_grading", .type = K_DOUBLE, .unit = "", .def = "1.2", .flags = GT | LE,
+     .min = 1, .max = 2, .offset = OFF(mesh.stent_grading),
+     .doc = "Growth ratio of neighbouring axial cells between the stent's cells (stent_h_axial) and the "
+            "coarse ones."},
+    {.section = "mesh", .key = "lumen_coarsening", .type = K_INT, .unit = "", .def = "0", .flags = GE | LE,
+     .min = 0, .max = 6, .offset = OFF(mesh.lumen_coarsening),
+     .doc = "type = stenosis / stented: halve the cells around the lumen this many times from the wall inward "
+            "(2:1 transitions in the outermost lumen rings), so a fine n_circ on the wall does not refine "
+            "the whole lumen; needs n_radial_lumen >= lumen_coarsening and n_circ / 2^lumen_coarsening a "
+            "multiple of 4."},
     {.section = "mesh", .key = "memory_check", .type = K_BOOL, .unit = "", .def = "true",
      .offset = OFF(mesh.memory_check),
      .doc = "Before building the mesh, estimate the memory of the case (about 8 KB per DoF plus the mesh "

@@ -123,6 +123,10 @@ typedef struct config_mesh {
   double plaque_thickness;         /* maximum added thickness [cm] */
   int n_radial_plaque;             /* cells across the plaque (refinement 1) */
   bool memory_check;               /* refuse a case whose memory estimate exceeds the machine's memory */
+  /* resolved stent of type = stenosis / stented (docs/mesh.md "Resolved stent") */
+  double stent_h_axial;            /* axial cell size over the [stent] range [cm]; 0: uniform axial cells */
+  double stent_grading;            /* growth ratio of the axial cells outside the stent, (1, 2] */
+  int lumen_coarsening;            /* halvings of the circumferential count from the lumen wall inward */
 } config_mesh;
 
 typedef struct config_partition {

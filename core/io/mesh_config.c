@@ -22,4 +22,9 @@ void io_mesh_stenosis_params(const config *c, mesh_stenosis_params *p) {
   p->plaque_length = c->mesh.plaque_length, p->plaque_theta = c->mesh.plaque_theta;
   p->plaque_angle = c->mesh.plaque_angle, p->plaque_thickness = c->mesh.plaque_thickness;
   p->n_radial_plaque = c->mesh.n_radial_plaque;
+  /* resolved stent (docs/mesh.md "Resolved stent"): fine axial cells over the struts' extent */
+  p->refine_h = c->mesh.stent_h_axial, p->refine_ratio = c->mesh.stent_grading;
+  p->refine_z0 = c->stent.start - c->stent.strut_width;
+  p->refine_z1 = c->stent.start + c->stent.length + c->stent.strut_width;
+  p->lumen_coarsening = c->mesh.lumen_coarsening;
 }

@@ -125,6 +125,12 @@ typedef struct {
   double plaque_angle;     /* Theta: angular extent of the support (degrees, in (0, 360]) */
   double plaque_thickness; /* T: maximum added thickness (cm) */
   int n_radial_plaque;     /* cells across the plaque (at refinement 1) */
+  /* Resolved stent (docs/mesh.md "Resolved stent"; all 0 = the uniform mesh of before): axial cells of
+   * refine_h / refinement over [refine_z0, refine_z1], growing by refine_ratio per cell outside up to
+   * length / (n_axial refinement); lumen_coarsening halvings of the circumferential count from Γ inward
+   * (the outermost lumen ring intervals are 2:1 transitions, the core square has n_circ / 2^k cells around). */
+  double refine_z0, refine_z1, refine_h, refine_ratio;
+  int lumen_coarsening;
 } mesh_stenosis_params;
 /* What the generator achieved (measured on the mesh; "exact" = from b analytically). */
 typedef struct {

@@ -90,6 +90,28 @@ double mesh_stenosis_area_exact(const mesh_stenosis_params *p) {
   return (R * T * 1.5 * a - 0.5 * T * T * 1.375 * a) / (M_PI * R * R);
 }
 
+/* The resolved-stent keys (docs/mesh.md "Resolved stent"): an axial range inside the tube, a growth ratio
+ * in (1, 2], and a lumen coarsening that leaves a core of >= 4 cells around, a multiple of 4, with one
+ * lumen ring interval per halving. */
+static int sten_validate_grading(const mesh_stenosis_params *p) {
+  const mesh_tube_params *t = &p->tube;
+  if (p->refine_h < 0 || !isfinite(p->refine_h))
+    return UTIL_ERROR(UTIL_ERR_INPUT, "stenosis: axial refinement size %g, allowed: 0 (off) or > 0 cm", p->refine_h);
+  if (p->refine_h > 0 && !(p->refine_z0 < p->refine_z1 && p->refine_z1 > 0 && p->refine_z0 < t->length))
+    return UTIL_ERROR(UTIL_ERR_INPUT, "stenosis: axial refinement range [%g, %g] must overlap the tube (0, %g)",
+                      p->refine_z0, p->refine_z1, t->length);
+  if (p->refine_h > 0 && !(p->refine_ratio > 1 && p->refine_ratio <= 2))
+    return UTIL_ERROR(UTIL_ERR_INPUT, "stenosis: axial grading ratio %g, allowed: (1, 2]", p->refine_ratio);
+  int k = p->lumen_coarsening, N = t->n_circ * t->refinement;
+  if (k < 0 || k > 16 || (N >> k) < 4 || (N >> k) % 4 || (N >> k) << k != N)
+    return UTIL_ERROR(UTIL_ERR_INPUT, "stenosis: lumen_coarsening = %d with n_circ x refinement = %d; allowed: "
+                      "n_circ x refinement / 2^lumen_coarsening a multiple of 4 and >= 4", k, N);
+  if (k > t->n_radial_lumen * t->refinement)
+    return UTIL_ERROR(UTIL_ERR_INPUT, "stenosis: lumen_coarsening = %d needs n_radial_lumen x refinement >= %d "
+                      "(one lumen ring interval per halving; got %d)", k, k, t->n_radial_lumen * t->refinement);
+  return UTIL_OK;
+}
+
 static int sten_validate(const mesh_stenosis_params *p) {
   const mesh_tube_params *t = &p->tube;
   if (!(t->radius > 0) || !(t->length > 0))
@@ -117,7 +139,7 @@ static int sten_validate(const mesh_stenosis_params *p) {
                       p->plaque_thickness, p->shape == MESH_STENOSIS_INWARD ? " and < radius" : "", t->radius);
   if (!isfinite(p->plaque_theta))
     return UTIL_ERROR(UTIL_ERR_INPUT, "stenosis: plaque_theta = %g must be finite", p->plaque_theta);
-  return UTIL_OK;
+  return sten_validate_grading(p);
 }
 
 /* ---- index spaces ------------------------------------------------------------------------------ */
@@ -125,7 +147,10 @@ static int sten_validate(const mesh_stenosis_params *p) {
 typedef struct {
   const mesh_stenosis_params *p;
   int N, m, nr, np, nw, nl, nz, nlev; /* nlev: wall levels above the lumen surface */
-  int64_t n2d;     /* fluid cross-section nodes: core (m+1)^2 + nr rings of N (ring nr = lumen boundary) */
+  int *nq;         /* nr + 1: nodes of lumen ring q (q = 0: the core square's boundary, 4 m; q = nr: N) */
+  int64_t *roff;   /* nr + 1: index of the first node of ring q >= 1 after the core */
+  double *zs;      /* nz + 1: the axial planes */
+  int64_t n2d;     /* fluid cross-section nodes: core (m+1)^2 + rings 1..nr (ring nr = lumen boundary) */
   int64_t nfluid;  /* (nz + 1) n2d */
   int64_t ns;      /* wall nodes per level: (nz + 1) N */
   int64_t nvirt;   /* nfluid + nlev ns: all nodes before merging */
@@ -138,10 +163,10 @@ typedef struct {
 
 static int64_t sten_core(const sten *g, int i, int j) { return i + (int64_t)(g->m + 1) * j; }
 
-/* Node j (mod N) of ring q of the cross-section (q = 0: core square boundary), as mesh_tube_ring. */
+/* Node j (mod nq[q]) of ring q of the cross-section (q = 0: core square boundary), as mesh_tube_ring. */
 static int64_t sten_ring(const sten *g, int q, int j) {
-  j = ((j % g->N) + g->N) % g->N;
-  if (q > 0) return (int64_t)(g->m + 1) * (g->m + 1) + (int64_t)(q - 1) * g->N + j;
+  j = ((j % g->nq[q]) + g->nq[q]) % g->nq[q];
+  if (q > 0) return (int64_t)(g->m + 1) * (g->m + 1) + g->roff[q] + j;
   int e = j / g->m, s = j % g->m, m = g->m;
   switch (e) {
   case 0: return sten_core(g, m, s);
@@ -159,7 +184,63 @@ static int64_t sten_col(const sten *g, int q, int k, int j) {
 }
 
 static double sten_theta(const sten *g, int j) { return -M_PI / 4 + 2 * M_PI * j / g->N; }
-static double sten_z(const sten *g, int k) { return k == g->nz ? g->p->tube.length : g->p->tube.length * k / g->nz; }
+static double sten_z(const sten *g, int k) { return g->zs[k]; }
+
+/* Point of the (unit or scaled) core square's boundary under node j of ring q: the core node itself when
+ * ring q has the core's count, else the linear interpolation along the core boundary edge (rings
+ * refined 2:1 outward, docs/mesh.md "Resolved stent"). */
+static void sten_core_point(const sten *g, int q, int j, double P[2]) {
+  const int ratio = g->nq[q] / g->nq[0], j0 = j / ratio, r = j % ratio;
+  const double *a = g->sec + 2 * sten_ring(g, 0, j0), *b = g->sec + 2 * sten_ring(g, 0, j0 + 1), f = (double)r / ratio;
+  P[0] = (1 - f) * a[0] + f * b[0], P[1] = (1 - f) * a[1] + f * b[1];
+}
+
+/* ---- axial planes (docs/mesh.md "Resolved stent") ---------------------------------------------- */
+
+/* Cells covering a side interval of length len next to the fine range: h ratio^i (i = 1, 2, ..) capped at
+ * H, as few as cover len, then all scaled to sum exactly to len; stored nearest-first in out (if not NULL). */
+static int sten_side_cells(double h, double H, double ratio, double len, double *out) {
+  if (!(len > 0)) return 0;
+  int n = 0;
+  double sum = 0, c = h;
+  while (sum < len * (1 - 1e-12)) {
+    c = fmin(H, c * ratio);
+    if (out) out[n] = c;
+    sum += c, n++;
+  }
+  for (int i = 0; out && i < n; i++) out[i] *= len / sum;
+  return n;
+}
+
+/* The nz + 1 axial planes: uniform L k / nz without refinement (bit-identical to the generator before the
+ * grading), else refine_h / refinement over [refine_z0, refine_z1] (clipped to the tube) and graded cells
+ * outside. Sets g->nz and g->zs. */
+static int sten_axial(sten *g) {
+  const mesh_stenosis_params *p = g->p;
+  const double L = p->tube.length, H = L / g->nz, h = p->refine_h / p->tube.refinement;
+  if (!(p->refine_h > 0) || h >= H) {
+    UTIL_ALLOC(g->zs, g->nz + 1);
+    for (int k = 0; k <= g->nz; k++) g->zs[k] = k == g->nz ? L : L * k / g->nz;
+    return UTIL_OK;
+  }
+  const double a = fmax(0.0, p->refine_z0), b = fmin(L, p->refine_z1), rho = p->refine_ratio;
+  const int nf = (int)ceil((b - a) / h - 1e-9), nl = sten_side_cells(h, H, rho, a, NULL),
+            nrt = sten_side_cells(h, H, rho, L - b, NULL);
+  double *side;
+  UTIL_ALLOC(side, (size_t)(nl > nrt ? nl : nrt) + 1);
+  g->nz = nl + nf + nrt;
+  UTIL_ALLOC(g->zs, g->nz + 1);
+  g->zs[0] = 0;
+  (void)sten_side_cells(h, H, rho, a, side);
+  for (int i = 0; i < nl; i++) g->zs[i + 1] = g->zs[i] + side[nl - 1 - i];
+  for (int i = 0; i < nf; i++) g->zs[nl + i] = a + (b - a) * i / nf;
+  (void)sten_side_cells(h, H, rho, L - b, side);
+  g->zs[nl + nf] = b;
+  for (int i = 0; i < nrt; i++) g->zs[nl + nf + i + 1] = g->zs[nl + nf + i] + side[i];
+  g->zs[g->nz] = L;
+  free(side);
+  return UTIL_OK;
+}
 
 /* ---- cross-section (unit circle), as mesh_tube_nodes / mesh_tube_triangles ---------------------- */
 
@@ -172,15 +253,14 @@ static void sten_section_nodes(sten *g) {
       g->sec[2 * n] = S * ((1 - beta) * ui + beta * tan(M_PI * ui / 4));
       g->sec[2 * n + 1] = S * ((1 - beta) * uj + beta * tan(M_PI * uj / 4));
     }
-  for (int j = 0; j < g->N; j++) {
-    double th = sten_theta(g, j), c = cos(th), s = sin(th);
-    const double *P = g->sec + 2 * sten_ring(g, 0, j);
-    for (int q = 1; q <= g->nr; q++) {
-      double t = (double)q / g->nr, *X = g->sec + 2 * sten_ring(g, q, j);
+  for (int q = 1; q <= g->nr; q++)
+    for (int j = 0; j < g->nq[q]; j++) {
+      double th = -M_PI / 4 + 2 * M_PI * j / g->nq[q], c = cos(th), s = sin(th), t = (double)q / g->nr, P[2];
+      sten_core_point(g, q, j, P);
+      double *X = g->sec + 2 * sten_ring(g, q, j);
       X[0] = q == g->nr ? c : (1 - t) * P[0] + t * c;
       X[1] = q == g->nr ? s : (1 - t) * P[1] + t * s;
     }
-  }
 }
 
 static double sten_dist2(const sten *g, int64_t a, int64_t b) {
@@ -195,17 +275,32 @@ static void sten_quad(sten *g, int64_t v0, int64_t v1, int64_t v2, int64_t v3) {
   g->ntri += 2;
 }
 
+/* The 2:1 transition cell j between ring q (coarse nodes j, j + 1) and ring q + 1 (fine nodes 2j .. 2j + 2):
+ * three triangles fanned from the fine middle node. */
+static void sten_transition(sten *g, int q, int j) {
+  int64_t c0 = sten_ring(g, q, j), c1 = sten_ring(g, q, j + 1), f0 = sten_ring(g, q + 1, 2 * j),
+          f1 = sten_ring(g, q + 1, 2 * j + 1), f2 = sten_ring(g, q + 1, 2 * j + 2);
+  int64_t t[9] = {c0, f0, f1, c0, f1, c1, c1, f1, f2};
+  memcpy(g->tri + 3 * g->ntri, t, sizeof t);
+  g->ntri += 3;
+}
+
 static int sten_section(sten *g) {
   UTIL_ALLOC(g->sec, 2 * g->n2d);
-  UTIL_ALLOC(g->tri, 6 * ((int64_t)g->m * g->m + (int64_t)g->N * g->nr));
+  int64_t ncell = (int64_t)g->m * g->m;
+  for (int q = 1; q <= g->nr; q++) ncell += g->nq[q];
+  UTIL_ALLOC(g->tri, 6 * ncell);
   sten_section_nodes(g);
   g->ntri = 0;
   for (int j = 0; j < g->m; j++)
     for (int i = 0; i < g->m; i++)
       sten_quad(g, sten_core(g, i, j), sten_core(g, i + 1, j), sten_core(g, i + 1, j + 1), sten_core(g, i, j + 1));
   for (int q = 0; q < g->nr; q++)
-    for (int j = 0; j < g->N; j++)
-      sten_quad(g, sten_ring(g, q, j), sten_ring(g, q + 1, j), sten_ring(g, q + 1, j + 1), sten_ring(g, q, j + 1));
+    for (int j = 0; j < g->nq[q]; j++)
+      if (g->nq[q + 1] == g->nq[q])
+        sten_quad(g, sten_ring(g, q, j), sten_ring(g, q + 1, j), sten_ring(g, q + 1, j + 1), sten_ring(g, q, j + 1));
+      else
+        sten_transition(g, q, j);
   return UTIL_OK;
 }
 
@@ -234,15 +329,15 @@ static void sten_lumen(const sten *g, int k, const double *b, double *x) {
     double *X = x + 3 * (k * g->n2d + i);
     X[0] = s * g->sec[2 * i], X[1] = s * g->sec[2 * i + 1];
   }
-  for (int j = 0; j < g->N; j++) {
-    double th = sten_theta(g, j), rl = R - inward * b[j];
-    const double *P = g->sec + 2 * sten_ring(g, 0, j);
-    for (int q = 1; q <= g->nr; q++) {
-      double t = (double)q / g->nr, *X = x + 3 * (k * g->n2d + sten_ring(g, q, j));
+  for (int q = 1; q <= g->nr; q++)
+    for (int j = 0; j < g->nq[q]; j++) {
+      const int J = j * (g->N / g->nq[q]); /* the lumen-surface column at the same angle */
+      double th = sten_theta(g, J), rl = R - inward * b[J], t = (double)q / g->nr, P[2];
+      sten_core_point(g, q, j, P);
+      double *X = x + 3 * (k * g->n2d + sten_ring(g, q, j));
       X[0] = (1 - t) * s * P[0] + t * rl * cos(th);
       X[1] = (1 - t) * s * P[1] + t * rl * sin(th);
     }
-  }
 }
 
 /* Coordinates of every virtual node, with the column bumps b[] or, if ref, with b = T / 2 everywhere. */
@@ -470,14 +565,23 @@ static int sten_build(sten *g, mesh *m, mesh_stenosis_info *info) {
   const mesh_stenosis_params *p = g->p;
   int r = p->tube.refinement;
   g->N = p->tube.n_circ * r;
-  g->m = g->N / 4;
+  g->m = (g->N >> p->lumen_coarsening) / 4;
   g->nr = p->tube.n_radial_lumen * r;
   g->np = p->n_radial_plaque * r;
   g->nw = p->tube.n_radial_layer * r;
   g->nl = p->tube.nlayers;
   g->nz = p->tube.n_axial * r;
   g->nlev = g->np + g->nl * g->nw;
-  g->n2d = (int64_t)(g->m + 1) * (g->m + 1) + (int64_t)g->N * g->nr;
+  UTIL_CHECK(sten_axial(g));
+  UTIL_ALLOC(g->nq, g->nr + 1);
+  UTIL_ALLOC(g->roff, g->nr + 1);
+  g->n2d = (int64_t)(g->m + 1) * (g->m + 1);
+  for (int q = 0; q <= g->nr; q++) { /* the outermost lumen_coarsening intervals double the count */
+    const int half = g->nr - q < p->lumen_coarsening ? g->nr - q : p->lumen_coarsening;
+    g->nq[q] = g->N >> half;
+    g->roff[q] = g->n2d - (int64_t)(g->m + 1) * (g->m + 1);
+    if (q > 0) g->n2d += g->nq[q];
+  }
   g->nfluid = (int64_t)(g->nz + 1) * g->n2d;
   g->ns = (int64_t)(g->nz + 1) * g->N;
   g->nvirt = g->nfluid + (int64_t)g->nlev * g->ns;
@@ -503,6 +607,9 @@ int mesh_stenosis_create(const mesh_stenosis_params *p, mesh *m, mesh_stenosis_i
 done:
   free(g.sec);
   free(g.tri);
+  free(g.nq);
+  free(g.roff);
+  free(g.zs);
   free(g.b);
   free(g.ref);
   free(g.map);
