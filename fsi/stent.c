@@ -266,6 +266,21 @@ static int stent_setup_local(const config *c, fsi_problem *P) {
   return UTIL_OK;
 }
 
+/* Strut area seen at the quadrature points and Γ area of the local triangles, added into a[0], a[1]. */
+static int stent_local_area(const fsi_problem *P, double a[2]) {
+  fe_quad q;
+  fe_tri_p2_table t;
+  UTIL_CHECK(membrane_quadrature(&q));
+  for (int e = 0; e < P->dm.niface; e++) {
+    double xv[3][3];
+    for (int k = 0; k < 3; k++)
+      for (int c = 0; c < 3; c++) xv[k][c] = P->dm.node_xyz[3 * P->dm.iface_lnode[6 * e + k] + c];
+    UTIL_CHECK(fe_tri_p2_eval(xv, &q, &t));
+    a[0] += P->stent_frac[e] * t.area, a[1] += t.area;
+  }
+  return UTIL_OK;
+}
+
 /* Rank 0 logs the strut area the quadrature points see against the exact union area of the pattern
  * (fsi_stent_union_area; docs/mesh.md "Resolved stent") and the capsule sum (the crown overlaps counted
  * twice); no point on a strut is a warning. */

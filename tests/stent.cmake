@@ -34,5 +34,6 @@ if(TARGET lamina)
 endif()
 # strut-area convergence on the graded stented mesh (tests/stent/test_stent_mesh.c; docs/mesh.md "Resolved stent")
 if(TARGET lamina_fsi AND EXISTS ${CMAKE_SOURCE_DIR}/fsi/stent.h)
-  lamina_add_exe(test_stent_mesh SOURCES stent/test_stent_mesh.c LIBS lamina_solver)
+  lamina_test(NAME stent_mesh_converge EXE test_stent_mesh SOURCES stent/test_stent_mesh.c LIBS lamina_solver
+              ARGS converge)
 endif()
