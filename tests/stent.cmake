@@ -31,6 +31,14 @@ if(TARGET lamina)
     "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1"
     WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
   set_tests_properties(stent_bad_gap_2ranks PROPERTIES PROCESSORS 2)
+  # resolved-stent keys: a coarsening that leaves no core (16 / 2^3 = 2 cells) is an input error on 2 ranks
+  add_test(NAME stent_mesh_bad_coarsening_2ranks COMMAND ${LAMINA_STENT_STATUS} 2
+           "lumen_coarsening = 3 with n_circ x refinement = 16" ${MPIEXEC_EXECUTABLE} --oversubscribe -n 2
+           $<TARGET_FILE:lamina> mesh ${CMAKE_SOURCE_DIR}/data/stented.ini -s mesh.lumen_coarsening=3
+           -s output.directory=out_stent_bad3)
+  set_tests_properties(stent_mesh_bad_coarsening_2ranks PROPERTIES PROCESSORS 2 ENVIRONMENT
+    "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1"
+    WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 endif()
 # strut-area convergence on the graded stented mesh (tests/stent/test_stent_mesh.c; docs/mesh.md "Resolved stent")
 if(TARGET lamina_fsi AND EXISTS ${CMAKE_SOURCE_DIR}/fsi/stent.h)
