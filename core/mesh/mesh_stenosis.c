@@ -16,7 +16,11 @@
  * Every tet of a prism contains exactly one vertical (column) edge, so a collapsed column removes exactly
  * the tets with a repeated vertex and every remaining tet keeps a column edge of positive height: no flat
  * slivers. Orientation is decided on a reference geometry (b replaced by T / 2 everywhere, a tube) and
- * then checked on the real geometry by mesh_check (an inverted tet is an error, never silently fixed). */
+ * then checked on the real geometry by mesh_check (an inverted tet is an error, never silently fixed).
+ * Resolved stent (docs/mesh.md "Resolved stent"): the axial planes may be graded (fine over
+ * [refine_z0, refine_z1]) and the outermost lumen_coarsening ring intervals of the cross-section are 2:1
+ * transitions, so the core square has N / 2^lumen_coarsening cells around and only the near-wall rings, Γ
+ * and the wall columns carry N. */
 #include "mesh/mesh.h"
 
 #include "util/util.h"
