@@ -142,6 +142,88 @@ int fsi_stent_contains(const fsi_stent *st, const double x[3]) {
   return fsi_stent_contains_zs(st, z, s);
 }
 
+/* ---- exact union area (reporting) ---------------------------------------------------------------- */
+typedef struct {
+  double lo, hi;
+} stent_interval;
+
+static int stent_cmp_interval(const void *a, const void *b) {
+  const double x = ((const stent_interval *)a)->lo, y = ((const stent_interval *)b)->lo;
+  return (x > y) - (x < y);
+}
+
+/* s-range where alpha + beta s lies in [lo, hi], intersected into *I (empty: hi < lo). */
+static void stent_clip(double alpha, double beta, double lo, double hi, stent_interval *I) {
+  if (beta == 0) {
+    if (alpha < lo || alpha > hi) I->hi = -HUGE_VAL, I->lo = HUGE_VAL;
+    return;
+  }
+  double a = (lo - alpha) / beta, b = (hi - alpha) / beta;
+  if (a > b) {
+    const double t = a;
+    a = b, b = t;
+  }
+  I->lo = fmax(I->lo, a), I->hi = fmin(I->hi, b);
+}
+
+/* The chord {s : dist((z, s), g) <= r} of the capsule of segment g (convex, so an interval): the hull of
+ * the chords of its two end disks and of its rectangle. */
+static stent_interval stent_chord(const fsi_stent_segment *g, double r, double z) {
+  stent_interval out = {HUGE_VAL, -HUGE_VAL}, rect = {-HUGE_VAL, HUGE_VAL};
+  for (int e = 0; e < 2; e++) {
+    const double dz = z - g->z[e];
+    if (fabs(dz) > r) continue;
+    const double h = sqrt(r * r - dz * dz);
+    out.lo = fmin(out.lo, g->s[e] - h), out.hi = fmax(out.hi, g->s[e] + h);
+  }
+  const double tz = g->z[1] - g->z[0], ts = g->s[1] - g->s[0], L = hypot(tz, ts);
+  if (L > 0) {
+    stent_clip((z - g->z[0]) * tz / L - g->s[0] * ts / L, ts / L, 0.0, L, &rect);
+    stent_clip(-(z - g->z[0]) * ts / L - g->s[0] * tz / L, tz / L, -r, r, &rect);
+    if (rect.lo <= rect.hi) out.lo = fmin(out.lo, rect.lo), out.hi = fmax(out.hi, rect.hi);
+  }
+  return out;
+}
+
+/* Length, within one period, of the union of the capsule chords at height z (buf: 2 nseg intervals). */
+static double stent_union_length(const fsi_stent *st, double z, stent_interval *buf) {
+  const double P = st->period, r = 0.5 * st->width;
+  int n = 0;
+  for (int k = 0; k < st->nseg; k++) {
+    stent_interval I = stent_chord(&st->seg[k], r, z);
+    if (!(I.lo <= I.hi)) continue;
+    if (I.hi - I.lo >= P) return P;
+    const double shift = P * floor(I.lo / P);
+    I.lo -= shift, I.hi -= shift;
+    if (I.hi > P) buf[n++] = (stent_interval){0.0, I.hi - P}, I.hi = P;
+    buf[n++] = I;
+  }
+  qsort(buf, (size_t)n, sizeof *buf, stent_cmp_interval);
+  double len = 0, lo = -HUGE_VAL, hi = -HUGE_VAL;
+  for (int k = 0; k < n; k++) {
+    if (buf[k].lo > hi) {
+      if (hi > lo) len += hi - lo;
+      lo = buf[k].lo, hi = buf[k].hi;
+    } else hi = fmax(hi, buf[k].hi);
+  }
+  if (hi > lo) len += hi - lo;
+  return len;
+}
+
+int fsi_stent_union_area(const fsi_stent *st, int nz, double *area) {
+  *area = 0;
+  if (!st->enabled || st->nseg == 0) return UTIL_OK;
+  if (nz < 1) return UTIL_ERROR(UTIL_ERR_INPUT, "fsi_stent_union_area: nz = %d, must be >= 1", nz);
+  stent_interval *buf;
+  UTIL_ALLOC(buf, 2 * (size_t)st->nseg + 1);
+  const double dz = (st->zmax - st->zmin) / nz;
+  double a = 0;
+  for (int k = 0; k < nz; k++) a += stent_union_length(st, st->zmin + (k + 0.5) * dz, buf) * dz;
+  free(buf);
+  *area = a;
+  return UTIL_OK;
+}
+
 /* ---- problem set-up ------------------------------------------------------------------------------ */
 /* Materials of the quadrature points of the local Γ triangles and their strut fractions. */
 static int stent_fill_points(fsi_problem *P, const fe_quad *q) {
@@ -184,8 +266,7 @@ static int stent_setup_local(const config *c, fsi_problem *P) {
   return UTIL_OK;
 }
 
-/* Rank 0 logs the strut share of Γ the quadrature points see against the capsule sum of the pattern
- * (an upper bound of its area, the crown overlaps counted twice); no point on a strut is a warning. */
+/* Strut area seen at the quadrature points and Γ area of the local triangles, added into a[0], a[1]. */
 static int stent_local_area(const fsi_problem *P, double a[2]) {
   fe_quad q;
   fe_tri_p2_table t;
@@ -200,18 +281,24 @@ static int stent_local_area(const fsi_problem *P, double a[2]) {
   return UTIL_OK;
 }
 
+/* Rank 0 logs the strut area the quadrature points see against the exact union area of the pattern
+ * (fsi_stent_union_area; docs/mesh.md "Resolved stent") and the capsule sum (the crown overlaps counted
+ * twice); no point on a strut is a warning. */
+#define STENT_UNION_NZ 100000
 static int stent_report(const fsi_problem *P) {
   const fsi_stent *st = &P->stent;
-  double a[2] = {0, 0}, nominal = 0; /* strut area seen, Γ area */
+  double a[2] = {0, 0}, nominal = 0, exact = 0; /* strut area seen, Γ area */
   UTIL_CHECK(util_agree(stent_local_area(P, a)));
   UTIL_CHECK(util_allreduce_sum_double(a, 2));
+  UTIL_CHECK(util_agree(fsi_stent_union_area(st, STENT_UNION_NZ, &exact)));
   for (int k = 0; k < st->nseg; k++) {
     const fsi_stent_segment *g = &st->seg[k];
     nominal += st->width * hypot(g->z[1] - g->z[0], g->s[1] - g->s[0]) + 0.25 * M_PI * st->width * st->width;
   }
   util_log(UTIL_LOG_INFO, "stent: %d rings x %d crowns, %d links per gap, %d segments; the membrane quadrature points "
-           "put %.4g cm^2 of Gamma (%.3g %%) on struts (capsule sum of the pattern %.4g cm^2)", st->rings, st->crowns,
-           st->links, st->nseg, a[0], a[1] > 0 ? 100.0 * a[0] / a[1] : 0.0, nominal);
+           "put %.4g cm^2 of Gamma (%.3g %%) on struts; exact union area %.4g cm^2 (error %+.2f %%), capsule sum "
+           "%.4g cm^2", st->rings, st->crowns, st->links, st->nseg, a[0], a[1] > 0 ? 100.0 * a[0] / a[1] : 0.0, exact,
+           exact > 0 ? 100.0 * (a[0] - exact) / exact : 0.0, nominal);
   if (!(a[0] > 0))
     util_log(UTIL_LOG_WARN, "stent: no membrane quadrature point lies on a strut (stent.start = %g, length = %g, "
              "strut_width = %g): the stent has no effect; check its position or refine Gamma", st->start, st->length,
