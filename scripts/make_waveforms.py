@@ -22,6 +22,12 @@ pim    (Pim(t)):   base 0, bump (80, 0.22, 0.07): the myocardial compression in 
 
 Sampled at t_i = i T / N, i = 0..N (N = 100): 101 rows, the last row equal to the first (periodic).
 
+The paper-level loads (data/stenosis_case*.ini, data/stented.ini; docs/cases.md "The paper's load level"):
+paper_inlet.csv, paper_outlet.csv = MAP + S (p(t) - MAP), the inlet's and outlet's waveforms scaled about the
+reference level MAP = the cycle mean of the inlet pressure (88.011 mmHg; the cases' [fluid] reference_pressure), by
+the one calibrated factor S = 0.15 (stented case: max |d| = 5.347e-3 cm at S = 1, untethered, first cycle, 2 ranks
+-> 0.0008 cm, the paper's section 4.3 value, at S = 0.15). Header time,pressure[mmHg] (docs/waveforms.md "Units").
+
 usage: make_waveforms.py [OUTDIR]          write the two CSV files (default: data/waveforms next to scripts/)
        make_waveforms.py --check [OUTDIR]  exit 1 unless the files equal this script's output
        make_waveforms.py --table           print the key points (docs/waveforms.md)"""
@@ -39,6 +45,17 @@ WAVES = {
     # myocardium in systole, a bump of 80 mmHg centred at 0.22 s (isovolumic contraction and ejection), ~0 in diastole
     "pim": (0.0, [(80.0, 0.22, 0.07)]),
 }
+
+
+# The paper-level scaling (docstring): files paper_<end>.csv from coronary <end>.
+PAPER_SCALE = 0.15
+PAPER = {"paper_inlet": "inlet", "paper_outlet": "outlet"}
+
+
+def mean_mmhg(name):
+    """The cycle mean of a waveform: base + sum a w sqrt(2 pi) / T (each periodic Gaussian integrates to that)."""
+    base, bumps = WAVES[name]
+    return base + sum(a * w * math.sqrt(2 * math.pi) for a, c, w in bumps) / T
 
 
 def gauss(t, c, w):
@@ -65,6 +82,26 @@ def text(name):
     return "\n".join(lines) + "\n"
 
 
+def paper_text(name):
+    src, ref = PAPER[name], mean_mmhg("inlet")
+    lines = ["time,pressure[mmHg]",
+             "# SYNTHETIC paper-level %s pressure: MAP + S (p(t) - MAP), p(t) the coronary %s waveform of "
+             "scripts/make_waveforms.py," % (src, src),
+             "# MAP = %.6f mmHg (the cycle mean of the inlet; [fluid] reference_pressure = %.1f dyne/cm^2), S = %g "
+             "(calibrated" % (ref, ref * MMHG, PAPER_SCALE),
+             "# to the paper's stented max |d| = 0.0008 cm; docs/cases.md). %d rows, last = first (periodic)" % (N + 1)]
+    for i in range(N + 1):
+        p = mmhg(src, (i % N) * T / N)
+        lines.append("%.4f,%.6f" % (i * T / N, ref + PAPER_SCALE * (p - ref)))
+    return "\n".join(lines) + "\n"
+
+
+def files():
+    """(file name, text) of every waveform file."""
+    out = [("coronary_%s.csv" % name, text(name)) for name in WAVES]
+    return out + [("%s.csv" % name, paper_text(name)) for name in PAPER]
+
+
 def table():
     fine = [i * T / 8000 for i in range(8000)]
     for name in ("inlet", "outlet"):
@@ -84,17 +121,17 @@ def main(argv):
     args = [a for a in argv if not a.startswith("--")]
     out = args[0] if args else os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "data", "waveforms")
     bad = 0
-    for name in WAVES:
-        path = os.path.join(out, "coronary_%s.csv" % name)
+    for fname, body in files():
+        path = os.path.join(out, fname)
         if check:
             with open(path) as f:
-                same = f.read() == text(name)
+                same = f.read() == body
             print("%s: %s" % (path, "equal to the script's output" if same else "DIFFERS from the script's output"))
             bad += not same
         else:
             os.makedirs(out, exist_ok=True)
             with open(path, "w") as f:
-                f.write(text(name))
+                f.write(body)
     return 1 if bad else 0
 
 
