@@ -288,7 +288,13 @@ static int newton_worst_location(solver *s, la_vec R, int f, solver_newton_resul
 static int newton_residual(solver *s, int k, la_vec X, la_vec R, solver_newton_result *res) {
   fsi_problem *P = s->P;
   double t0 = util_wtime(), norm = 0, rho[FSI_NFIELDS] = {0}, scale[FSI_NFIELDS] = {0};
-  UTIL_CHECK(fsi_assemble(P, X, R, 0));
+  int ast = fsi_assemble(P, X, R, 0);
+  if (ast) { /* e.g. an inverted ALE map: iteration k is recorded with a residual that was not evaluated */
+    if (k < SOLVER_NEWTON_HIST) res->hist[k] = res->rho[k] = NAN;
+    res->iterations = k;
+    res->assembly_seconds += util_wtime() - t0;
+    return util_error_trace(ast, __func__, __FILE__, __LINE__);
+  }
   UTIL_CHECK(la_vec_norminf(R, &norm));
   if (!isfinite(norm)) {
     if (k < SOLVER_NEWTON_HIST) res->hist[k] = norm, res->rho[k] = 1.0;
@@ -366,8 +372,8 @@ static int gmres_breakdown(solver *s, int k, const la_gmres_result *gr, solver_n
   return UTIL_ERROR(UTIL_ERR_SOLVER,
                     "GMRES (FaCSI) broke down at t = %g s (step %lld), Newton iteration %d: %s, also after a restart "
                     "from its last iterate (scaled Newton residual %.3e, worst in the %s rows); the preconditioned "
-                    "Jacobian is numerically singular or very ill-conditioned: check the materials and loads, try "
-                    "a smaller time.dt, another [facsi] variant or solver.type = direct",
+                    "Jacobian is numerically singular or very ill-conditioned (solver_run adds the hint that fits "
+                    "its diagnosis, docs/running.md \"Failure diagnosis\")",
                     P->time, (long long)s->step, k, why, rho, solver_field_rows(res->worst_field));
 }
 
@@ -500,8 +506,7 @@ static int newton_fail(const solver *s, int k, solver_newton_result *res) {
   return UTIL_ERROR(UTIL_ERR_SOLVER,
                     "Newton %s at t = %g s (step %lld): scaled residual %.3e after %d iterations "
                     "(initial %.3e, target %.3e = newton.abstol + newton.reltol rho_0, round-off floor %.1e; |R|inf "
-                    "%.3e), worst in the %s rows (%s component %d) at (%.4g, %.4g, %.4g) cm; raise "
-                    "newton.max_iterations, reduce time.dt or check the case",
+                    "%.3e), worst in the %s rows (%s component %d) at (%.4g, %.4g, %.4g) cm",
                     what, P->time,
                     (long long)s->step, rho_at(res, k), k, res->rho[0], res->rho_target, res->rho_floor,
                     res->rfinal, solver_field_rows(res->worst_field), solver_field_name(res->worst_field),

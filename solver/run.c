@@ -302,7 +302,8 @@ typedef struct run_ctx {
 
 static const char STEPS_HEADER[] =
     "step,time,newton_iterations,linear_iterations,residual_initial,residual_final,wall_seconds,assembly_seconds,"
-    "solve_seconds,energy,inlet_pressure,gmres_per_newton,prec_setup_seconds,gmres_seconds,retries,dt,substeps,jacobians";
+    "solve_seconds,energy,inlet_pressure,gmres_per_newton,prec_setup_seconds,gmres_seconds,retries,dt,substeps,jacobians,"
+    "lateral_shift";
 static const char NEWTON_HEADER[] =
     "step,newton_iteration,residual,gmres_iterations,gmres_residual,gmres_rtol,prec_setup_seconds,gmres_seconds,"
     "scaled_residual,field,attempt,substep,dt";
@@ -330,7 +331,7 @@ static int run_open_outputs(run_ctx *r) {
   snprintf(path, sizeof path, "%s/steps.csv", c->output.directory);
   if (r->restarted) UTIL_CHECK(io_csv_truncate_after(path, last));
   UTIL_CHECK(run_open_steps(r, path));
-  if (c->solver.type == CONFIG_SOLVER_FACSI) {
+  { /* every solver type: the direct solver's rows have zero GMRES columns */
     snprintf(path, sizeof path, "%s/newton.csv", c->output.directory);
     if (r->restarted) UTIL_CHECK(io_csv_truncate_after(path, last));
     UTIL_CHECK(io_csv_open(path, NEWTON_HEADER, r->restarted, &r->newton));
@@ -397,10 +398,12 @@ static int run_step_outputs(run_ctx *r, const solver_newton_result *nr, double w
   UTIL_CHECK(fsi_energy(P, &r->S, e));
   double mean = nr->iterations > 0 ? (double)nr->linear_iterations / nr->iterations : 0;
   UTIL_CHECK(fsi_flux_compute(P, r->S.X, &r->flux));
-  double base[18] = {(double)r->S.step, r->S.time, nr->iterations, nr->linear_iterations, nr->r0, nr->rfinal, wall,
+  double shift = 0; /* the wall's lateral shift (docs/output.md "steps.csv: lateral shift") */
+  UTIL_CHECK(solver_diag_step(&r->s, &r->S, &shift));
+  double base[19] = {(double)r->S.step, r->S.time, nr->iterations, nr->linear_iterations, nr->r0, nr->rfinal, wall,
                      nr->assembly_seconds, nr->solve_seconds, e[4], fsi_problem_inlet_load(P),
                      mean, nr->prec_setup_seconds, nr->gmres_seconds, retries, dt_min, substeps,
-                     nr->jacobians};
+                     nr->jacobians, shift};
   int nf = fsi_flux_ncols(&r->flux), nz = fsi_outlets_ncols(P);
   const int nb = (int)(sizeof base / sizeof base[0]);
   double *row = util_calloc((size_t)(nb + nf + nz), sizeof *row);
@@ -530,8 +533,10 @@ static const char *run_failure_hint(int failure) {
 }
 
 /* All retries failed: checkpoint the last good step (the start of this step) and stop with the cause,
- * where the worst residual was, and what may help. */
-static int run_give_up(run_ctx *r, const solver_newton_result *nr, int st, int attempts, int rebuilt) {
+ * where the worst residual was, and what may help: the diagnosis dg of the last failed attempt when it
+ * found something, else the generic hint of the failure kind (docs/running.md "Failure diagnosis"). */
+static int run_give_up(run_ctx *r, const solver_newton_result *nr, int st, int attempts, int rebuilt,
+                       const solver_diagnosis *dg) {
   int level = r->ctl.level;
   char cause[1024];
   snprintf(cause, sizeof cause, "%s", util_error_cause());
@@ -557,7 +562,7 @@ static int run_give_up(run_ctx *r, const solver_newton_result *nr, int st, int a
                     "smallest allowed): %s%s; %s%s",
                     (long long)r->S.step + 1, r->S.time + r->P->cfg.time.dt, attempts,
                     rebuilt ? "preconditioner rebuilt, " : "", r->P->cfg.time.dt / (1 << level), 1 << level, cause,
-                    where, run_failure_hint(nr->failure), ck);
+                    where, dg->kind ? dg->text : run_failure_hint(nr->failure), ck);
 }
 
 /* One sub-step of `ticks` from tick t0 of step n+1 with its retries: *nr the converged result; counts
@@ -580,11 +585,13 @@ static int run_substep(run_ctx *r, int t0, int substep, solver_newton_result *nr
     int action = run_retry_action(r, nr, rebuilt);
     (*retries)++;
     r->ctl.retries++;
-    if (!action) return run_give_up(r, nr, st, *retries, rebuilt);
-    util_log(UTIL_LOG_WARN, "step %lld: attempt %d (sub-step to t = %.6g s, dt = %.4g s) failed, retrying %s: %s",
+    solver_diagnosis dg; /* what the failed iterate shows (docs/running.md "Failure diagnosis") */
+    UTIL_CHECK(solver_diag_failure(&r->s, &r->S, &r->saved, nr, dt, &dg));
+    if (!action) return run_give_up(r, nr, st, *retries, rebuilt, &dg);
+    util_log(UTIL_LOG_WARN, "step %lld: attempt %d (sub-step to t = %.6g s, dt = %.4g s) failed, retrying %s: %s%s%s",
              (long long)r->good.step + 1, *retries, t_new, dt,
              action == 1 ? "with a rebuilt preconditioner and GMRES to solver.rtol" : "with half the time step",
-             util_error_cause());
+             util_error_cause(), dg.kind ? "; diagnosis: " : "", dg.text);
     util_error_clear();
     UTIL_CHECK(fsi_state_copy(&r->S, &r->saved));
     if (action == 1) rebuilt = 1, r->s.fixed_forcing = 1, solver_reset_preconditioner(&r->s);

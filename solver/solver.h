@@ -10,12 +10,14 @@
 
 #include <stdint.h>
 
+#include "fsi/diagnose.h"
 #include "fsi/fsi.h"
 #include "precond/facsi.h"
 
 #define SOLVER_MUST_CHECK __attribute__((warn_unused_result))
 
 #define SOLVER_NEWTON_HIST 64 /* iterations recorded per Newton solve */
+#define SOLVER_DIAG_HIST 4    /* completed steps whose lateral shift the failure diagnosis compares */
 
 /* Why a Newton solve failed (solver_newton_result.failure). */
 enum {
@@ -100,6 +102,13 @@ typedef struct solver {
   /* scaled-norm workspace: per field, on the field's owned map */
   la_vec wx[FSI_NFIELDS], wy[FSI_NFIELDS], wt[FSI_NFIELDS], wa[FSI_NFIELDS];
   struct fsi_post *post;      /* TAWSS/OSI accumulators the checkpoint stores (fsi/post.h; NULL: none; not owned) */
+  /* failure diagnosis and the steps.csv column lateral_shift (fsi/diagnose.h; docs/running.md "Failure
+   * diagnosis"): the tube axis (set at the first step's outputs) and the lateral shift and asymmetry
+   * (shift / amplitude) of the last SOLVER_DIAG_HIST completed steps, oldest first */
+  fsi_diag_axis diag_axis;
+  int diag_axis_ready;
+  int diag_nhist;
+  double diag_shift[SOLVER_DIAG_HIST], diag_asym[SOLVER_DIAG_HIST];
 } solver;
 
 /* ---- linsys.c ---------------------------------------------------------------------------------- */
@@ -135,6 +144,31 @@ void solver_reset_preconditioner(solver *s);
 /* Short name of field f for messages ("u", "p", "d_s", "lambda", "d_f") and the kind of its rows. */
 const char *solver_field_name(int f);
 const char *solver_field_rows(int f);
+
+/* ---- diagnosis.c [collective] (docs/running.md "Failure diagnosis") ------------------------------- */
+/* What the state of a failed attempt shows (SOLVER_DIAG_*, checked in this order; the first found is
+ * reported) and its text: the finding, the key and the boundary that fit it. */
+enum {
+  SOLVER_DIAG_NONE = 0,
+  SOLVER_DIAG_ALE_INVERTED,  /* an ALE element with J <= 0 */
+  SOLVER_DIAG_ALE_NEAR,      /* J < FSI_DIAG_ALE_NEAR */
+  SOLVER_DIAG_ROUNDOFF,      /* GMRES breakdown with rho within 10 x newton.breakdown_floor x the floor */
+  SOLVER_DIAG_INFLOW,        /* dt W_g / E >= FSI_DIAG_INFLOW_SHARE on an open section g, and >= 2 x its
+                                value at the start of the attempt */
+  SOLVER_DIAG_LATERAL        /* the wall's asymmetry grew to >= 5 %, at least doubled over the recorded steps */
+};
+typedef struct solver_diagnosis {
+  int kind;          /* SOLVER_DIAG_* */
+  double share;      /* SOLVER_DIAG_INFLOW: dt W_g / E */
+  char text[1024];   /* finding and hint ("" for SOLVER_DIAG_NONE) */
+} solver_diagnosis;
+/* Examine the last iterate S->X of a failed attempt of step size dt (start: the state the attempt
+ * started from, examined instead when S->X is not finite). P->ovl is overwritten. */
+SOLVER_MUST_CHECK int solver_diag_failure(solver *s, const fsi_state *S, const fsi_state *start,
+                                          const solver_newton_result *nr, double dt, solver_diagnosis *d);
+/* steps.csv lateral_shift (cm) of the completed state S (its d_s level n), recorded for the lateral-mode
+ * indicator; the axis is set at the first call (fsi_diag_axis_setup). */
+SOLVER_MUST_CHECK int solver_diag_step(solver *s, const fsi_state *S, double *shift);
 
 /* ---- restart.c [collective] -------------------------------------------------------------------- */
 /* Write S (X, X_prev, the whole BDF history in mesh-node numbering, step, time, BDF order) and the

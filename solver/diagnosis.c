@@ -1,0 +1,137 @@
+/* diagnosis: what a failed (sub-)step's state shows and the hint that fits it, and the steps.csv column
+ * lateral_shift (solver.h; fsi/diagnose.h for the indicators; docs/running.md "Failure diagnosis",
+ * docs/output.md "steps.csv: lateral shift"). */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "fsi/backflow.h"
+#include "solver.h"
+#include "util/util.h"
+
+/* The tube axis, once (collective). */
+static int diag_axis(solver *s) {
+  if (s->diag_axis_ready) return UTIL_OK;
+  UTIL_CHECK(fsi_diag_axis_setup(s->P, &s->diag_axis));
+  s->diag_axis_ready = 1;
+  return UTIL_OK;
+}
+
+int solver_diag_step(solver *s, const fsi_state *S, double *shift) {
+  double amp = 0;
+  UTIL_CHECK(diag_axis(s));
+  UTIL_CHECK(fsi_diag_lateral(s->P, &s->diag_axis, la_vec_data(S->h[FSI_H_DS][0]), shift, &amp));
+  if (s->diag_nhist == SOLVER_DIAG_HIST) {
+    memmove(s->diag_shift, s->diag_shift + 1, (SOLVER_DIAG_HIST - 1) * sizeof *s->diag_shift);
+    memmove(s->diag_asym, s->diag_asym + 1, (SOLVER_DIAG_HIST - 1) * sizeof *s->diag_asym);
+    s->diag_nhist--;
+  }
+  s->diag_shift[s->diag_nhist] = *shift;
+  s->diag_asym[s->diag_nhist] = amp > 0 ? *shift / amp : 0;
+  s->diag_nhist++;
+  return UTIL_OK;
+}
+
+/* An inverted (J <= 0) or nearly inverted (J < FSI_DIAG_ALE_NEAR) ALE element of X. */
+static int diag_ale(solver *s, la_vec X, solver_diagnosis *d) {
+  fsi_diag_ale a;
+  UTIL_CHECK(fsi_diag_ale_min(s->P, X, &a));
+  if (!(a.jmin < FSI_DIAG_ALE_NEAR)) return UTIL_OK;
+  const fsi_registry_region_info *reg = fsi_registry_region(&s->P->reg, a.region_tag);
+  d->kind = a.jmin <= 0 ? SOLVER_DIAG_ALE_INVERTED : SOLVER_DIAG_ALE_NEAR;
+  snprintf(d->text, sizeof d->text,
+           "the ALE map of fluid element %lld (region %s, centroid (%.4g, %.4g, %.4g) cm) is %s (J = %.3g%s): the "
+           "wall moved farther than the fluid mesh can follow; reduce the load (e.g. [inlet] amplitude) or time.dt, "
+           "set geometry.extension = elastic%s, or refine the fluid mesh there",
+           (long long)a.tet_gid, reg ? reg->name : "?", a.centroid[0], a.centroid[1], a.centroid[2],
+           a.jmin <= 0 ? "inverted" : "nearly inverted", a.jmin, a.jmin <= 0 ? "" : " < 0.1",
+           s->P->cfg.geometry.extension == CONFIG_EXTENSION_ELASTIC ? " (it is)" : "");
+  return UTIL_OK;
+}
+
+/* A GMRES breakdown with Newton's scaled residual within 10 x the accepted breakdown level. */
+static void diag_roundoff(const solver *s, const solver_newton_result *nr, solver_diagnosis *d) {
+  const config *c = &s->P->cfg;
+  double accept = c->newton.breakdown_floor * nr->rho_floor;
+  if (nr->failure != SOLVER_FAIL_BREAKDOWN || !(nr->worst_rho <= 10 * accept)) return;
+  d->kind = SOLVER_DIAG_ROUNDOFF;
+  snprintf(d->text, sizeof d->text,
+           "GMRES broke down at round-off: the scaled Newton residual %.3e is within 10 x the level accepted as "
+           "converged (newton.breakdown_floor %g x the floor %.3e = newton.floor_factor %g x DBL_EPSILON); raise "
+           "newton.breakdown_floor or newton.floor_factor (docs/running.md \"Settings\")",
+           nr->worst_rho, c->newton.breakdown_floor, nr->rho_floor, c->newton.floor_factor);
+}
+
+/* The largest share dt W_g / E of kinetic energy entering through an open section in a step, at X: its
+ * registry index (*best, -1: no inflow anywhere) and W, E. */
+static int diag_inflow_share(solver *s, la_vec X, double dt, int *best, double *share, double *w, double *E) {
+  fsi_problem *P = s->P;
+  int nb = fsi_registry_nboundary(&P->reg);
+  double *W = util_calloc((size_t)nb + 1, sizeof *W);
+  int st = W ? fsi_diag_inflow(P, X, W, E) : UTIL_ERROR(UTIL_ERR_MEMORY, "diagnosis: no memory");
+  st = util_agree(st);
+  *best = -1, *share = *w = 0;
+  for (int i = 0; !st && i < nb; i++)
+    if (W[i] > 0 && (*best < 0 || W[i] > W[*best])) *best = i;
+  if (!st && *best >= 0) *w = W[*best], *share = *E > 0 ? dt * W[*best] / *E : 0;
+  free(W);
+  return st ? util_error_trace(st, __func__, __FILE__, __LINE__) : UTIL_OK;
+}
+
+/* Inflow: the share at X is at least FSI_DIAG_INFLOW_SHARE and at least twice the share at the state the
+ * attempt started from (start; a healthy inlet carries its kinetic energy in too, dt U / L of it). */
+static int diag_inflow(solver *s, la_vec X, la_vec start, double dt, solver_diagnosis *d) {
+  int best, b0;
+  double share, w, E, share0, w0, E0;
+  UTIL_CHECK(diag_inflow_share(s, X, dt, &best, &share, &w, &E));
+  UTIL_CHECK(diag_inflow_share(s, start, dt, &b0, &share0, &w0, &E0));
+  if (best >= 0)
+    util_log(UTIL_LOG_DEBUG, "diagnosis: inflow share %.4g through %s (dt %.4g, W %.4g, E %.4g; %.4g at the start)",
+             share, s->P->reg.boundary[best].name, dt, w, E, share0);
+  if (best < 0 || !(share >= FSI_DIAG_INFLOW_SHARE && share >= 2 * share0) || !isfinite(share)) return UTIL_OK;
+  const fsi_registry_boundary_info *b = &s->P->reg.boundary[best];
+  d->kind = SOLVER_DIAG_INFLOW;
+  d->share = share;
+  snprintf(d->text, sizeof d->text,
+           "inflow through [boundary %s]: %.0f %% of the fluid kinetic energy per step enters there at the failed "
+           "iterate (dt (rho/2) int (u.n)_- |u|^2 = %.3g of %.3g dyne cm; %.1f %% at the start of the step); raise "
+           "[boundary %s] backflow_gradient (now %g, default %g) or set [boundary %s] backflow = 1 (now %g) "
+           "(docs/running.md \"Backflow stabilisation\")",
+           b->name, 100 * share, dt * w, E, 100 * share0, b->name, b->backflow_gradient,
+           FSI_BACKFLOW_GRADIENT_DEFAULT, b->name, b->backflow);
+  return UTIL_OK;
+}
+
+/* The wall's asymmetry (lateral shift / amplitude) of X at least 5 % and at least twice that of the oldest
+ * recorded completed step. */
+static int diag_lateral(solver *s, la_vec X, solver_diagnosis *d) {
+  if (s->diag_nhist < 2) return UTIL_OK;
+  double shift = 0, amp = 0;
+  UTIL_CHECK(diag_axis(s));
+  UTIL_CHECK(fsi_diag_lateral(s->P, &s->diag_axis, fsi_state_field(s->P, X, FSI_DS), &shift, &amp));
+  double asym = amp > 0 ? shift / amp : 0, a0 = s->diag_asym[0];
+  if (!(asym >= 0.05 && asym >= 2 * a0 && shift > s->diag_shift[s->diag_nhist - 1])) return UTIL_OK;
+  d->kind = SOLVER_DIAG_LATERAL;
+  snprintf(d->text, sizeof d->text,
+           "a lateral mode of the wall grows: lateral shift %.3g cm (%.0f %% of the wall's mean displacement "
+           "across the axis) at the failed iterate, %.3g cm (%.0f %%) %d step(s) earlier (steps.csv "
+           "lateral_shift): the wall buckles; support it ([boundary outer_wall] robin_stiffness), clamp its ends "
+           "([boundary wall_inlet] / [boundary wall_outlet] condition = clamped) or reduce the load (e.g. [inlet] "
+           "amplitude)",
+           shift, 100 * asym, s->diag_shift[0], 100 * a0, s->diag_nhist);
+  return UTIL_OK;
+}
+
+int solver_diag_failure(solver *s, const fsi_state *S, const fsi_state *start, const solver_newton_result *nr,
+                        double dt, solver_diagnosis *d) {
+  memset(d, 0, sizeof *d);
+  double norm = 0;
+  UTIL_CHECK(la_vec_norminf(S->X, &norm));
+  la_vec X = isfinite(norm) ? S->X : start->X; /* a non-finite iterate: the state the attempt started from */
+  UTIL_CHECK(diag_ale(s, X, d));
+  if (!d->kind) diag_roundoff(s, nr, d);
+  if (!d->kind) UTIL_CHECK(diag_inflow(s, X, start->X, dt, d));
+  if (!d->kind) UTIL_CHECK(diag_lateral(s, X, d));
+  return UTIL_OK;
+}
