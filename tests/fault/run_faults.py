@@ -16,6 +16,7 @@ one such table). Exit status 0 if every case passed.
 """
 import os
 import re
+import shutil
 import signal
 import subprocess
 import sys
@@ -51,6 +52,13 @@ def msh_variant(old, new):
 
 def gmsh_ini(file):
     return "[mesh]\ntype = gmsh\nfile = %s\n" % file
+
+
+def gmsh_cylinder(path):
+    """The Gmsh short tube: tests/mesh/cylinder.geo meshed into path (a `files` entry that is a function)."""
+    geo = os.path.join(SRC, "tests", "mesh", "cylinder.geo")
+    subprocess.run(["gmsh", "-3", "-format", "msh41", geo, "-o", path], check=True, stdout=subprocess.DEVNULL,
+                   stderr=subprocess.STDOUT)
 
 
 # name, ranks, data file (str/bytes, None = none written), extra arguments (with {dir} = the case's
@@ -131,6 +139,20 @@ CASES = [
       regex=r"cannot open the mesh file '.*nosuch\.msh': No such file or directory"),
     C("gmsh_syntax", 1, gmsh_ini(os.path.join(SRC, "tests", "mesh", "bad_nonnumeric.msh")),
       regex=r"bad_nonnumeric\.msh:38: node coordinate: expected a number, found 'x1'"),
+    # --- failure diagnosis (issue 21) ---
+    # the Gmsh short tube (tests/mesh/cylinder.geo, data/tube.ini physics) without the stabilisation of its open
+    # sections (backflow_gradient = 0 on both) fails at step 9 or 10; without retries (time.max_cuts = 0,
+    # solver.retry_rebuild = false, about a minute on 2 ranks) the message names the inflow boundary and the
+    # backflow keys, not the generic hint of the failure kind (docs/running.md "Failure diagnosis")
+    *([C("diag_gmsh_inflow_2ranks", 2, None, data=os.path.join(SRC, "data", "tube.ini"),
+         args=["-s", "mesh.type=gmsh", "-s", "mesh.file={dir}/cylinder.msh", "-s", "mesh.length=1",
+               "-s", "boundary.inlet.backflow_gradient=0", "-s", "boundary.outlet.backflow_gradient=0",
+               "-s", "time.max_cuts=0", "-s", "solver.retry_rebuild=false", "-s", "output.every=1000"],
+         files={"cylinder.msh": gmsh_cylinder}, status=1, limit=600,
+         regex=r"\A(?!.*check the materials).*lamina: error: step \d+ \(t = [0-9.e-]+ s\) failed after 1 attempt\(s\).*"
+               r"inflow through \[boundary inlet\]: \d+ % of the fluid kinetic energy per step enters there.*raise "
+               r"\[boundary inlet\] backflow_gradient \(now 0, default 0\.01\) or set \[boundary inlet\] backflow = 1")]
+      if shutil.which("gmsh") else []),
     # --- boundaries and waveforms ---
     C("unknown_boundary", 1, TINY + "[boundary nosuch]\npressure = 0\n",
       regex=r"\[boundary nosuch\].*the mesh has no boundary group 'nosuch'"),
@@ -204,7 +226,9 @@ def mpi(n):
 def write_files(d, case):
     for name, content in case["files"].items():
         path = os.path.join(d, name)
-        if content == "FIFO":
+        if callable(content):
+            content(path)
+        elif content == "FIFO":
             os.mkfifo(path)
         elif isinstance(content, tuple):
             with open(path, "wb") as f:
