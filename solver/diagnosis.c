@@ -114,8 +114,8 @@ static int diag_lateral(solver *s, la_vec X, solver_diagnosis *d) {
   if (!(asym >= 0.05 && asym >= 2 * a0 && shift > s->diag_shift[s->diag_nhist - 1])) return UTIL_OK;
   d->kind = SOLVER_DIAG_LATERAL;
   snprintf(d->text, sizeof d->text,
-           "a lateral mode of the wall grows: lateral shift %.3g cm (%.0f %% of the wall's mean displacement "
-           "across the axis) at the failed iterate, %.3g cm (%.0f %%) %d step(s) earlier (steps.csv "
+           "a lateral mode of the wall grows: lateral shift %.3g cm (%.3g %% of the wall's mean displacement "
+           "across the axis) at the failed iterate, %.3g cm (%.3g %%) %d step(s) earlier (steps.csv "
            "lateral_shift): the wall buckles; support it ([boundary outer_wall] robin_stiffness), clamp its ends "
            "([boundary wall_inlet] / [boundary wall_outlet] condition = clamped) or reduce the load (e.g. [inlet] "
            "amplitude)",

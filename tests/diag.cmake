@@ -2,12 +2,15 @@
 # docs/output.md "steps.csv: lateral shift"): the inflow of kinetic energy through the open sections of a
 # prescribed velocity against the closed form, the smallest ALE Jacobian (identity, uniform expansion, one
 # vertex reflected through its tet, named by global id and centroid), the lateral shift of a radial, a rigid
-# and a half-sine displacement and the three axis definitions; on 1 and 2 ranks (collective reductions).
-if(TARGET lamina_fsi AND EXISTS ${CMAKE_SOURCE_DIR}/fsi/diagnose.h)
-  lamina_test(NAME diag_inflow EXE test_diagnose SOURCES diag/test_diagnose.c LIBS lamina_fsi RANKS 1 ARGS inflow)
+# and a half-sine displacement and the three axis definitions, and the hint solver_diag_failure gives for
+# prescribed states (nothing, inflow, inverted element, round-off breakdown, growing bending); on 1 and 2
+# ranks (collective reductions).
+if(TARGET lamina_solver AND EXISTS ${CMAKE_SOURCE_DIR}/fsi/diagnose.h)
+  lamina_test(NAME diag_inflow EXE test_diagnose SOURCES diag/test_diagnose.c LIBS lamina_solver RANKS 1 ARGS inflow)
   lamina_test(NAME diag_ale EXE test_diagnose RANKS 1 ARGS ale)
   lamina_test(NAME diag_lateral EXE test_diagnose RANKS 1 ARGS lateral)
-  foreach(mode inflow ale lateral)
+  lamina_test(NAME diag_hints EXE test_diagnose RANKS 1 ARGS hints)
+  foreach(mode inflow ale lateral hints)
     lamina_test(NAME diag_${mode}_np2 EXE test_diagnose RANKS 2 ARGS ${mode})
   endforeach()
 endif()

@@ -8,10 +8,15 @@
  *                          through its tet's opposite face: J_min <= 0 in a tet that has that vertex, named by
  *                          its global id and centroid
  *   test_diagnose lateral  the tube axis: a radial displacement eps (x, y, 0) gives lateral_shift 0 (1e-14 eps)
- *                          and an amplitude in [eps R cos(pi/8), eps R] (the polygonal interface's nodes); a rigid shift delta (1, 0.5, 0) + an axial part gives
- *                          |delta (1, 0.5)| (1e-12); a half-sine bending delta sin(pi z / L) e_x gives a shift in
+ *                          and an amplitude in [eps R cos(pi/8), eps R] (the polygonal interface's nodes); a
+ *                          rigid shift delta (1, 0.5, 0) + an axial part gives |delta (1, 0.5)| (1e-12); a half-sine bending delta sin(pi z / L) e_x gives a shift in
  *                          [cos(pi/10), 1] delta; the section axis (inlet/outlet centroids, as for a Gmsh mesh) and
- *                          the principal axis of the wall nodes are e_z through the axis (1e-12, 1e-9) */
+ *                          the principal axis of the wall nodes are e_z through the axis (1e-12, 1e-9)
+ *   test_diagnose hints    solver_diag_failure (solver/diagnosis.c) on prescribed states: nothing found for a
+ *                          state at rest; an inflow share dt U / L = 0.167 through the inlet (0.033 at the start)
+ *                          named with its backflow keys; an inverted element named before the inflow; a GMRES
+ *                          breakdown at 5 x the accepted level named as round-off; a bending that grows from
+ *                          0.1 % to 50 % of the inflation over the recorded steps named as a lateral mode */
 #define _POSIX_C_SOURCE 200809L
 #include <math.h>
 #include <stdio.h>
@@ -21,6 +26,7 @@
 #include "fsi/diagnose.h"
 #include "fsi/flux.h"
 #include "lamina_test.h"
+#include "solver/solver.h"
 #include "test_must.h"
 #include "util/util.h"
 
@@ -240,9 +246,79 @@ static void test_lateral(void) {
   fsi_problem_free(&P);
 }
 
+/* ---- the hints of solver_diag_failure -------------------------------------------------------------- */
+static void bend_plus_radial(fsi_problem *P, double *d, double eps, double bend_frac) {
+  const dof_field *f = &P->field[FSI_DS];
+  for (int i = 0; i < f->nowned_nodes; i++) {
+    const double *x = &f->owned_xyz[3 * i];
+    radial(x, &d[3 * i], eps);
+    d[3 * i] += bend_frac * eps * sin(M_PI * x[2] / TB_L);
+  }
+}
+
+static void expect_kind(const solver_diagnosis *d, int kind, const char *text, const char *what) {
+  EXPECT(d->kind == kind && (!text || strstr(d->text, text)), "%s: kind %d (expected %d), text '%s' (expected '%s')",
+         what, d->kind, kind, d->text, text ? text : "");
+  if (util_rank() == 0) printf("hints: %s: kind %d: %.200s\n", what, d->kind, d->text);
+}
+
+static void test_hints(void) {
+  static fsi_problem P;
+  fsi_state S, S0;
+  tube(&P, &S, NULL);
+  CHECK(fsi_state_create(&P, &S0));
+  solver sv;
+  CHECK(solver_create(&P, &sv));
+  solver_newton_result nr;
+  memset(&nr, 0, sizeof nr);
+  nr.failure = SOLVER_FAIL_NEWTON, nr.rho_floor = 1000 * 2.220446049250313e-16;
+  solver_diagnosis d;
+  const double dt = 0.1;
+  CHECK(solver_diag_failure(&sv, &S, &S0, &nr, dt, &d));
+  expect_kind(&d, SOLVER_DIAG_NONE, "", "at rest");
+  set_u(&P, S0.X, (double[3]){0, 0, 1});
+  set_u(&P, S.X, (double[3]){0, 0, 5});
+  CHECK(solver_diag_failure(&sv, &S, &S0, &nr, dt, &d));
+  expect_kind(&d, SOLVER_DIAG_INFLOW, "inflow through [boundary inlet]: 17 % of the fluid kinetic energy", "inflow");
+  EXPECT(fabs(d.share - dt * 5 / TB_L) <= 1e-12, "share %.15g, expected %.15g", d.share, dt * 5 / TB_L);
+  EXPECT(strstr(d.text, "raise [boundary inlet] backflow_gradient (now 0.01, default 0.01)") &&
+         strstr(d.text, "[boundary inlet] backflow = 1 (now 0)") && strstr(d.text, "3.3 % at the start"),
+         "inflow text: %s", d.text);
+  set_df_linear(&P, S.X, -2); /* J = -1 everywhere */
+  CHECK(solver_diag_failure(&sv, &S, &S0, &nr, dt, &d));
+  expect_kind(&d, SOLVER_DIAG_ALE_INVERTED, "is inverted (J = -1)", "inverted ALE before inflow");
+  set_df_linear(&P, S.X, 0);
+  set_u(&P, S.X, (double[3]){0, 0, 0});
+  nr.failure = SOLVER_FAIL_BREAKDOWN, nr.worst_rho = 5 * 100 * nr.rho_floor;
+  CHECK(solver_diag_failure(&sv, &S, &S0, &nr, dt, &d));
+  expect_kind(&d, SOLVER_DIAG_ROUNDOFF, "GMRES broke down at round-off", "breakdown at round-off");
+  nr.worst_rho = 1e-3;
+  CHECK(solver_diag_failure(&sv, &S, &S0, &nr, dt, &d));
+  expect_kind(&d, SOLVER_DIAG_NONE, "", "breakdown far from round-off");
+  /* four completed steps with an inflation and a 0.1 % bending, then a failed iterate bent by 50 % */
+  set_u(&P, S0.X, (double[3]){0, 0, 0});
+  for (int k = 1; k <= 4; k++) {
+    double shift;
+    bend_plus_radial(&P, la_vec_data(S.h[FSI_H_DS][0]), 1e-3 * k, 1e-3);
+    CHECK(solver_diag_step(&sv, &S, &shift));
+  }
+  EXPECT(sv.diag_nhist == SOLVER_DIAG_HIST, "history %d", sv.diag_nhist);
+  nr.failure = SOLVER_FAIL_NEWTON;
+  bend_plus_radial(&P, fsi_state_field(&P, S.X, FSI_DS), 5e-3, 0.5);
+  CHECK(solver_diag_failure(&sv, &S, &S0, &nr, dt, &d));
+  expect_kind(&d, SOLVER_DIAG_LATERAL, "a lateral mode of the wall grows", "growing bending");
+  bend_plus_radial(&P, fsi_state_field(&P, S.X, FSI_DS), 5e-3, 1e-3);
+  CHECK(solver_diag_failure(&sv, &S, &S0, &nr, dt, &d));
+  expect_kind(&d, SOLVER_DIAG_NONE, "", "steady 0.1 % bending");
+  solver_free(&sv);
+  fsi_state_free(&S0);
+  fsi_state_free(&S);
+  fsi_problem_free(&P);
+}
+
 int main(int argc, char **argv) {
   if (argc != 2) {
-    fprintf(stderr, "usage: test_diagnose inflow|ale|lateral\n");
+    fprintf(stderr, "usage: test_diagnose inflow|ale|lateral|hints\n");
     return 2;
   }
   CHECK(util_init(&argc, &argv));
@@ -250,6 +326,7 @@ int main(int argc, char **argv) {
   if (!strcmp(argv[1], "inflow")) test_inflow();
   else if (!strcmp(argv[1], "ale")) test_ale();
   else if (!strcmp(argv[1], "lateral")) test_lateral();
+  else if (!strcmp(argv[1], "hints")) test_hints();
   else EXPECT(0, "unknown mode %s", argv[1]);
   int total = fails;
   util_finalize();
