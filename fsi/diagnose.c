@@ -107,6 +107,51 @@ int fsi_diag_inflow(fsi_problem *P, la_vec X, double *W, double *ekin) {
   return st ? util_error_trace(st, __func__, __FILE__, __LINE__) : UTIL_OK;
 }
 
+/* Face f: acc[0] += int (u.n)_- |u_t|^2 (u_t = u - (u.n) n), acc[1] += area; *dmax = max(*dmax, the face mean
+ * of (u.n)_- |u|^2). */
+static int diag_face_peak(const fsi_problem *P, int f, const fe_quad *q, fe_tri_p2_table *T, double acc[2],
+                          double *dmax) {
+  const int *ln = &P->dm.face_lnode[6 * f];
+  double xv[3][3], ue[6][3], w = 0;
+  diag_xv(&P->dm, ln, 3, xv);
+  diag_gather(P, FSI_U, ln, 6, ue);
+  UTIL_CHECK(fe_tri_p2_eval(xv, q, T));
+  const double *n = T->geom.n;
+  for (int k = 0; k < T->npts; k++) {
+    double u[3] = {0, 0, 0};
+    for (int a = 0; a < 6; a++)
+      for (int c = 0; c < 3; c++) u[c] += T->phi2[k][a] * ue[a][c];
+    double un = u[0] * n[0] + u[1] * n[1] + u[2] * n[2], u2 = u[0] * u[0] + u[1] * u[1] + u[2] * u[2];
+    if (un < 0) w -= T->wda[k] * un * u2, acc[0] -= T->wda[k] * un * (u2 - un * un);
+  }
+  acc[1] += T->area;
+  if (T->area > 0) *dmax = fmax(*dmax, w / T->area);
+  return UTIL_OK;
+}
+
+int fsi_diag_inflow_peak(fsi_problem *P, la_vec X, double *Wt, double *A, double *D) {
+  const int nb = fsi_registry_nboundary(&P->reg);
+  UTIL_CHECK(diag_import(P, X, FSI_U));
+  double *s = util_calloc(3 * (size_t)nb + 1, sizeof *s); /* Wt, A (sums), D (max) */
+  fe_tri_p2_table *T = util_calloc(1, sizeof *T);
+  fe_quad q;
+  int st = s && T ? fe_quad_tri(4, &q) : UTIL_ERROR(UTIL_ERR_MEMORY, "diagnose: no memory for %d sums", 3 * nb);
+  for (int f = 0; !st && f < P->dm.nface; f++) {
+    const fsi_registry_boundary_info *b = fsi_registry_boundary(&P->reg, P->dm.face_tag[f]);
+    if (!b || !fsi_diag_is_open(b)) continue;
+    int i = (int)(b - P->reg.boundary);
+    st = diag_face_peak(P, f, &q, T, &s[2 * i], &s[2 * nb + i]);
+  }
+  free(T);
+  st = util_agree(st);
+  if (!st) st = util_allreduce_sum_double(s, 2 * nb);
+  if (!st) st = util_allreduce_max_double(s + 2 * nb, nb);
+  const double half_rho = 0.5 * P->cfg.fluid.density;
+  for (int i = 0; !st && i < nb; i++) Wt[i] = half_rho * s[2 * i], A[i] = s[2 * i + 1], D[i] = half_rho * s[2 * nb + i];
+  free(s);
+  return st ? util_error_trace(st, __func__, __FILE__, __LINE__) : UTIL_OK;
+}
+
 /* ---- ALE ------------------------------------------------------------------------------------------ */
 /* J = det(I + sum_a d_a (x) grad phi_a) at quadrature point k of T (grad on the reference tet). */
 static double diag_ale_j(const fe_tet_p2_table *T, int k, const double de[10][3]) {

@@ -36,6 +36,12 @@ int fsi_diag_is_open(const fsi_registry_boundary_info *b);
  * fsi_registry_nboundary entries) and *ekin = E, of the monolithic state X (u imported to P->ovl). */
 int fsi_diag_inflow(fsi_problem *P, la_vec X, double *W, double *ekin) __attribute__((warn_unused_result));
 
+/* How the inflow of each open section is distributed: Wt[i] = (rho/2) int (u.n)_- |u_t|^2 (the part of W carried
+ * by the tangential velocity u_t = u - (u.n) n), A[i] its area, D[i] = the largest face mean of
+ * (rho/2) (u.n)_- |u|^2 over its faces (so D A / W >= 1 measures how concentrated the inflow is); 0 for the
+ * entries that are not open sections. */
+int fsi_diag_inflow_peak(fsi_problem *P, la_vec X, double *Wt, double *A, double *D) __attribute__((warn_unused_result));
+
 typedef struct fsi_diag_ale {
   double jmin;        /* smallest J over the fluid quadrature points (1 for a mesh without fluid tets) */
   int64_t tet_gid;    /* global id of its element (-1: none) */

@@ -75,6 +75,16 @@ static int diag_inflow_share(solver *s, la_vec X, double dt, int *best, double *
   for (int i = 0; !st && i < nb; i++)
     if (W[i] > 0 && (*best < 0 || W[i] > W[*best])) *best = i;
   if (!st && *best >= 0) *w = W[*best], *share = *E > 0 ? dt * W[*best] / *E : 0;
+  if (!st && *best >= 0 && util_log_level() >= UTIL_LOG_DEBUG) {
+    double *Wt = util_calloc(3 * (size_t)nb + 1, sizeof *Wt);
+    st = Wt ? fsi_diag_inflow_peak(P, X, Wt, Wt + nb, Wt + 2 * nb) : UTIL_ERR_MEMORY;
+    st = util_agree(st);
+    int i = *best;
+    if (!st)
+      util_log(UTIL_LOG_DEBUG, "diagnosis: %s: concentration D A / W %.4g, tangential share %.4g", P->reg.boundary[i].name,
+               Wt[2 * nb + i] * Wt[nb + i] / W[i], Wt[i] / W[i]);
+    free(Wt);
+  }
   free(W);
   return st ? util_error_trace(st, __func__, __FILE__, __LINE__) : UTIL_OK;
 }
@@ -126,12 +136,13 @@ static int diag_lateral(solver *s, la_vec X, solver_diagnosis *d) {
 int solver_diag_failure(solver *s, const fsi_state *S, const fsi_state *start, const solver_newton_result *nr,
                         double dt, solver_diagnosis *d) {
   memset(d, 0, sizeof *d);
-  double norm = 0;
+  double norm = 0, t0 = util_wtime();
   UTIL_CHECK(la_vec_norminf(S->X, &norm));
   la_vec X = isfinite(norm) ? S->X : start->X; /* a non-finite iterate: the state the attempt started from */
   UTIL_CHECK(diag_ale(s, X, d));
   if (!d->kind) diag_roundoff(s, nr, d);
   if (!d->kind) UTIL_CHECK(diag_inflow(s, X, start->X, dt, d));
   if (!d->kind) UTIL_CHECK(diag_lateral(s, X, d));
+  util_log(UTIL_LOG_DEBUG, "diagnosis: kind %d found in %.3f s", d->kind, util_wtime() - t0);
   return UTIL_OK;
 }
