@@ -27,6 +27,8 @@
 #define FSI_DIAG_SECTIONS 10    /* axial sections of the lateral shift */
 #define FSI_DIAG_ALE_NEAR 0.1   /* J below this: nearly inverted ALE element */
 #define FSI_DIAG_INFLOW_SHARE 0.1 /* dt W_g / E above this (and twice that of the step's start): the finding */
+#define FSI_DIAG_INFLOW_CONCENTRATION 10 /* or D A / W above this (healthy: 1-5) */
+#define FSI_DIAG_INFLOW_TANGENTIAL 0.03  /* with Wt / W above this */
 
 /* 1 for the open sections the inflow indicator examines (fluid-face conditions with a Neumann traction:
  * normal_stress, total_pressure, resistance, rcr, coronary), else 0. */

@@ -63,53 +63,76 @@ static void diag_roundoff(const solver *s, const solver_newton_result *nr, solve
            nr->worst_rho, c->newton.breakdown_floor, nr->rho_floor, c->newton.floor_factor);
 }
 
-/* The largest share dt W_g / E of kinetic energy entering through an open section in a step, at X: its
- * registry index (*best, -1: no inflow anywhere) and W, E. */
-static int diag_inflow_share(solver *s, la_vec X, double dt, int *best, double *share, double *w, double *E) {
+/* The inflow of a state at its open section with the largest W (best = -1: no inflow anywhere): the share
+ * dt W / E of the kinetic energy entering in a step, the concentration D A / W (>= 1; the largest face density
+ * over the section mean) and the tangential share Wt / W (fsi/diagnose.h). */
+typedef struct diag_in {
+  int best;
+  double share, w, E, conc, tang;
+} diag_in;
+
+static int diag_inflow_state(solver *s, la_vec X, double dt, diag_in *o) {
   fsi_problem *P = s->P;
   int nb = fsi_registry_nboundary(&P->reg);
-  double *W = util_calloc((size_t)nb + 1, sizeof *W);
-  int st = W ? fsi_diag_inflow(P, X, W, E) : UTIL_ERROR(UTIL_ERR_MEMORY, "diagnosis: no memory");
+  double *W = util_calloc(4 * (size_t)nb + 1, sizeof *W); /* W, Wt, A, D */
+  int st = W ? fsi_diag_inflow(P, X, W, &o->E) : UTIL_ERROR(UTIL_ERR_MEMORY, "diagnosis: no memory");
   st = util_agree(st);
-  *best = -1, *share = *w = 0;
+  if (!st) st = fsi_diag_inflow_peak(P, X, W + nb, W + 2 * nb, W + 3 * nb);
+  o->best = -1, o->share = o->w = o->conc = o->tang = 0;
   for (int i = 0; !st && i < nb; i++)
-    if (W[i] > 0 && (*best < 0 || W[i] > W[*best])) *best = i;
-  if (!st && *best >= 0) *w = W[*best], *share = *E > 0 ? dt * W[*best] / *E : 0;
-  if (!st && *best >= 0 && util_log_level() >= UTIL_LOG_DEBUG) {
-    double *Wt = util_calloc(3 * (size_t)nb + 1, sizeof *Wt);
-    st = Wt ? fsi_diag_inflow_peak(P, X, Wt, Wt + nb, Wt + 2 * nb) : UTIL_ERR_MEMORY;
-    st = util_agree(st);
-    int i = *best;
-    if (!st)
-      util_log(UTIL_LOG_DEBUG, "diagnosis: %s: concentration D A / W %.4g, tangential share %.4g", P->reg.boundary[i].name,
-               Wt[2 * nb + i] * Wt[nb + i] / W[i], Wt[i] / W[i]);
-    free(Wt);
+    if (W[i] > 0 && (o->best < 0 || W[i] > W[o->best])) o->best = i;
+  int i = o->best;
+  if (!st && i >= 0) {
+    o->w = W[i], o->share = o->E > 0 ? dt * W[i] / o->E : 0;
+    o->conc = W[3 * nb + i] * W[2 * nb + i] / W[i], o->tang = W[nb + i] / W[i];
+    util_log(UTIL_LOG_DEBUG, "diagnosis: inflow through %s: share %.4g (dt %.4g, W %.4g, E %.4g), concentration %.4g, "
+             "tangential share %.4g", P->reg.boundary[i].name, o->share, dt, o->w, o->E, o->conc, o->tang);
   }
   free(W);
   return st ? util_error_trace(st, __func__, __FILE__, __LINE__) : UTIL_OK;
 }
 
-/* Inflow: the share at X is at least FSI_DIAG_INFLOW_SHARE and at least twice the share at the state the
- * attempt started from (start; a healthy inlet carries its kinetic energy in too, dt U / L of it). */
-static int diag_inflow(solver *s, la_vec X, la_vec start, double dt, solver_diagnosis *d) {
-  int best, b0;
-  double share, w, E, share0, w0, E0;
-  UTIL_CHECK(diag_inflow_share(s, X, dt, &best, &share, &w, &E));
-  UTIL_CHECK(diag_inflow_share(s, start, dt, &b0, &share0, &w0, &E0));
-  if (best >= 0)
-    util_log(UTIL_LOG_DEBUG, "diagnosis: inflow share %.4g through %s (dt %.4g, W %.4g, E %.4g; %.4g at the start)",
-             share, s->P->reg.boundary[best].name, dt, w, E, share0);
-  if (best < 0 || !(share >= FSI_DIAG_INFLOW_SHARE && share >= 2 * share0) || !isfinite(share)) return UTIL_OK;
-  const fsi_registry_boundary_info *b = &s->P->reg.boundary[best];
-  d->kind = SOLVER_DIAG_INFLOW;
-  d->share = share;
-  snprintf(d->text, sizeof d->text,
-           "inflow through [boundary %s]: %.0f %% of the fluid kinetic energy per step enters there at the failed "
-           "iterate (dt (rho/2) int (u.n)_- |u|^2 = %.3g of %.3g dyne cm; %.1f %% at the start of the step); raise "
-           "[boundary %s] backflow_gradient (now %g, default %g) or set [boundary %s] backflow = 1 (now %g) "
-           "(docs/running.md \"Backflow stabilisation\")",
-           b->name, 100 * share, dt * w, E, 100 * share0, b->name, b->backflow_gradient,
+static int diag_concentrated(const diag_in *o) {
+  return o->best >= 0 && o->conc >= FSI_DIAG_INFLOW_CONCENTRATION && o->tang >= FSI_DIAG_INFLOW_TANGENTIAL;
+}
+
+/* The keys of the hint on section b. */
+static void diag_inflow_keys(const fsi_registry_boundary_info *b, char *buf, size_t n) {
+  snprintf(buf, n, "raise [boundary %s] backflow_gradient (now %g, default %g) or set [boundary %s] backflow = 1 "
+           "(now %g) (docs/running.md \"Backflow stabilisation\")", b->name, b->backflow_gradient,
            FSI_BACKFLOW_GRADIENT_DEFAULT, b->name, b->backflow);
+}
+
+/* Inflow (docs/running.md "Failure diagnosis"): (a) the share at X is at least FSI_DIAG_INFLOW_SHARE and twice
+ * the share at the attempt's start (a healthy inlet carries dt U / L of the energy in), or (b) the inflow of
+ * X or of the start is concentrated (D A / W >= FSI_DIAG_INFLOW_CONCENTRATION) with a tangential share of at
+ * least FSI_DIAG_INFLOW_TANGENTIAL: the one-node backflow mode of an open section before it blows up. */
+static int diag_inflow(solver *s, la_vec X, la_vec start, double dt, solver_diagnosis *d) {
+  diag_in x, x0;
+  UTIL_CHECK(diag_inflow_state(s, X, dt, &x));
+  UTIL_CHECK(diag_inflow_state(s, start, dt, &x0));
+  char keys[512];
+  if (x.best >= 0 && x.share >= FSI_DIAG_INFLOW_SHARE && x.share >= 2 * x0.share && isfinite(x.share)) {
+    const fsi_registry_boundary_info *b = &s->P->reg.boundary[x.best];
+    diag_inflow_keys(b, keys, sizeof keys);
+    d->kind = SOLVER_DIAG_INFLOW, d->share = x.share;
+    snprintf(d->text, sizeof d->text,
+             "inflow through [boundary %s]: %.0f %% of the fluid kinetic energy per step enters there at the failed "
+             "iterate (dt (rho/2) int (u.n)_- |u|^2 = %.3g of %.3g dyne cm; %.1f %% at the start of the step); %s",
+             b->name, 100 * x.share, dt * x.w, x.E, 100 * x0.share, keys);
+    return UTIL_OK;
+  }
+  const diag_in *c = diag_concentrated(&x) ? &x : diag_concentrated(&x0) ? &x0 : NULL;
+  if (!c) return UTIL_OK;
+  const fsi_registry_boundary_info *b = &s->P->reg.boundary[c->best];
+  diag_inflow_keys(b, keys, sizeof keys);
+  d->kind = SOLVER_DIAG_INFLOW, d->share = c->share;
+  snprintf(d->text, sizeof d->text,
+           "concentrated inflow through [boundary %s]: where the flow enters, the largest face density of the entering "
+           "kinetic energy is %.3g x the section's mean, %.0f %% of it tangential velocity (at the %s; %.3g x and "
+           "%.0f %% at the %s; a smooth inflow has 1-5 x): the backflow instability of an open section; %s",
+           b->name, c->conc, 100 * c->tang, c == &x ? "failed iterate" : "start of the step", c == &x ? x0.conc : x.conc,
+           100 * (c == &x ? x0.tang : x.tang), c == &x ? "start" : "failed iterate", keys);
   return UTIL_OK;
 }
 

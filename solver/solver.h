@@ -154,7 +154,8 @@ enum {
   SOLVER_DIAG_ALE_NEAR,      /* J < FSI_DIAG_ALE_NEAR */
   SOLVER_DIAG_ROUNDOFF,      /* GMRES breakdown with rho within 10 x newton.breakdown_floor x the floor */
   SOLVER_DIAG_INFLOW,        /* dt W_g / E >= FSI_DIAG_INFLOW_SHARE on an open section g, and >= 2 x its
-                                value at the start of the attempt */
+                                value at the start of the attempt; or a concentrated inflow with a tangential
+                                part (FSI_DIAG_INFLOW_CONCENTRATION, _TANGENTIAL) at the iterate or the start */
   SOLVER_DIAG_LATERAL        /* the wall's asymmetry grew to >= 5 %, at least doubled over the recorded steps */
 };
 typedef struct solver_diagnosis {

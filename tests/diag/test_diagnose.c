@@ -14,7 +14,8 @@
  *                          the principal axis of the wall nodes are e_z through the axis (1e-12, 1e-9)
  *   test_diagnose hints    solver_diag_failure (solver/diagnosis.c) on prescribed states: nothing found for a
  *                          state at rest; an inflow share dt U / L = 0.167 through the inlet (0.033 at the start)
- *                          named with its backflow keys; an inverted element named before the inflow; a GMRES
+ *                          named with its backflow keys; a concentrated inflow at one inlet node (share < 10 %)
+ *                          named as such with the same keys; an inverted element named before the inflow; a GMRES
  *                          breakdown at 5 x the accepted level named as round-off; a bending that grows from
  *                          0.1 % to 50 % of the inflation over the recorded steps named as a lateral mode */
 #define _POSIX_C_SOURCE 200809L
@@ -265,7 +266,7 @@ static void expect_kind(const solver_diagnosis *d, int kind, const char *text, c
 static void test_hints(void) {
   static fsi_problem P;
   fsi_state S, S0;
-  tube(&P, &S, NULL);
+  tube(&P, &S, "mesh.refinement=3"); /* 24 facets: a section fine enough for a one-node inflow mode */
   CHECK(fsi_state_create(&P, &S0));
   solver sv;
   CHECK(solver_create(&P, &sv));
@@ -284,6 +285,23 @@ static void test_hints(void) {
   EXPECT(strstr(d.text, "raise [boundary inlet] backflow_gradient (now 0.01, default 0.01)") &&
          strstr(d.text, "[boundary inlet] backflow = 1 (now 0)") && strstr(d.text, "3.3 % at the start"),
          "inflow text: %s", d.text);
+  /* a concentrated inflow: u = (0, 0, 1) and, at one inlet node off the axis, (20, 0, 50); dt small enough that
+   * the share stays below 10 % */
+  set_u(&P, S.X, (double[3]){0, 0, 1});
+  double *u = fsi_state_field(&P, S.X, FSI_U), who = -1;
+  const dof_field *fu = &P.field[FSI_U];
+  int cand = -1;
+  for (int i = 0; i < fu->nowned_nodes && cand < 0; i++) {
+    const double *x = &fu->owned_xyz[3 * i];
+    if (x[2] == 0 && hypot(x[0], x[1]) > 0.1 && hypot(x[0], x[1]) < 0.4) cand = i;
+  }
+  if (cand >= 0) who = util_rank();
+  CHECK(util_allreduce_max_double(&who, 1));
+  if (who == util_rank()) u[3 * cand] = 20, u[3 * cand + 2] = 50;
+  CHECK(solver_diag_failure(&sv, &S, &S0, &nr, 1e-4, &d));
+  expect_kind(&d, SOLVER_DIAG_INFLOW, "concentrated inflow through [boundary inlet]", "concentrated inflow");
+  EXPECT(d.share < 0.1 && strstr(d.text, "raise [boundary inlet] backflow_gradient"), "share %g, text %s", d.share,
+         d.text);
   set_df_linear(&P, S.X, -2); /* J = -1 everywhere */
   CHECK(solver_diag_failure(&sv, &S, &S0, &nr, dt, &d));
   expect_kind(&d, SOLVER_DIAG_ALE_INVERTED, "is inverted (J = -1)", "inverted ALE before inflow");

@@ -150,7 +150,7 @@ CASES = [
                "-s", "time.max_cuts=0", "-s", "solver.retry_rebuild=false", "-s", "output.every=1000"],
          files={"cylinder.msh": gmsh_cylinder}, status=1, limit=600,
          regex=r"\A(?!.*check the materials).*lamina: error: step \d+ \(t = [0-9.e-]+ s\) failed after 1 attempt\(s\).*"
-               r"inflow through \[boundary inlet\]: \d+ % of the fluid kinetic energy per step enters there.*raise "
+               r"inflow through \[boundary inlet\]: .*raise "
                r"\[boundary inlet\] backflow_gradient \(now 0, default 0\.01\) or set \[boundary inlet\] backflow = 1")]
       if shutil.which("gmsh") else []),
     # --- boundaries and waveforms ---
