@@ -6,7 +6,9 @@
  *                 W_g = (rho/2) int_g (u.n)_- |u|^2 dA,   (u.n)_- = max(-u.n, 0), n outward,
  *             on the reference section (d_f = 0 there), and the fluid kinetic energy
  *                 E = (rho/2) int_fluid |u|^2 dx   on the reference configuration,
- *             so dt W_g / E is the share of the kinetic energy that enters through g in a step of dt;
+ *             so dt W_g / E is the share of the kinetic energy that enters through g in a step of dt; and
+ *             how the inflow is distributed (fsi_diag_inflow_peak): its tangential part and its largest
+ *             face density relative to the section's mean;
  *   ALE       the smallest J = det(I + grad d_f) over the fluid elements' quadrature points (the fluid
  *             rule of fsi/fluid.h), with the element's global id, region and reference centroid:
  *             J <= 0 inverted, J < FSI_DIAG_ALE_NEAR nearly inverted;
