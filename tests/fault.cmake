@@ -13,7 +13,7 @@ if(TARGET lamina AND EXISTS /usr/bin/python3)
            $<TARGET_FILE:lamina> $<TARGET_FILE:h5_readback> ${CMAKE_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/fault)
   set_tests_properties(fault_inputs PROPERTIES ENVIRONMENT
     "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1"
-    WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR} PROCESSORS 2 TIMEOUT 600)
+    WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR} PROCESSORS 2 TIMEOUT 900)
 endif()
 # The chaos test (issue 21; docs/running.md "Output-directory lock", "Checkpoint and restart"): a 2-rank run of
 # 200 steps SIGKILLed 20 times at random moments (half of them aimed at checkpoint writes and XDMF steps) and

@@ -17,6 +17,7 @@ one such table). Exit status 0 if every case passed.
 import json
 import os
 import re
+import shutil
 import signal
 import subprocess
 import sys
@@ -59,6 +60,13 @@ def gmsh_ini(file):
 
 # 3 steps with a checkpoint after each (the I/O error cases of issue 21)
 IO_ARGS = ["-s", "time.end=0.0015", "-s", "checkpoint.every=1", "-s", "checkpoint.keep=0"]
+
+
+def gmsh_cylinder(path):
+    """The Gmsh short tube: tests/mesh/cylinder.geo meshed into path (a `files` entry that is a function)."""
+    geo = os.path.join(SRC, "tests", "mesh", "cylinder.geo")
+    subprocess.run(["gmsh", "-3", "-format", "msh41", geo, "-o", path], check=True, stdout=subprocess.DEVNULL,
+                   stderr=subprocess.STDOUT)
 
 
 # name, ranks, data file (str/bytes, None = none written), extra arguments (with {dir} = the case's
@@ -199,6 +207,20 @@ CASES = [
            regex=r"'.*wall_000002\.h5' \(XDMF step 2 of the 4 steps the checkpoint's run wrote\) cannot be read",
            limit=60),
          setup=restart_setup(lambda out: os.remove(os.path.join(out, "wall_000002.h5")))),
+    # --- failure diagnosis (issue 21) ---
+    # the Gmsh short tube (tests/mesh/cylinder.geo, tests/robust/cylinder.ini: data/tube.ini physics) without the stabilisation of its open
+    # sections (backflow_gradient = 0 on both) fails at step 9 or 10; without retries (time.max_cuts = 0,
+    # solver.retry_rebuild = false, about a minute on 2 ranks) the message names the inflow boundary and the
+    # backflow keys, not the generic hint of the failure kind (docs/running.md "Failure diagnosis")
+    *([C("diag_gmsh_inflow_2ranks", 2, None, data=os.path.join(SRC, "tests", "robust", "cylinder.ini"),
+         args=["-s", "mesh.file={dir}/cylinder.msh",
+               "-s", "boundary.inlet.backflow_gradient=0", "-s", "boundary.outlet.backflow_gradient=0",
+               "-s", "time.max_cuts=0", "-s", "solver.retry_rebuild=false", "-s", "output.every=1000"],
+         files={"cylinder.msh": gmsh_cylinder}, status=1, limit=600,
+         regex=r"\A(?!.*check the materials).*lamina: error: step \d+ \(t = [0-9.e-]+ s\) failed after 1 attempt\(s\).*"
+               r"inflow through \[boundary inlet\]: .*raise "
+               r"\[boundary inlet\] backflow_gradient \(now 0, default 0\.01\) or set \[boundary inlet\] backflow = 1")]
+      if shutil.which("gmsh") else []),
     # --- boundaries and waveforms ---
     C("unknown_boundary", 1, TINY + "[boundary nosuch]\npressure = 0\n",
       regex=r"\[boundary nosuch\].*the mesh has no boundary group 'nosuch'"),
@@ -317,7 +339,9 @@ def mpi(n):
 def write_files(d, case):
     for name, content in case["files"].items():
         path = os.path.join(d, name)
-        if content == "FIFO":
+        if callable(content):
+            content(path)
+        elif content == "FIFO":
             os.mkfifo(path)
         elif isinstance(content, tuple):
             with open(path, "wb") as f:
