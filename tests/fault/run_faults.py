@@ -297,10 +297,10 @@ CASES = [
     dict(C("io_xdmf_step_rank1_only", 2, TINY, args=IO_ARGS, env={"LAMINA_FAULT_IO": "xdmf:30:1"}, status=1,
            limit=60, regex=r"lamina: error: rank 1 failed: cannot write dataset '\w+' in '.*/wall_000002\.h5': No "
                            r"space left on device"), post="io_failure_post"),
-    dict(C("io_csv_row", 1, TINY, args=IO_ARGS, env={"LAMINA_FAULT_IO": "csv:7"}, status=1, limit=60,
+    dict(C("io_csv_row", 1, TINY, args=IO_ARGS, env={"LAMINA_FAULT_IO": "csv:11"}, status=1, limit=60,
            regex=r"lamina: error: cannot write a row to '.*/steps\.csv': No space left on device"),
          post="io_failure_post"),
-    dict(C("io_csv_row_2ranks", 2, TINY, args=IO_ARGS, env={"LAMINA_FAULT_IO": "csv:7"}, status=1, limit=60,
+    dict(C("io_csv_row_2ranks", 2, TINY, args=IO_ARGS, env={"LAMINA_FAULT_IO": "csv:11"}, status=1, limit=60,
            regex=r"lamina: error: cannot write a row to '.*/steps\.csv': No space left on device"),
          post="io_failure_post"),
     dict(C("io_csv_newton_row_2ranks", 2, TINY.replace("type = direct", "type = facsi"), args=IO_ARGS,
@@ -689,7 +689,7 @@ def lock_symlink_loop(case):
 
 
 def lock_second_sigterm(case):
-    """SIGTERM to every rank process, a second one 0.3 s later: exit status 4 (docs/running.md "Signals").
+    """SIGTERM to every rank process, a second one 0.05 s later: exit status 4 (docs/running.md "Signals").
     On 2 ranks once the time loop runs (after METIS, which reset the handler to SA_RESETHAND); on 1 rank
     0.4 s after the start (during MPI_Init / set-up)."""
     d = lock_fresh(case)
@@ -709,13 +709,13 @@ def lock_second_sigterm(case):
     else:
         time.sleep(0.4)
         pids = [p.pid]
-    for _ in range(2):
+    for _ in range(2):  # the second 0.05 s after the first: before a fast step and its checkpoint end the run
         for pid in pids:
             try:
                 os.kill(pid, signal.SIGTERM)
             except ProcessLookupError:
                 pass
-        time.sleep(0.3)
+        time.sleep(0.05)
     st, _, err = lock_wait(p, case["limit"])
     if st != 4:
         problems.append("exit status %s, expected 4" % st)
@@ -728,7 +728,7 @@ def lock_second_sigterm(case):
         problems.append("processes left running: %s" % left)
         for pid in left:
             os.kill(pid, signal.SIGKILL)
-    return lock_result(case, t0, st, err, problems, "SIGTERM to %s, again 0.3 s later" % (
+    return lock_result(case, t0, st, err, problems, "SIGTERM to %s, again 0.05 s later" % (
         "both ranks in the time loop" if case["ranks"] > 1 else "the process 0.4 s after its start"))
 
 
