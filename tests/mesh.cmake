@@ -15,7 +15,7 @@ add_test(NAME mesh_stenosis_run_2ranks COMMAND ${LAMINA_MPIEXEC} -n 2 $<TARGET_F
   -s output.directory=out/stenosis_run_2)
 set_tests_properties(mesh_stenosis_run_2ranks PROPERTIES PROCESSORS 2)
 add_test(NAME mesh_stented_cli COMMAND sh -c "$<TARGET_FILE:lamina> mesh ${LAMINA_STENOSIS_RUN} -s mesh.type=stented \
-  -s output.directory=out/stented_mesh 2>&1 | grep -q 'stented mesh: area stenosis 0.00 %'")
+  -s output.directory=out/stented_mesh 2>&1 | grep 'stented mesh: area stenosis 0.00 %' >/dev/null")
 set_tests_properties(mesh_stenosis_run_1rank mesh_stenosis_run_2ranks mesh_stented_cli PROPERTIES ENVIRONMENT
   "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1"
   WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
