@@ -68,7 +68,9 @@ def args():
     p.add_argument("--steps", type=int, default=200)
     p.add_argument("--kills", type=int, default=20)
     p.add_argument("--seed", type=int, default=20261225)
-    return p.parse_args()
+    a = p.parse_args()
+    a.lamina, a.h5_readback, a.work = (os.path.abspath(x) for x in (a.lamina, a.h5_readback, a.work))
+    return a
 
 
 A = args()

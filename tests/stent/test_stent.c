@@ -139,81 +139,21 @@ static void test_pattern(void) {
   }
 }
 
-/* ---- exact strut area (independent of fsi_stent_distance) ------------------------------------------ */
-typedef struct {
-  double lo, hi;
-} interval;
-
-static int cmp_interval(const void *a, const void *b) {
-  const double x = ((const interval *)a)->lo, y = ((const interval *)b)->lo;
-  return (x > y) - (x < y);
-}
-
-/* s-range where alpha + beta s lies in [lo, hi] (intersected into *I; empty if hi < lo). */
-static void clip_linear(double alpha, double beta, double lo, double hi, interval *I) {
-  if (beta == 0) {
-    if (alpha < lo || alpha > hi) I->hi = -HUGE_VAL, I->lo = HUGE_VAL;
-    return;
-  }
-  double a = (lo - alpha) / beta, b = (hi - alpha) / beta;
-  if (a > b) { const double t = a; a = b; b = t; }
-  I->lo = fmax(I->lo, a), I->hi = fmin(I->hi, b);
-}
-
-/* The chord {s : dist((z, s), segment) <= r} of the capsule of segment g (convex: an interval) as the
- * hull of the chords of its two end disks and its rectangle. */
-static interval capsule_chord(const fsi_stent_segment *g, double r, double z) {
-  interval out = {HUGE_VAL, -HUGE_VAL};
-  for (int e = 0; e < 2; e++) {
-    const double dz = z - g->z[e];
-    if (fabs(dz) > r) continue;
-    const double h = sqrt(r * r - dz * dz);
-    out.lo = fmin(out.lo, g->s[e] - h), out.hi = fmax(out.hi, g->s[e] + h);
-  }
-  const double tz = g->z[1] - g->z[0], ts = g->s[1] - g->s[0], L = hypot(tz, ts);
-  interval rect = {-HUGE_VAL, HUGE_VAL};
-  /* projection (z - z0) tz/L + (s - s0) ts/L in [0, L]; normal offset (-(z - z0) ts + (s - s0) tz)/L in [-r, r] */
-  clip_linear((z - g->z[0]) * tz / L - g->s[0] * ts / L, ts / L, 0.0, L, &rect);
-  clip_linear(-(z - g->z[0]) * ts / L - g->s[0] * tz / L, tz / L, -r, r, &rect);
-  if (rect.lo <= rect.hi) out.lo = fmin(out.lo, rect.lo), out.hi = fmax(out.hi, rect.hi);
-  return out;
-}
-
-/* Length of the union, within one period [0, P), of the chords of all capsules at height z. */
-static double union_length(const fsi_stent *st, double z, interval *buf) {
-  const double P = st->period, r = 0.5 * st->width;
-  int n = 0;
-  for (int k = 0; k < st->nseg; k++) {
-    interval I = capsule_chord(&st->seg[k], r, z);
-    if (!(I.lo <= I.hi)) continue;
-    if (I.hi - I.lo >= P) return P;
-    const double shift = P * floor(I.lo / P);
-    I.lo -= shift, I.hi -= shift;
-    if (I.hi > P) buf[n++] = (interval){0.0, I.hi - P}, I.hi = P;
-    buf[n++] = I;
-  }
-  qsort(buf, (size_t)n, sizeof *buf, cmp_interval);
-  double len = 0, lo = -HUGE_VAL, hi = -HUGE_VAL;
-  for (int k = 0; k < n; k++) {
-    if (buf[k].lo > hi) {
-      if (hi > lo) len += hi - lo;
-      lo = buf[k].lo, hi = buf[k].hi;
-    } else hi = fmax(hi, buf[k].hi);
-  }
-  if (hi > lo) len += hi - lo;
-  return len;
-}
-
-/* Strut area of the unrolled pattern: the chord length of the union is exact at each z; integrated in z
- * with the midpoint rule on nz cells over the stent's axial extent. */
+/* ---- exact strut area: fsi_stent_union_area (exact chords in s, midpoint rule in z), checked here against a
+ * sampling of fsi_stent_contains_zs (the distance-based test, another code path) ---------------------------- */
 static double exact_area(const fsi_stent *st, int nz) {
-  interval *buf = malloc(sizeof *buf * (size_t)(2 * st->nseg + 1));
-  if (!buf) exit(1);
-  const double z0 = st->zmin, dz = (st->zmax - st->zmin) / nz;
   double a = 0;
-  for (int k = 0; k < nz; k++) a += union_length(st, z0 + (k + 0.5) * dz, buf) * dz;
-  free(buf);
+  CHECK(fsi_stent_union_area(st, nz, &a));
   return a;
+}
+
+/* The strut area by the midpoint rule on an n x n grid of the unrolled (z, s) rectangle of one period. */
+static double sampled_area(const fsi_stent *st, int n) {
+  const double dz = (st->zmax - st->zmin) / n, ds = st->period / n;
+  int64_t in = 0;
+  for (int i = 0; i < n; i++)
+    for (int j = 0; j < n; j++) in += fsi_stent_contains_zs(st, st->zmin + (i + 0.5) * dz, (j + 0.5) * ds);
+  return (double)in * dz * ds;
 }
 
 /* ---- area fraction through the membrane quadrature points ------------------------------------------ */
@@ -284,6 +224,11 @@ static void test_area(void) {
   printf("exact strut fraction %.10f (bound on its error %.2e; union area %.8f <= capsule sum %.8f)\n", exact,
          exact_err, a2, sum);
   EXPECT(a2 < sum && a2 > 0.7 * sum && exact_err < 1e-7, "exact area implausible");
+  /* the sampled area converges to it at first order in the grid step (strut edges cut the cells) */
+  const double s1 = sampled_area(&st, 1000), s2 = sampled_area(&st, 2000);
+  printf("sampled strut area %.8f (1000^2 points), %.8f (2000^2), exact %.8f\n", s1, s2, a2);
+  EXPECT(fabs(s2 - a2) < 2e-3 * a2 && fabs(s2 - a2) <= fabs(s1 - a2) + 1e-6 * a2,
+         "sampled area %.8f / %.8f vs exact %.8f", s1, s2, a2);
   /* the sampling error of one pattern on one mesh has a sign that depends on how the strut edges cut the
    * triangles; the RMS error over AREA_SHIFTS axial shifts and turns of the pattern (same exact area) is
    * the measured quantity */
