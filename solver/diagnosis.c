@@ -150,8 +150,8 @@ static int diag_lateral(solver *s, la_vec X, solver_diagnosis *d) {
            "a lateral mode of the wall grows: lateral shift %.3g cm (%.3g %% of the wall's mean displacement "
            "across the axis) at the failed iterate, %.3g cm (%.3g %%) %d step(s) earlier (steps.csv "
            "lateral_shift): the wall buckles; support it ([boundary outer_wall] robin_stiffness), clamp its ends "
-           "([boundary wall_inlet] / [boundary wall_outlet] condition = clamped) or reduce the load (e.g. [inlet] "
-           "amplitude)",
+           "([boundary wall_inlet] / [boundary wall_outlet] condition = clamped) or reduce the load: the sections load "
+           "p - [fluid] reference_pressure (docs/cases.md \"Pressure buckling\")",
            shift, 100 * asym, s->diag_shift[0], 100 * a0, s->diag_nhist);
   return UTIL_OK;
 }
@@ -164,8 +164,10 @@ int solver_diag_failure(solver *s, const fsi_state *S, const fsi_state *start, c
   la_vec X = isfinite(norm) ? S->X : start->X; /* a non-finite iterate: the state the attempt started from */
   UTIL_CHECK(diag_ale(s, X, d));
   if (!d->kind) diag_roundoff(s, nr, d);
-  if (!d->kind) UTIL_CHECK(diag_inflow(s, X, start->X, dt, d));
+  /* a growing lateral mode before the inflow: a buckling wall pumps fluid in through both ends (docs/cases.md
+   * "Pressure buckling"), so the inflow is its consequence there */
   if (!d->kind) UTIL_CHECK(diag_lateral(s, X, d));
+  if (!d->kind) UTIL_CHECK(diag_inflow(s, X, start->X, dt, d));
   util_log(UTIL_LOG_DEBUG, "diagnosis: kind %d found in %.3f s", d->kind, util_wtime() - t0);
   return UTIL_OK;
 }
