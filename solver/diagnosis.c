@@ -136,15 +136,19 @@ static int diag_inflow(solver *s, la_vec X, la_vec start, double dt, solver_diag
   return UTIL_OK;
 }
 
-/* The wall's asymmetry (lateral shift / amplitude) of X at least 5 % and at least twice that of the oldest
- * recorded completed step. */
+/* A growing lateral mode: the wall's asymmetry (lateral shift / amplitude) of X at least 5 %, and the lateral shift
+ * rising through the recorded completed steps to X, at least 1.2 x the oldest one's (the 75 mmHg buckling of
+ * docs/cases.md "Pressure buckling" grows x1.34 per 4 steps; a static asymmetry, e.g. of an eccentric plaque,
+ * follows the load and changes by a few % over 4 steps). */
 static int diag_lateral(solver *s, la_vec X, solver_diagnosis *d) {
   if (s->diag_nhist < 2) return UTIL_OK;
   double shift = 0, amp = 0;
   UTIL_CHECK(diag_axis(s));
   UTIL_CHECK(fsi_diag_lateral(s->P, &s->diag_axis, fsi_state_field(s->P, X, FSI_DS), &shift, &amp));
   double asym = amp > 0 ? shift / amp : 0, a0 = s->diag_asym[0];
-  if (!(asym >= 0.05 && asym >= 2 * a0 && shift > s->diag_shift[s->diag_nhist - 1])) return UTIL_OK;
+  int rising = shift > s->diag_shift[s->diag_nhist - 1] && shift >= 1.2 * s->diag_shift[0];
+  for (int k = 1; k < s->diag_nhist; k++) rising = rising && s->diag_shift[k] > s->diag_shift[k - 1];
+  if (!(asym >= 0.05 && rising)) return UTIL_OK;
   d->kind = SOLVER_DIAG_LATERAL;
   snprintf(d->text, sizeof d->text,
            "a lateral mode of the wall grows: lateral shift %.3g cm (%.3g %% of the wall's mean displacement "
