@@ -137,7 +137,8 @@ static int diag_inflow(solver *s, la_vec X, la_vec start, double dt, solver_diag
 }
 
 /* A growing lateral mode: the wall's asymmetry (lateral shift / amplitude) of X at least 5 % and at least 1.1 x
- * that of the oldest recorded completed step, the lateral shift rising through those steps to X. A static
+ * that of the oldest recorded completed step (or at least 50 %: the lateral motion dominates), the lateral shift
+ * rising through those steps to X. A static
  * asymmetry (an eccentric plaque) scales with the load, so its asymmetry stays put while the shift follows the
  * load; the 75 mmHg buckling of docs/cases.md "Pressure buckling" grows its shift x1.19-1.34 per 4 steps at a
  * constant mean displacement. */
@@ -147,7 +148,8 @@ static int diag_lateral(solver *s, la_vec X, solver_diagnosis *d) {
   UTIL_CHECK(diag_axis(s));
   UTIL_CHECK(fsi_diag_lateral(s->P, &s->diag_axis, fsi_state_field(s->P, X, FSI_DS), &shift, &amp));
   double asym = amp > 0 ? shift / amp : 0, a0 = s->diag_asym[0];
-  int rising = shift > s->diag_shift[s->diag_nhist - 1] && asym >= 1.1 * a0;
+  /* asym -> 1 once the lateral motion dominates (a rigid shift has |d_perp| = shift): then the shift's rise decides */
+  int rising = shift > s->diag_shift[s->diag_nhist - 1] && (asym >= 1.1 * a0 || asym >= 0.5);
   for (int k = 1; k < s->diag_nhist; k++) rising = rising && s->diag_shift[k] > s->diag_shift[k - 1];
   if (!(asym >= 0.05 && rising)) return UTIL_OK;
   d->kind = SOLVER_DIAG_LATERAL;
