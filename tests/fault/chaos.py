@@ -8,7 +8,7 @@ usage: chaos.py LAMINA H5_READBACK WORK_DIR [--ranks N] [--steps N] [--kills N] 
    interruption for --steps steps on --ranks ranks in WORK_DIR/ref.
 2. The chaos run in WORK_DIR/chaos: started, then SIGKILLed (mpiexec and every rank, the whole process group) at a
    random moment, and restarted with `--restart latest --force` (or fresh with `--force` while no checkpoint exists),
-   --kills times; the moments are drawn so that they fall during time steps, output writes, checkpoint writes
+   --kills times (asserted: all of them before the run ends); the moments are drawn so that they fall during time steps, output writes, checkpoint writes
    (a checkpoint_*.h5.tmp exists) and renames: half of the kills wait for a random delay, the other half poll the
    directory and kill as soon as a checkpoint temp file or a new XDMF step appears (after a random 0-20 ms). Then
    the run goes on to the end.
@@ -172,15 +172,16 @@ def steps_done(out):
 
 
 def wait_and_pick(out, p, rng, targeted):
-    """Wait until the run is 1-12 steps further than it was (a step count drawn from rng), then: targeted, until a
-    checkpoint write or a new XDMF step starts (at most 5 s more) plus 0-20 ms; else 0-0.3 s more (inside a step,
-    an output or a checkpoint write). Gives up after 300 s."""
-    target = steps_done(out) + rng.randint(1, 12)
+    """Wait until the run is 1-6 steps further than it was (a step count drawn from rng), then: targeted, until a
+    checkpoint write or a new XDMF step starts (at most 5 s more) plus 0-20 ms; else 0-0.1 s more (inside a step,
+    an output or a checkpoint write). Gives up after 300 s. (About 5 steps per attempt at 0.04 s per step: 20
+    kills fit in the 200 steps.)"""
+    target = steps_done(out) + rng.randint(1, 6)
     t_end = time.time() + 300
     while p.poll() is None and steps_done(out) < target and time.time() < t_end:
         time.sleep(0.005)
     if not targeted:
-        time.sleep(rng.uniform(0, 0.3))
+        time.sleep(rng.uniform(0, 0.1))
         return
     n0 = len(glob.glob(os.path.join(out, "fluid_*.h5")))
     t_end = time.time() + 5
@@ -346,6 +347,9 @@ def main():
     kills = chaos_run(d, rng)
     t_chaos = time.time() - t0 - t_ref
     n = check_outputs(ref, d) if not FAILURES else 0
+    done = sum(1 for _, what, _ in kills if what != "finished before the kill")
+    if done != A.kills:
+        fail("%d interruptions, expected %d (the run finished before the last ones)" % (done, A.kills))
     kinds = {}
     for _, what, _ in kills:
         kinds[what] = kinds.get(what, 0) + 1

@@ -13,7 +13,7 @@ usage: check_restart_outputs.py LAMINA MODE
             its steps to the uninterrupted run (steps 1..6 once each, newton.csv's (step, iteration) keys, the
             probe's times, 4 XDMF steps per series at the probe times and t = 0, no step file beyond them);
             an empty steps.csv starts anew after the checkpoint (a warning, rows 4..6)
-  sigkill   a 2-rank run of 40 steps SIGKILLed three times at moments spread over the run and restarted with
+  sigkill   a 2-rank run of 80 steps SIGKILLed three times at moments spread over the run and restarted with
             --restart latest until it completes: the outputs are those of one run (no gap, no duplicate, XDMF
             steps = probe times + t = 0, step files = index entries)
 Each mode uses its own directory in the working directory."""
@@ -221,9 +221,9 @@ def mode_sigkill():
     shutil.rmtree(top, ignore_errors=True)
     os.makedirs(top)
     with open(os.path.join(top, "tiny.ini"), "w") as f:
-        f.write(TINY.replace("end = 3e-3", "end = 0.02"))
+        f.write(TINY.replace("end = 3e-3", "end = 0.04"))  # 80 steps: three kills fit even at 0.04 s per step
     d = os.path.join(top, "out")
-    nsteps, kills, restarts = 40, 0, 0
+    nsteps, kills, restarts = 80, 0, 0
     rnd = random.Random(21)
     t_start = time.time()
     while time.time() - t_start < 600:
