@@ -37,21 +37,32 @@ static void diag_xv(const dof_mesh *dm, const int *ln, int nv, double (*xv)[3]) 
     for (int c = 0; c < 3; c++) xv[a][c] = dm->node_xyz[3 * ln[a] + c];
 }
 
-/* int_face (u.n)_- |u|^2 dA of local face f (reference geometry; n outward, diagnose.h). */
-static int diag_face_inflow(const fsi_problem *P, int f, const fe_quad *q, fe_tri_p2_table *T, double *w) {
+/* Over local face f (reference geometry; n outward, diagnose.h): *w = int_face (u.n)_- |u|^2 dA and *wt = its
+ * tangential part int_face (u.n)_- (|u|^2 - (u.n)^2) dA; T->area is the face's area. */
+static int diag_face_inflow_parts(const fsi_problem *P, int f, const fe_quad *q, fe_tri_p2_table *T, double *w,
+                                  double *wt) {
   const int *ln = &P->dm.face_lnode[6 * f];
   double xv[3][3], ue[6][3];
   diag_xv(&P->dm, ln, 3, xv);
   diag_gather(P, FSI_U, ln, 6, ue);
   UTIL_CHECK(fe_tri_p2_eval(xv, q, T));
   const double *n = T->geom.n;
+  *w = 0, *wt = 0;
   for (int k = 0; k < T->npts; k++) {
     double u[3] = {0, 0, 0};
     for (int a = 0; a < 6; a++)
       for (int c = 0; c < 3; c++) u[c] += T->phi2[k][a] * ue[a][c];
-    double un = u[0] * n[0] + u[1] * n[1] + u[2] * n[2];
-    if (un < 0) *w -= T->wda[k] * un * (u[0] * u[0] + u[1] * u[1] + u[2] * u[2]);
+    double un = u[0] * n[0] + u[1] * n[1] + u[2] * n[2], u2 = u[0] * u[0] + u[1] * u[1] + u[2] * u[2];
+    if (un < 0) *w -= T->wda[k] * un * u2, *wt -= T->wda[k] * un * (u2 - un * un);
   }
+  return UTIL_OK;
+}
+
+/* Adds int_face (u.n)_- |u|^2 dA of local face f to *w. */
+static int diag_face_inflow(const fsi_problem *P, int f, const fe_quad *q, fe_tri_p2_table *T, double *w) {
+  double wf, wt;
+  UTIL_CHECK(diag_face_inflow_parts(P, f, q, T, &wf, &wt));
+  *w += wf;
   return UTIL_OK;
 }
 
@@ -111,19 +122,9 @@ int fsi_diag_inflow(fsi_problem *P, la_vec X, double *W, double *ekin) {
  * of (u.n)_- |u|^2). */
 static int diag_face_peak(const fsi_problem *P, int f, const fe_quad *q, fe_tri_p2_table *T, double acc[2],
                           double *dmax) {
-  const int *ln = &P->dm.face_lnode[6 * f];
-  double xv[3][3], ue[6][3], w = 0;
-  diag_xv(&P->dm, ln, 3, xv);
-  diag_gather(P, FSI_U, ln, 6, ue);
-  UTIL_CHECK(fe_tri_p2_eval(xv, q, T));
-  const double *n = T->geom.n;
-  for (int k = 0; k < T->npts; k++) {
-    double u[3] = {0, 0, 0};
-    for (int a = 0; a < 6; a++)
-      for (int c = 0; c < 3; c++) u[c] += T->phi2[k][a] * ue[a][c];
-    double un = u[0] * n[0] + u[1] * n[1] + u[2] * n[2], u2 = u[0] * u[0] + u[1] * u[1] + u[2] * u[2];
-    if (un < 0) w -= T->wda[k] * un * u2, acc[0] -= T->wda[k] * un * (u2 - un * un);
-  }
+  double w, wt;
+  UTIL_CHECK(diag_face_inflow_parts(P, f, q, T, &w, &wt));
+  acc[0] += wt;
   acc[1] += T->area;
   if (T->area > 0) *dmax = fmax(*dmax, w / T->area);
   return UTIL_OK;
